@@ -9,3 +9,22 @@ foreach(source IN LISTS bench_sources)
   target_compile_options(${name} PRIVATE ${POSE6D_WARNINGS})
   set_target_properties(${name} PROPERTIES RUNTIME_OUTPUT_DIRECTORY "${CMAKE_BINARY_DIR}/bench")
 endforeach()
+
+# The PCL 1.13 peer of bench/compare_locate.py (issue 4), only where PCL is installed
+# (scripts/setup.sh --bench installs libpcl-dev): pose6d itself never needs PCL.
+# segmentation pulls in PCL's 2d, whose optional VTK 9.1 breaks generation on Debian 12 (its VTK::mpi
+# names MPI::MPI_C, which nothing defines); pcl_locate draws nothing, so VTK is not looked for.
+set(CMAKE_DISABLE_FIND_PACKAGE_VTK TRUE)
+find_package(PCL 1.13 QUIET COMPONENTS common segmentation search kdtree filters sample_consensus)
+unset(CMAKE_DISABLE_FIND_PACKAGE_VTK)
+if(PCL_FOUND)
+  add_executable(pcl_locate pcl_locate.cpp)
+  # PCL's headers are third-party: SYSTEM, so that our -Werror flags apply to our code only.
+  target_include_directories(pcl_locate SYSTEM PRIVATE ${PCL_INCLUDE_DIRS})
+  target_link_libraries(pcl_locate PRIVATE pose6d ${PCL_LIBRARIES} nlohmann_json::nlohmann_json)
+  target_compile_options(pcl_locate PRIVATE ${POSE6D_WARNINGS})
+  set_target_properties(pcl_locate PROPERTIES RUNTIME_OUTPUT_DIRECTORY "${CMAKE_BINARY_DIR}/bench")
+  message(STATUS "pose6d: PCL ${PCL_VERSION} found, building bench/pcl_locate")
+else()
+  message(STATUS "pose6d: PCL 1.13 not found, bench/pcl_locate (compare_locate.py's PCL peer) is not built")
+endif()

@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Installs what pose6d needs from Debian 12 (bookworm) packages and builds it in ./build.
 #   scripts/setup.sh          build dependencies, then configure and build (Release)
-#   scripts/setup.sh --bench  also the peers the comparison scripts run against (Open3D)
+#   scripts/setup.sh --bench  also the peers the comparison scripts run against (Open3D, PCL)
 # Uses sudo when not run as root. Packages already installed are not fetched again.
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -9,7 +9,7 @@ cd "$(dirname "$0")/.."
 packages=(build-essential cmake pkg-config libeigen3-dev libopencv-dev libnanoflann-dev libcli11-dev
           nlohmann-json3-dev libgtest-dev libgmock-dev libbenchmark-dev)
 if [[ "${1:-}" == "--bench" ]]; then
-  packages+=(python3 python3-numpy python3-open3d)
+  packages+=(python3 python3-numpy python3-open3d libpcl-dev)
 fi
 
 missing=()
