@@ -10,6 +10,16 @@ foreach(source IN LISTS bench_sources)
   set_target_properties(${name} PROPERTIES RUNTIME_OUTPUT_DIRECTORY "${CMAKE_BINARY_DIR}/bench")
 endforeach()
 
+# Accuracy evaluations (plain programs printing a table and a JSON line): bench/eval_*.cpp.
+file(GLOB eval_sources CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/eval_*.cpp")
+foreach(source IN LISTS eval_sources)
+  get_filename_component(name "${source}" NAME_WE)
+  add_executable(${name} "${source}")
+  target_link_libraries(${name} PRIVATE pose6d)
+  target_compile_options(${name} PRIVATE ${POSE6D_WARNINGS})
+  set_target_properties(${name} PROPERTIES RUNTIME_OUTPUT_DIRECTORY "${CMAKE_BINARY_DIR}/bench")
+endforeach()
+
 # The PCL 1.13 peer of bench/compare_locate.py (issue 4), only where PCL is installed
 # (scripts/setup.sh --bench installs libpcl-dev): pose6d itself never needs PCL.
 # segmentation pulls in PCL's 2d, whose optional VTK 9.1 breaks generation on Debian 12 (its VTK::mpi

@@ -29,7 +29,7 @@ void BM_LocateDemoBox(benchmark::State& state) {
   pose6d::PlaneLocator locator(params);
   pose6d::LocateResult r;
   for (auto _ : state) {
-    r = locator.locate(scene.depth, p.camera, scene.T_world_cam);
+    locator.locate(scene.depth, p.camera, scene.T_world_cam, {}, r);
     benchmark::DoNotOptimize(r.objects.data());
   }
   report(state, r);
@@ -46,7 +46,7 @@ void BM_LocateMosdTest0(benchmark::State& state) {
   pose6d::PlaneLocator locator;
   pose6d::LocateResult r;
   for (auto _ : state) {
-    r = locator.locate(cloud);
+    locator.locate(cloud, std::nullopt, {}, r);
     benchmark::DoNotOptimize(r.objects.data());
   }
   report(state, r);

@@ -1,6 +1,7 @@
 #include "pose6d/estimate/footprint.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cstdint>
 #include <cmath>
 #include <limits>
@@ -44,6 +45,29 @@ std::size_t best_window_count(const std::vector<float>& values, float length, fl
   return best;
 }
 
+// The window of `length` holding the most values, on a histogram of `bin` metres, as its centre:
+// the middle of the first and the last best window (a count has plateaus, and with noisy edges the
+// best windows form a run around the true position; its middle is the robust centre, where
+// find_segment's first-best would sit at one end). O(n + bins).
+float best_window_centre(const std::vector<float>& values, float length, float bin, std::vector<std::uint32_t>& prefix) {
+  const auto [lo_it, hi_it] = std::minmax_element(values.begin(), values.end());
+  const float lo = *lo_it;
+  const std::size_t bins = static_cast<std::size_t>((*hi_it - lo) / bin) + 2;
+  const std::size_t span = std::max<std::size_t>(1, static_cast<std::size_t>(length / bin + 0.5f));
+  if (span >= bins) return (lo + *hi_it) / 2;
+  prefix.assign(bins + 1, 0);
+  for (float x : values) ++prefix[static_cast<std::size_t>((x - lo) / bin) + 1];
+  for (std::size_t b = 1; b <= bins; ++b) prefix[b] += prefix[b - 1];
+  std::uint32_t best = 0;
+  std::size_t first = 0, last = 0;
+  for (std::size_t b = 0; b + span <= bins; ++b) {
+    const std::uint32_t count = prefix[b + span] - prefix[b];
+    if (count > best) best = count, first = last = b;
+    else if (count == best) last = b;
+  }
+  return lo + (0.5f * static_cast<float>(first + last) + 0.5f * static_cast<float>(span)) * bin;
+}
+
 void rotate_into(const std::vector<Eigen::Vector2f>& points, float yaw, SweepScratch& s) {
   const float c = std::cos(yaw), sn = std::sin(yaw);
   s.u.resize(points.size());
@@ -66,8 +90,49 @@ float cross(const Eigen::Vector2f& o, const Eigen::Vector2f& a, const Eigen::Vec
   return (a.x() - o.x()) * (b.y() - o.y()) - (a.y() - o.y()) * (b.x() - o.x());
 }
 
+// Akl-Toussaint: the points strictly inside the octagon of the extreme points along x, y, x + y
+// and x - y cannot be on the hull; dropping them in one O(n) pass leaves a thin ring of an
+// object's footprint for the O(n log n) sort.
+std::vector<Eigen::Vector2f> drop_interior(const std::vector<Eigen::Vector2f>& p) {
+  if (p.size() < 64) return p;
+  std::array<std::size_t, 8> ext{};  // argmin/argmax of x, y, x + y, x - y, counter-clockwise below
+  const auto key = [](const Eigen::Vector2f& q, int k) {
+    switch (k) {
+      case 0: return q.x();
+      case 1: return q.x() + q.y();
+      case 2: return q.y();
+      case 3: return q.y() - q.x();
+      case 4: return -q.x();
+      case 5: return -q.x() - q.y();
+      case 6: return -q.y();
+      default: return q.x() - q.y();
+    }
+  };
+  for (std::size_t i = 1; i < p.size(); ++i)
+    for (int k = 0; k < 8; ++k)
+      if (key(p[i], k) > key(p[ext[static_cast<std::size_t>(k)]], k)) ext[static_cast<std::size_t>(k)] = i;
+  // ext in angular order: +x, +(x+y), +y, +(y-x), -x, -(x+y), -y, +(x-y): a convex polygon, ccw.
+  std::vector<Eigen::Vector2f> octagon;
+  for (std::size_t e : ext)
+    if (octagon.empty() || p[e] != octagon.back()) octagon.push_back(p[e]);
+  while (octagon.size() > 1 && octagon.back() == octagon.front()) octagon.pop_back();
+  if (octagon.size() < 3) return p;
+  std::vector<Eigen::Vector2f> kept;
+  for (const auto& q : p) {
+    bool inside = true;
+    for (std::size_t k = 0; k < octagon.size() && inside; ++k) {
+      const Eigen::Vector2f& a = octagon[k];
+      const Eigen::Vector2f& b = octagon[(k + 1) % octagon.size()];
+      inside = (b.x() - a.x()) * (q.y() - a.y()) - (b.y() - a.y()) * (q.x() - a.x()) > 0;
+    }
+    if (!inside) kept.push_back(q);
+  }
+  return kept;
+}
+
 // Andrew's monotone chain, counter-clockwise, no repeated or collinear points.
 std::vector<Eigen::Vector2f> convex_hull(std::vector<Eigen::Vector2f> p) {
+  p = drop_interior(p);
   std::sort(p.begin(), p.end(), [](const auto& a, const auto& b) { return a.x() < b.x() || (a.x() == b.x() && a.y() < b.y()); });
   p.erase(std::unique(p.begin(), p.end()), p.end());
   if (p.size() < 3) return p;
@@ -114,18 +179,25 @@ Footprint fit_footprint_with_size(const std::vector<Eigen::Vector2f>& points, fl
     throw InvalidArgument("fit_footprint_with_size: length and width must be > 0 metres, got " +
                           std::to_string(length) + " and " + std::to_string(width));
   }
-  if (!(params.coarse_step_rad > 0) || !(params.fine_step_rad > 0) || !(params.bin_m > 0) || params.max_sweep_points == 0) {
-    throw InvalidArgument("fit_footprint_with_size: sweep steps, bin size and max_sweep_points must be > 0");
+  if (!(params.coarse_step_rad > 0) || !(params.fine_step_rad > 0) || !(params.bin_m > 0) ||
+      !(params.coarse_bin_m > 0) || params.max_sweep_points == 0 || params.coarse_max_points == 0) {
+    throw InvalidArgument("fit_footprint_with_size: sweep steps, bin sizes and point counts must be > 0");
   }
   Footprint result;
   result.length = length;
   result.width = width;
   if (points.empty()) return result;
 
-  // The sweep runs on an evenly strided subset (deterministic); the final segments use every point.
-  std::vector<Eigen::Vector2f> subset;
-  const std::size_t stride = std::max<std::size_t>(1, (points.size() + params.max_sweep_points - 1) / params.max_sweep_points);
-  for (std::size_t i = 0; i < points.size(); i += stride) subset.push_back(points[i]);
+  // The sweeps run on evenly strided subsets (deterministic); the final segments use every point.
+  const auto strided = [&points](std::size_t max_points) {
+    std::vector<Eigen::Vector2f> subset;
+    const std::size_t stride = std::max<std::size_t>(1, (points.size() + max_points - 1) / max_points);
+    subset.reserve(points.size() / stride + 1);
+    for (std::size_t i = 0; i < points.size(); i += stride) subset.push_back(points[i]);
+    return subset;
+  };
+  const std::vector<Eigen::Vector2f> coarse = strided(params.coarse_max_points);
+  const std::vector<Eigen::Vector2f> subset = strided(params.max_sweep_points);
 
   SweepScratch scratch;
   // A rectangle repeats after half a turn: sweep [0, pi).
@@ -134,7 +206,7 @@ Footprint fit_footprint_with_size(const std::vector<Eigen::Vector2f>& points, fl
   const int coarse_steps = static_cast<int>(std::ceil(kPi / params.coarse_step_rad));
   for (int k = 0; k < coarse_steps; ++k) {
     const float yaw = static_cast<float>(k) * params.coarse_step_rad;
-    const std::size_t score = score_yaw(subset, yaw, length, width, params.bin_m, scratch);
+    const std::size_t score = score_yaw(coarse, yaw, length, width, params.coarse_bin_m, scratch);
     if (score > best_score) best_score = score, best_yaw = yaw;
   }
   // Refine within one coarse step either side. The score is a count, so it has plateaus: take the
@@ -153,11 +225,11 @@ Footprint fit_footprint_with_size(const std::vector<Eigen::Vector2f>& points, fl
     }
   }
   const float yaw = best_yaw + 0.5f * static_cast<float>(plateau_first + plateau_last) * params.fine_step_rad;
-  // Position: the centre of the two segments of seed 000 Algorithm 2 at that yaw, on all points.
+  // Position: the centre of the two segments (seed 000 Algorithm 2) at that yaw, on all points, with
+  // the segments found on the fine histogram (O(n) where the sort of find_segment is O(n log n)).
   rotate_into(points, yaw, scratch);
-  const Segment a = find_segment(scratch.u, length);
-  const Segment b = find_segment(scratch.v, width);
-  const Eigen::Vector2f centre_rotated((a.begin + a.end) / 2, (b.begin + b.end) / 2);
+  const Eigen::Vector2f centre_rotated(best_window_centre(scratch.u, length, params.bin_m, scratch.prefix),
+                                       best_window_centre(scratch.v, width, params.bin_m, scratch.prefix));
   const float c = std::cos(yaw), s = std::sin(yaw);
   result.centre = {c * centre_rotated.x() - s * centre_rotated.y(), s * centre_rotated.x() + c * centre_rotated.y()};
   result.yaw = wrap_half_turn(yaw);

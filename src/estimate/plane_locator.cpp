@@ -6,6 +6,7 @@
 #include <string>
 
 #include "pose6d/core/error.hpp"
+#include "pose6d/segment/pipeline.hpp"
 
 namespace pose6d {
 
@@ -23,27 +24,218 @@ void plane_basis(const Eigen::Vector3f& n, Eigen::Vector3f& e1, Eigen::Vector3f&
   e2 = n.cross(e1);
 }
 
-bool in_region(std::uint32_t index, const PointCloud& cloud, const SearchRegion& region) {
-  const int u = static_cast<int>(index % cloud.width), v = static_cast<int>(index / cloud.width);
+// The pixel (u, v) of a full-resolution frame as a camera-frame point, if it is valid: from the
+// depth image itself (no full cloud is ever built when the locator decimates) or from an organised
+// cloud.
+class DepthFrame {
+ public:
+  DepthFrame(const DepthImage& depth, const CameraIntrinsics& camera, const DeprojectParams& range)
+      : depth_(depth), scale_(static_cast<float>(camera.metres_per_unit())) {
+    x_per_z_.resize(static_cast<std::size_t>(depth.width));
+    y_per_z_.resize(static_cast<std::size_t>(depth.height));
+    for (int u = 0; u < depth.width; ++u) x_per_z_[static_cast<std::size_t>(u)] = static_cast<float>((u - camera.cx) / camera.fx);
+    for (int v = 0; v < depth.height; ++v) y_per_z_[static_cast<std::size_t>(v)] = static_cast<float>((v - camera.cy) / camera.fy);
+    min_z_ = static_cast<float>(range.min_depth_m);
+    max_z_ = static_cast<float>(std::min(range.max_depth_m, 1e30));
+  }
+  std::uint32_t width() const { return static_cast<std::uint32_t>(depth_.width); }
+  std::uint32_t height() const { return static_cast<std::uint32_t>(depth_.height); }
+  bool point(std::uint32_t u, std::uint32_t v, Eigen::Vector3f& p) const {
+    const std::uint16_t raw = depth_.data[static_cast<std::size_t>(v) * width() + u];
+    if (raw == 0) return false;
+    const float z = static_cast<float>(raw) * scale_;
+    if (z < min_z_ || z > max_z_) return false;
+    p = {x_per_z_[u] * z, y_per_z_[v] * z, z};
+    return true;
+  }
+  // Every pixel within distance_m of the plane, in pixel order: the plane's distance along a pixel's
+  // ray is z (n . (x/z, y/z, 1)) + d, with the bracket fixed per pixel, and the pass is branch-free
+  // (the index is always written, the count only advanced for a hit) so that it vectorises.
+  void plane_points(const segment::Plane& plane, double distance_m, segment::Indices& out) const {
+    const std::size_t n = static_cast<std::size_t>(width()) * height();
+    out.resize(n);
+    const float t = static_cast<float>(distance_m), d = plane.d;
+    std::vector<float> a(width());
+    std::size_t k = 0;
+    for (std::uint32_t v = 0; v < height(); ++v) {
+      const float row_term = plane.normal.y() * y_per_z_[v] + plane.normal.z();
+      for (std::uint32_t u = 0; u < width(); ++u) a[u] = plane.normal.x() * x_per_z_[u] + row_term;
+      const std::uint16_t* raw = depth_.data.data() + static_cast<std::size_t>(v) * width();
+      const std::uint32_t base = v * width();
+      for (std::uint32_t u = 0; u < width(); ++u) {
+        const float z = static_cast<float>(raw[u]) * scale_;
+        const bool hit = raw[u] != 0 && z >= min_z_ && z <= max_z_ && std::abs(z * a[u] + d) <= t;
+        out[k] = base + u;
+        k += hit ? 1u : 0u;
+      }
+    }
+    out.resize(k);
+  }
+
+ private:
+  const DepthImage& depth_;
+  float scale_;
+  float min_z_ = 0, max_z_ = 0;
+  std::vector<float> x_per_z_, y_per_z_;
+};
+
+class CloudFrame {
+ public:
+  explicit CloudFrame(const PointCloud& cloud) : cloud_(cloud) {}
+  std::uint32_t width() const { return cloud_.width; }
+  std::uint32_t height() const { return cloud_.height; }
+  bool point(std::uint32_t u, std::uint32_t v, Eigen::Vector3f& p) const {
+    const std::size_t i = static_cast<std::size_t>(v) * cloud_.width + u;
+    p = {cloud_.x[i], cloud_.y[i], cloud_.z[i]};
+    return std::isfinite(p.x()) && std::isfinite(p.y()) && std::isfinite(p.z());
+  }
+
+ private:
+  const PointCloud& cloud_;
+};
+
+bool in_region(std::uint32_t u, std::uint32_t v, const SearchRegion& region) {
   if (region.roi) {
     const Eigen::Vector4i& r = *region.roi;
-    if (u < r[0] || v < r[1] || u >= r[0] + r[2] || v >= r[1] + r[3]) return false;
+    const auto x = static_cast<int>(u), y = static_cast<int>(v);
+    if (x < r[0] || y < r[1] || x >= r[0] + r[2] || y >= r[1] + r[3]) return false;
   }
-  return region.mask == nullptr || region.mask->at(u, v) != 0;
+  return region.mask == nullptr || region.mask->at(static_cast<int>(u), static_cast<int>(v)) != 0;
 }
 
-}  // namespace
+// Whether a point at signed height h above the plane stands on it (remove_plane's rule).
+bool above_plane(float h, const segment::PlaneRemovalParams& removal) {
+  const auto dist = static_cast<float>(removal.distance_m);
+  if (h > static_cast<float>(removal.max_height_m)) return false;
+  return h > dist || (removal.keep_below && h < -dist);
+}
 
-PlaneLocator::PlaneLocator(const LocateParams& params) : params_(params) {
-  if (!(params_.height_quantile > 0.0f && params_.height_quantile <= 1.0f)) {
+// A cluster found on the decimated grid, back at full resolution: every pixel of each of its
+// points' step x step blocks that stands on the plane, lies in the search region and is within eps
+// of the block's own (decimated) point -- the last keeps the background seen past the object's
+// silhouette out of the cluster.
+template <class Frame>
+void gather_full_resolution(const PointCloud& coarse, const segment::Indices& cluster, std::uint32_t step,
+                            const Frame& full, const segment::Plane& plane, const LocateParams& params,
+                            const SearchRegion& region, segment::Indices& indices, std::vector<Eigen::Vector3f>& points) {
+  indices.clear();
+  points.clear();
+  const auto eps2 = static_cast<float>(params.cluster.eps_m * params.cluster.eps_m);
+  const bool restricted = region.roi || region.mask;
+  for (std::uint32_t j : cluster) {
+    const std::uint32_t u0 = (j % coarse.width) * step, v0 = (j / coarse.width) * step;
+    const Eigen::Vector3f centre(coarse.x[j], coarse.y[j], coarse.z[j]);
+    for (std::uint32_t v = v0; v < std::min(v0 + step, full.height()); ++v) {
+      for (std::uint32_t u = u0; u < std::min(u0 + step, full.width()); ++u) {
+        Eigen::Vector3f p;
+        if (!full.point(u, v, p)) continue;
+        if ((p - centre).squaredNorm() > eps2) continue;
+        if (!above_plane(plane.normal.dot(p) + plane.d, params.removal)) continue;
+        if (restricted && !in_region(u, v, region)) continue;
+        indices.push_back(v * full.width() + u);
+        points.push_back(p);
+      }
+    }
+  }
+}
+
+void full_resolution_plane_points(const DepthFrame& full, const segment::Plane& plane, double distance_m, segment::Indices& out) {
+  full.plane_points(plane, distance_m, out);
+}
+
+template <class Frame>
+void full_resolution_plane_points(const Frame& full, const segment::Plane& plane, double distance_m, segment::Indices& out) {
+  out.clear();
+  out.reserve(static_cast<std::size_t>(full.width()) * full.height());
+  const auto dist = static_cast<float>(distance_m);
+  for (std::uint32_t v = 0; v < full.height(); ++v) {
+    for (std::uint32_t u = 0; u < full.width(); ++u) {
+      Eigen::Vector3f p;
+      if (full.point(u, v, p) && std::abs(plane.normal.dot(p) + plane.d) <= dist) out.push_back(v * full.width() + u);
+    }
+  }
+}
+
+void check_params(const LocateParams& p) {
+  if (p.decimation < 1 || p.decimation > 16) {
+    throw InvalidArgument("LocateParams: decimation must be in [1, 16], got " + std::to_string(p.decimation));
+  }
+  if (!(p.height_quantile > 0.0f && p.height_quantile <= 1.0f)) {
     throw InvalidArgument("LocateParams: height_quantile must be in (0, 1]");
   }
-  if (params_.size_m && !(params_.size_m->x() > 0 && params_.size_m->y() > 0)) {
+  if (!(p.top_window_m > 0.0f)) throw InvalidArgument("LocateParams: top_window_m must be > 0 metres");
+  if (p.size_m && !(p.size_m->x() > 0 && p.size_m->y() > 0)) {
     throw InvalidArgument("LocateParams: size_m (length, width) must be > 0 metres");
   }
 }
 
+void check_region(const SearchRegion& region, std::uint32_t width, std::uint32_t height) {
+  if (region.mask && (region.mask->width != static_cast<int>(width) || region.mask->height != static_cast<int>(height))) {
+    throw InvalidArgument("locate: the mask is " + std::to_string(region.mask->width) + "x" +
+                          std::to_string(region.mask->height) + " but the frame is " + std::to_string(width) + "x" +
+                          std::to_string(height));
+  }
+}
+
+}  // namespace
+
+LocateParams LocateParams::fast() {
+  LocateParams p;
+  p.decimation = 4;
+  p.plane.sample_size = 500;
+  p.plane.max_iterations = 200;
+  p.plane.refit_sample_size = 5000;
+  p.cluster.neighbourhood.max_window_px = 1;
+  p.cluster.min_points = 5;
+  p.split_surface_breaks = false;
+  p.sweep.coarse_step_rad = 2.0f * 0.0174533f;
+  p.sweep.max_sweep_points = 2000;
+  return p;
+}
+
+LocateParams LocateParams::accurate() {
+  LocateParams p;
+  p.decimation = 1;
+  p.plane.sample_size = 5000;
+  p.plane.confidence = 0.99999;
+  p.plane.min_iterations = 200;
+  p.plane.refit_sample_size = 0;
+  p.plane.refit_rounds = 3;
+  p.sweep.fine_step_rad = 0.00043633f;  // 0.025 degree
+  p.sweep.max_sweep_points = 8000;
+  return p;
+}
+
+PlaneLocator::PlaneLocator(const LocateParams& params) : params_(params) { check_params(params_); }
+
 LocatedObject box_on_plane(const PointCloud& cloud, const segment::Indices& indices, const segment::Plane& plane,
+                           const LocateParams& params) {
+  std::vector<Eigen::Vector3f> points;
+  points.reserve(indices.size());
+  for (std::uint32_t i : indices) points.emplace_back(cloud.x[i], cloud.y[i], cloud.z[i]);
+  LocatedObject object = box_on_plane(points, plane, params);
+  object.indices = indices;
+  return object;
+}
+
+namespace {
+// See LocateParams::top_window_m. Reorders `heights`.
+float top_height(std::vector<float>& heights, const LocateParams& params) {
+  const std::size_t q = std::min(heights.size() - 1, static_cast<std::size_t>(params.height_quantile * static_cast<float>(heights.size())));
+  std::nth_element(heights.begin(), heights.begin() + static_cast<std::ptrdiff_t>(q), heights.end());
+  const float high = heights[q];
+  if (!(high > 0.0f)) return 0.0f;
+  std::vector<float> upper;
+  for (float h : heights)
+    if (h >= 0.5f * high) upper.push_back(h);
+  const Segment slab = find_segment(upper, params.top_window_m);  // sorts `upper`
+  const auto first = std::lower_bound(upper.begin(), upper.end(), slab.begin);
+  const auto mid = first + static_cast<std::ptrdiff_t>(slab.count / 2);
+  return std::max(0.0f, *mid);
+}
+}  // namespace
+
+LocatedObject box_on_plane(const std::vector<Eigen::Vector3f>& points, const segment::Plane& plane,
                            const LocateParams& params) {
   const Eigen::Vector3f n = plane.normal;
   Eigen::Vector3f e1, e2;
@@ -52,17 +244,17 @@ LocatedObject box_on_plane(const PointCloud& cloud, const segment::Indices& indi
 
   std::vector<Eigen::Vector2f> footprint_points;
   std::vector<float> heights;
-  footprint_points.reserve(indices.size());
-  heights.reserve(indices.size());
-  for (std::uint32_t i : indices) {
-    const Eigen::Vector3f p = Eigen::Vector3f(cloud.x[i], cloud.y[i], cloud.z[i]) - origin;
+  footprint_points.reserve(points.size());
+  heights.reserve(points.size());
+  for (const Eigen::Vector3f& q : points) {
+    const Eigen::Vector3f p = q - origin;
     footprint_points.emplace_back(p.dot(e1), p.dot(e2));
     heights.push_back(p.dot(n));
   }
 
   LocatedObject object;
-  object.points = indices.size();
-  object.indices = indices;
+  object.points = points.size();
+  if (points.empty()) return object;
   Footprint f;
   if (params.size_m) {
     const float length = std::max(params.size_m->x(), params.size_m->y());
@@ -71,9 +263,7 @@ LocatedObject box_on_plane(const PointCloud& cloud, const segment::Indices& indi
   } else {
     f = fit_footprint_min_area(footprint_points);
   }
-  const std::size_t q = std::min(heights.size() - 1, static_cast<std::size_t>(params.height_quantile * static_cast<float>(heights.size())));
-  std::nth_element(heights.begin(), heights.begin() + static_cast<std::ptrdiff_t>(q), heights.end());
-  object.height = std::max(0.0f, heights[q]);
+  object.height = top_height(heights, params);
   object.length = f.length;
   object.width = f.width;
 
@@ -88,86 +278,183 @@ LocatedObject box_on_plane(const PointCloud& cloud, const segment::Indices& indi
   return object;
 }
 
+namespace {
+void reset(LocateResult& r) {
+  r.reason = segment::Reason::ok;
+  r.message.clear();
+  r.plane = segment::Plane{};
+  r.plane_indices.clear();
+  r.objects.clear();
+  r.timings = LocateTimings{};
+}
+}  // namespace
+
 LocateResult PlaneLocator::locate(const DepthImage& depth, const CameraIntrinsics& camera,
                                   const std::optional<Eigen::Isometry3d>& T_world_cam, const SearchRegion& region) {
-  const auto start = Clock::now();
-  depth_to_cloud(depth, camera, params_.depth, cloud_);
-  const double deproject_ms = ms_since(start);
-  LocateResult result = locate(cloud_, T_world_cam, region);
-  result.timings.deproject_ms = deproject_ms;
-  result.timings.total_ms = ms_since(start);
+  LocateResult result;
+  locate(depth, camera, T_world_cam, region, result);
   return result;
 }
 
 LocateResult PlaneLocator::locate(const PointCloud& cloud, const std::optional<Eigen::Isometry3d>& T_world_cam,
                                   const SearchRegion& region) {
-  const auto start = Clock::now();
   LocateResult result;
-  if ((region.roi || region.mask) && !cloud.is_organised()) {
-    throw InvalidArgument("locate: a region of interest or mask needs an organised cloud (a depth frame)");
-  }
-  if (region.mask && (region.mask->width != static_cast<int>(cloud.width) || region.mask->height != static_cast<int>(cloud.height))) {
-    throw InvalidArgument("locate: the mask is " + std::to_string(region.mask->width) + "x" +
-                          std::to_string(region.mask->height) + " but the frame is " + std::to_string(cloud.width) +
-                          "x" + std::to_string(cloud.height));
-  }
+  locate(cloud, T_world_cam, region, result);
+  return result;
+}
 
+void PlaneLocator::locate(const DepthImage& depth, const CameraIntrinsics& camera,
+                          const std::optional<Eigen::Isometry3d>& T_world_cam, const SearchRegion& region,
+                          LocateResult& result) {
+  const auto start = Clock::now();
+  reset(result);
+  if (params_.decimation == 1) {
+    depth_to_cloud(depth, camera, params_.depth, cloud_);
+    result.timings.deproject_ms = ms_since(start);
+    check_region(region, cloud_.width, cloud_.height);
+    run(cloud_, 1, CloudFrame(cloud_), T_world_cam, region, result);
+  } else {
+    // The decimated frame is what a camera with the focal lengths and principal point divided by
+    // the step sees of every step-th pixel: deproject exactly that (pipeline.hpp's decimate_organised).
+    camera.validate();
+    const int s = params_.decimation;
+    CameraIntrinsics coarse_camera = camera;
+    coarse_camera.fx /= s, coarse_camera.fy /= s, coarse_camera.cx /= s, coarse_camera.cy /= s;
+    coarse_camera.width = (depth.width + s - 1) / s;
+    coarse_camera.height = (depth.height + s - 1) / s;
+    if ((camera.width > 0 && camera.width != depth.width) || (camera.height > 0 && camera.height != depth.height) ||
+        depth.empty() || depth.channels != 1) {
+      depth_to_cloud(depth, camera, params_.depth, cloud_);  // throws its own clear error
+    }
+    coarse_depth_.width = coarse_camera.width;
+    coarse_depth_.height = coarse_camera.height;
+    coarse_depth_.channels = 1;
+    coarse_depth_.data.resize(static_cast<std::size_t>(coarse_depth_.width) * coarse_depth_.height);
+    std::size_t k = 0;
+    for (int v = 0; v < depth.height; v += s) {
+      const std::uint16_t* row = depth.data.data() + static_cast<std::size_t>(v) * depth.width;
+      for (int u = 0; u < depth.width; u += s) coarse_depth_.data[k++] = row[u];
+    }
+    depth_to_cloud(coarse_depth_, coarse_camera, params_.depth, cloud_);
+    result.timings.deproject_ms = ms_since(start);
+    check_region(region, static_cast<std::uint32_t>(depth.width), static_cast<std::uint32_t>(depth.height));
+    run(cloud_, static_cast<std::uint32_t>(s), DepthFrame(depth, camera, params_.depth), T_world_cam, region, result);
+  }
+  result.timings.total_ms = ms_since(start);
+}
+
+void PlaneLocator::locate(const PointCloud& cloud, const std::optional<Eigen::Isometry3d>& T_world_cam,
+                          const SearchRegion& region, LocateResult& result) {
+  const auto start = Clock::now();
+  reset(result);
+  if (!cloud.is_organised()) {
+    if (region.roi || region.mask) {
+      throw InvalidArgument("locate: a region of interest or mask needs an organised cloud (a depth frame)");
+    }
+    run(cloud, 1, static_cast<const CloudFrame*>(nullptr), T_world_cam, region, result);
+  } else {
+    check_region(region, cloud.width, cloud.height);
+    if (params_.decimation == 1) {
+      run(cloud, 1, CloudFrame(cloud), T_world_cam, region, result);
+    } else {
+      segment::decimate_organised(cloud, params_.decimation, cloud_);
+      result.timings.deproject_ms = ms_since(start);
+      run(cloud_, static_cast<std::uint32_t>(params_.decimation), CloudFrame(cloud), T_world_cam, region, result);
+    }
+  }
+  result.timings.total_ms = ms_since(start);
+}
+
+template <class Frame>
+void PlaneLocator::run(const PointCloud& coarse, std::uint32_t step, const Frame& full,
+                       const std::optional<Eigen::Isometry3d>& T_world_cam, const SearchRegion& region,
+                       LocateResult& result) {
+  run(coarse, step, &full, T_world_cam, region, result);
+}
+
+template <class Frame>
+void PlaneLocator::run(const PointCloud& coarse, std::uint32_t step, const Frame* full,
+                       const std::optional<Eigen::Isometry3d>& T_world_cam, const SearchRegion& region,
+                       LocateResult& result) {
   // 1. The support plane.
   auto t = Clock::now();
-  const segment::PlaneFitResult fit = segment::fit_plane(cloud, params_.plane);
+  const segment::PlaneFitResult fit = segment::fit_plane(coarse, params_.plane);
   result.timings.plane_ms = ms_since(t);
   if (!fit.ok()) {
     result.reason = fit.reason;
     result.message = fit.message;
-    result.timings.total_ms = ms_since(start);
-    return result;
+    return;
   }
   result.plane = fit.plane;
 
   // 2. What stands on it (optionally only inside the search region).
   t = Clock::now();
-  segment::PlaneRemovalResult removal = segment::remove_plane(cloud, fit.plane, params_.removal);
-  result.plane_indices = std::move(removal.plane);
-  segment::Indices candidates;
+  segment::remove_plane(coarse, fit.plane, params_.removal, removal_);
+  segment::Indices& candidates = removal_.rest;
   if (region.roi || region.mask) {
-    for (std::uint32_t i : removal.rest)
-      if (in_region(i, cloud, region)) candidates.push_back(i);
-  } else {
-    candidates = std::move(removal.rest);
+    std::size_t kept = 0;
+    for (std::uint32_t i : candidates)
+      if (in_region((i % coarse.width) * step, (i / coarse.width) * step, region)) candidates[kept++] = i;
+    candidates.resize(kept);
+  }
+  if (params_.report_plane_points) {
+    if (full != nullptr && step > 1) {
+      full_resolution_plane_points(*full, fit.plane, params_.removal.distance_m, result.plane_indices);
+    } else {
+      result.plane_indices = removal_.plane;
+    }
   }
   result.timings.removal_ms = ms_since(t);
-  if (candidates.size() < params_.min_object_points) {
+  const std::size_t step2 = static_cast<std::size_t>(step) * step;
+  const std::size_t min_coarse_points = std::max<std::size_t>(1, params_.min_object_points / step2);
+  if (candidates.size() < min_coarse_points) {
     result.reason = segment::Reason::nothing_found;
-    result.message = "nothing on the plane: " + std::to_string(candidates.size()) + " points above it" +
+    result.message = "nothing on the plane: " + std::to_string(candidates.size() * step2) + " points above it" +
                      (region.roi || region.mask ? " in the search region" : "");
-    result.timings.total_ms = ms_since(start);
-    return result;
+    return;
   }
 
-  // 3. Clusters, split where the surface breaks.
+  // 3. Clusters, split where the surface breaks (piece sizes counted on the decimated grid).
   t = Clock::now();
-  segment::Clusters clusters = segment::dbscan(cloud, candidates, params_.cluster);
-  if (params_.split_surface_breaks && clusters.ok()) clusters = segment::split_surface_breaks(cloud, clusters, params_.breaks);
+  segment::dbscan(coarse, candidates, params_.cluster, clusters_);
+  if (params_.split_surface_breaks && clusters_.ok()) {
+    segment::SurfaceBreakParams breaks = params_.breaks;
+    breaks.min_piece_points = std::max<std::size_t>(1, breaks.min_piece_points / step2);
+    segment::split_surface_breaks(coarse, clusters_, breaks, pieces_);
+    std::swap(clusters_, pieces_);
+  }
   result.timings.cluster_ms = ms_since(t);
 
-  // 4. A box per cluster, largest first.
+  // 4. A box per cluster, largest first, from its full-resolution points.
   t = Clock::now();
   std::vector<const segment::Indices*> order;
-  for (const auto& c : clusters.clusters)
-    if (c.size() >= params_.min_object_points) order.push_back(&c);
+  for (const auto& c : clusters_.clusters)
+    if (c.size() >= min_coarse_points) order.push_back(&c);
   std::stable_sort(order.begin(), order.end(), [](const auto* a, const auto* b) { return a->size() > b->size(); });
+  segment::Indices indices;
+  std::vector<Eigen::Vector3f> points;
   for (const segment::Indices* c : order) {
-    LocatedObject object = box_on_plane(cloud, *c, result.plane, params_);
+    if (full != nullptr) {
+      gather_full_resolution(coarse, *c, step, *full, fit.plane, params_, region, indices, points);
+    } else {
+      indices = *c;
+      points.clear();
+      for (std::uint32_t i : indices) points.emplace_back(coarse.x[i], coarse.y[i], coarse.z[i]);
+    }
+    if (points.size() < params_.min_object_points) continue;
+    LocatedObject object = box_on_plane(points, result.plane, params_);
+    object.indices = indices;
     if (T_world_cam) object.T_world_obj = *T_world_cam * object.T_cam_obj;
     result.objects.push_back(std::move(object));
   }
+  // Gathering can reorder two clusters of nearly the same size: keep "largest first" exact.
+  std::stable_sort(result.objects.begin(), result.objects.end(),
+                   [](const LocatedObject& a, const LocatedObject& b) { return a.points > b.points; });
   result.timings.pose_ms = ms_since(t);
   if (result.objects.empty()) {
     result.reason = segment::Reason::nothing_found;
     result.message = "nothing on the plane: no cluster of at least " + std::to_string(params_.min_object_points) + " points";
   }
-  result.timings.total_ms = ms_since(start);
-  return result;
 }
 
 }  // namespace pose6d

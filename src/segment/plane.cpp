@@ -506,6 +506,12 @@ PlaneRemovalResult remove_plane(const PointCloud& cloud, const Plane& plane, con
   return out;
 }
 
+void remove_plane(const PointCloud& cloud, const Plane& plane, const PlaneRemovalParams& params, PlaneRemovalResult& out) {
+  check(params, plane);
+  detail::check_cloud(cloud, "remove_plane: cloud");
+  split(cloud, nullptr, cloud.size(), plane, params, out);
+}
+
 void remove_plane(const PointCloud& cloud, const Indices& indices, const Plane& plane, const PlaneRemovalParams& params,
                   PlaneRemovalResult& out) {
   check(params, plane);

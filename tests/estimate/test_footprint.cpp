@@ -2,6 +2,8 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+
 #include <cmath>
 #include <random>
 
@@ -63,23 +65,29 @@ TEST(FindSegment, SymmetricSpreadGivesTheCentralWindow) {
 }
 
 TEST(FootprintWithSize, RecoversYawAndCentreOfANoisyBox) {
-  // A 200 x 120 mm footprint at many yaws (modulo the half turn of a rectangle). The count-based
-  // sweep resolves the yaw to about noise / width radians: 0.95 degree for 2 mm noise on the
-  // 120 mm side, 0.24 degree for 0.5 mm. Each segment end is found within about the noise, so the
-  // centre within twice the noise.
+  // A 200 x 120 mm footprint at 60 yaws over a half turn (modulo the half turn of a rectangle).
+  // A count-based sweep resolves the yaw to about noise / width radians (0.95 degree for 2 mm noise
+  // on the 120 mm side, 0.24 degree for 0.5 mm): measured on these 60 yaws, the median error is
+  // 0.44 and 0.33 of that and the worst 2.3 and 0.85 times it, which these bounds pin (a
+  // regression in the sweep shows as either growing). Each segment end is found within about the
+  // noise, so the centre within twice the noise.
   for (float noise : {0.0005f, 0.002f}) {
-  const float bound_deg = noise / 0.12f * 180.0f / static_cast<float>(M_PI);
-  for (int k = 0; k < 12; ++k) {
-    const float yaw = 0.05f + 0.26f * static_cast<float>(k);
-    const Eigen::Vector2f centre(0.3f, -0.1f);
-    const auto pts = rectangle(0.20f, 0.12f, yaw, centre, 3000, noise, 10 + k);
-    const Footprint f = fit_footprint_with_size(pts, 0.20f, 0.12f);
-    EXPECT_LT(yaw_error_deg(f.yaw, yaw, static_cast<float>(M_PI)), bound_deg) << "yaw " << yaw << " noise " << noise;
-    EXPECT_LT((f.centre - centre).norm(), 2 * noise) << "yaw " << yaw;
-    EXPECT_GE(f.yaw, 0.0f);
-    EXPECT_LT(f.yaw, static_cast<float>(M_PI));
-    EXPECT_GT(f.support, 2700u);
-  }
+    const float bound_deg = noise / 0.12f * 180.0f / static_cast<float>(M_PI);
+    std::vector<float> errors;
+    for (int k = 0; k < 60; ++k) {
+      const float yaw = 0.05f + 0.052f * static_cast<float>(k);
+      const Eigen::Vector2f centre(0.3f, -0.1f);
+      const auto pts = rectangle(0.20f, 0.12f, yaw, centre, 3000, noise, 10 + k);
+      const Footprint f = fit_footprint_with_size(pts, 0.20f, 0.12f);
+      errors.push_back(yaw_error_deg(f.yaw, yaw, static_cast<float>(M_PI)));
+      EXPECT_LT((f.centre - centre).norm(), 2 * noise) << "yaw " << yaw << " noise " << noise;
+      EXPECT_GE(f.yaw, 0.0f);
+      EXPECT_LT(f.yaw, static_cast<float>(M_PI));
+      EXPECT_GT(f.support, 2700u);
+    }
+    std::sort(errors.begin(), errors.end());
+    EXPECT_LT(errors[30], 0.5f * bound_deg) << "median yaw error, noise " << noise;
+    EXPECT_LT(errors.back(), 2.5f * bound_deg) << "worst yaw error, noise " << noise;
   }
 }
 

@@ -7,7 +7,8 @@
 //   normal in steps, and at each angle find the segment of the object's length along x and of its
 //   width along y; the angle whose two segments hold the most points is the yaw, the centre of
 //   the segments the position. A finer sweep around the best step refines it. Its resolution is
-//   set by the edge noise: about noise / width radians (1 degree for 2 mm on a 12 cm side).
+//   set by the edge noise: about noise / width radians (1 degree for 2 mm on a 12 cm side); over
+//   many yaws the median error is about 0.3-0.45 of that, the worst 2.5 times (test_footprint).
 // - fit_footprint_min_area: without an approximate size, the minimum-area rectangle around the
 //   points (convex hull + rotating calipers), its extents measured.
 #include <Eigen/Core>
@@ -40,8 +41,12 @@ struct Footprint {
 struct YawSweepParams {
   float coarse_step_rad = 0.0174533f;  // 1 degree: seed 000 sweeps in discrete steps
   float fine_step_rad = 0.00087266f;   // 0.05 degree, within +-1 coarse step of the best one
-  float bin_m = 0.0001f;               // histogram bin of the sweep's window counts (0.1 mm)
-  std::size_t max_sweep_points = 4000;  // the sweep scores an evenly strided subset of this size
+  float bin_m = 0.0001f;               // histogram bin of the fine sweep's window counts (0.1 mm)
+  std::size_t max_sweep_points = 4000;  // the fine sweep scores an evenly strided subset of this size
+  // The coarse sweep only has to land within a step of the best yaw: it scores a smaller subset
+  // on coarser bins (0.2 mm).
+  std::size_t coarse_max_points = 1000;
+  float coarse_bin_m = 0.0002f;
 };
 
 // Sweep with a known approximate size (metres). Throws InvalidArgument for sizes <= 0 or steps <= 0.

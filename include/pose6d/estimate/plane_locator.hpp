@@ -2,10 +2,17 @@
 // The fast path: objects standing on a plane, from one depth frame (seed 000 Algorithm 3,
 // generalised to every object on the plane, with seed 001's preprocessing).
 //
-//   depth -> organised cloud -> RANSAC plane (subset) -> drop the plane's points -> [ROI / mask]
-//   -> DBSCAN -> split where the surface breaks -> per cluster: project onto the plane, footprint
-//   rectangle (yaw sweep with the find-segment algorithm when the size is known, minimum-area
-//   rectangle otherwise), height above the plane -> T_cam_obj (and T_world_obj)
+//   depth -> organised cloud (every decimation-th pixel) -> RANSAC plane (subset) -> drop the
+//   plane's points -> [ROI / mask] -> DBSCAN -> split where the surface breaks -> per cluster: its
+//   pixels at full resolution, projected onto the plane, footprint rectangle (yaw sweep with the
+//   find-segment algorithm when the size is known, minimum-area rectangle otherwise), height above
+//   the plane -> T_cam_obj (and T_world_obj)
+//
+// Why decimate: finding the plane and the clusters needs far fewer points than a 640x480 frame
+// has (a 2000-point subset already pins the plane's inlier ratio to ~1 %), and every stage after
+// the plane fit is linear in the points. Segmenting every 2nd pixel of each row and column costs a
+// quarter; the pose, whose accuracy is set by the number of points on the object's edges, then
+// goes back to the full-resolution pixels of each cluster.
 //
 // The object frame: origin at the centre of the object's box (the footprint's centre raised by
 // half the height along the plane normal), z along the plane normal (away from the plane, towards
@@ -27,8 +34,18 @@
 namespace pose6d {
 
 struct LocateParams {
+  // Organised inputs: the plane and the clusters are found on every decimation-th pixel of each
+  // row and column (1 = every pixel); each cluster's pose uses all of its full-resolution pixels.
+  // Unorganised clouds are never decimated.
+  int decimation = 2;
   DeprojectParams depth;                 // z-range clip at deprojection (seed 001's z-clip), metres
-  segment::PlaneFitParams plane;         // RANSAC (seed 000 Algorithm 1): 1 cm, <= 1000 iterations, 2000-point subset
+  // RANSAC (seed 000 Algorithm 1): 1 cm, <= 1000 iterations, 2000-point subset, adaptive stop;
+  // the least-squares refit on 20,000 of the inliers (its normal is then good to ~0.01 degree).
+  segment::PlaneFitParams plane = [] {
+    segment::PlaneFitParams p;
+    p.refit_sample_size = 20000;
+    return p;
+  }();
   segment::PlaneRemovalParams removal;   // points within 1 cm of the plane are the plane's
   segment::DbscanParams cluster;         // eps 2 cm, min_points 10 (seed 001 Algorithm 3)
   bool split_surface_breaks = true;      // split clusters where normals/convexity break (organised)
@@ -38,7 +55,25 @@ struct LocateParams {
   // length and width". Unset: the minimum-area rectangle, with measured extents.
   std::optional<Eigen::Vector2f> size_m;
   YawSweepParams sweep;
-  float height_quantile = 0.98f;         // the object's height: this quantile of its points' heights
+  // The object's height above the plane: its top surface, the densest slab of top_window_m among
+  // the points above half of the height_quantile-th height (the median of the slab's points). The
+  // quantile alone sits about two noise sigmas above a noisy flat top (+2.6 mm median on D435 boxes).
+  float height_quantile = 0.98f;
+  float top_window_m = 0.01f;
+  // Fill LocateResult::plane_indices with every full-resolution pixel within removal.distance_m of
+  // the plane (a pass over the whole frame; turn off in a loop that does not need them).
+  bool report_plane_points = true;
+
+  // Three presets of the speed/accuracy trade-off (docs/benchmarks.md has the measured table).
+  // standard (the defaults): decimation 2, RANSAC on a 2000-point subset, refit on 20,000 points,
+  // DBSCAN eps 2 cm in a 5 x 5 window, surface-break splitting on.
+  static LocateParams standard() { return LocateParams{}; }
+  // fast: one object on a clear plane at frame rate: decimation 4, a 500-point subset and at most
+  // 200 hypotheses, DBSCAN in the 3 x 3 window, no surface-break split, coarser yaw sweep.
+  static LocateParams fast();
+  // accurate: every pixel, a 5000-point subset with 99.999 % confidence, refit on every inlier in
+  // three rounds, a finer yaw sweep.
+  static LocateParams accurate();
 };
 
 // Restricts where objects are looked for (the plane is still fitted on the whole frame).
@@ -55,6 +90,8 @@ struct LocatedObject {
   segment::Indices indices;                      // the cluster's points (pixels for organised input)
 };
 
+// Milliseconds per stage. deproject_ms: depth -> (decimated) organised cloud, or the decimation of
+// an input cloud; removal_ms includes the full-resolution plane points when they are reported.
 struct LocateTimings {
   double deproject_ms = 0, plane_ms = 0, removal_ms = 0, cluster_ms = 0, pose_ms = 0, total_ms = 0;
 };
@@ -63,7 +100,7 @@ struct LocateResult {
   segment::Reason reason = segment::Reason::ok;  // no_plane_found, nothing_found, too_few_points
   std::string message;
   segment::Plane plane;                 // camera frame, normal towards the camera
-  segment::Indices plane_indices;       // the plane's points
+  segment::Indices plane_indices;       // the plane's points (full resolution; see report_plane_points)
   std::vector<LocatedObject> objects;   // largest first
   LocateTimings timings;
   bool ok() const { return reason == segment::Reason::ok; }
@@ -76,22 +113,42 @@ class PlaneLocator {
   const LocateParams& params() const { return params_; }
 
   // Throws InvalidArgument for an invalid camera, a depth image of another size than the camera
-  // states, a mask of another size than the image, or bad parameters.
+  // states, a mask of another size than the image, or bad parameters (decimation < 1 or > 16, a
+  // height quantile outside (0, 1], a size <= 0).
   LocateResult locate(const DepthImage& depth, const CameraIntrinsics& camera,
                       const std::optional<Eigen::Isometry3d>& T_world_cam = std::nullopt,
                       const SearchRegion& region = {});
   // The same on a cloud in the camera frame (organised or not; ROI/mask need an organised cloud).
   LocateResult locate(const PointCloud& cloud, const std::optional<Eigen::Isometry3d>& T_world_cam = std::nullopt,
                       const SearchRegion& region = {});
+  // The same into `out`, reusing its buffers: a frame loop that keeps one LocateResult allocates
+  // (and page-faults) nothing for the plane's points after the first frame.
+  void locate(const DepthImage& depth, const CameraIntrinsics& camera, const std::optional<Eigen::Isometry3d>& T_world_cam,
+              const SearchRegion& region, LocateResult& out);
+  void locate(const PointCloud& cloud, const std::optional<Eigen::Isometry3d>& T_world_cam, const SearchRegion& region,
+              LocateResult& out);
 
  private:
+  template <class Frame>
+  void run(const PointCloud& coarse, std::uint32_t step, const Frame& full,
+           const std::optional<Eigen::Isometry3d>& T_world_cam, const SearchRegion& region, LocateResult& result);
+  template <class Frame>
+  void run(const PointCloud& coarse, std::uint32_t step, const Frame* full,
+           const std::optional<Eigen::Isometry3d>& T_world_cam, const SearchRegion& region, LocateResult& result);
+
   LocateParams params_;
-  PointCloud cloud_;
+  DepthImage coarse_depth_;  // every decimation-th pixel of the depth frame
+  PointCloud cloud_;         // the full-resolution cloud (decimation 1) or the decimated one
+  segment::PlaneRemovalResult removal_;
+  segment::Clusters clusters_, pieces_;
 };
 
 // One cluster's box on a plane: what locate() does per cluster, exposed for callers that segment
 // themselves. `indices` must be valid points of `cloud`.
 LocatedObject box_on_plane(const PointCloud& cloud, const segment::Indices& indices, const segment::Plane& plane,
+                           const LocateParams& params);
+// The same from the cluster's points themselves (camera frame); indices are left empty.
+LocatedObject box_on_plane(const std::vector<Eigen::Vector3f>& points, const segment::Plane& plane,
                            const LocateParams& params);
 
 }  // namespace pose6d

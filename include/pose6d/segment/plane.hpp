@@ -94,6 +94,8 @@ struct PlaneRemovalResult {
 // InvalidArgument when distance_m is not finite and >= 0, max_height_m is NaN or < distance_m,
 // the plane's normal is not a finite unit vector, or threads < 1.
 PlaneRemovalResult remove_plane(const PointCloud& cloud, const Plane& plane, const PlaneRemovalParams& params = {});
+// The same into `out`, reusing its buffers (a frame loop).
+void remove_plane(const PointCloud& cloud, const Plane& plane, const PlaneRemovalParams& params, PlaneRemovalResult& out);
 void remove_plane(const PointCloud& cloud, const Indices& indices, const Plane& plane,
                   const PlaneRemovalParams& params, PlaneRemovalResult& out);
 
