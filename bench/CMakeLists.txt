@@ -15,7 +15,7 @@ file(GLOB eval_sources CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/eval_*.cpp
 foreach(source IN LISTS eval_sources)
   get_filename_component(name "${source}" NAME_WE)
   add_executable(${name} "${source}")
-  target_link_libraries(${name} PRIVATE pose6d)
+  target_link_libraries(${name} PRIVATE pose6d nlohmann_json::nlohmann_json)
   target_compile_options(${name} PRIVATE ${POSE6D_WARNINGS})
   set_target_properties(${name} PROPERTIES RUNTIME_OUTPUT_DIRECTORY "${CMAKE_BINARY_DIR}/bench")
 endforeach()

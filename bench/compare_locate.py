@@ -15,10 +15,9 @@ The pipeline of issue 4 (and seed 000 Algorithm 3) up to the largest cluster:
     (SACMODEL_PLANE, SAC_RANSAC, 1000 iterations, 1 cm, PCL's default coefficient refit),
     ExtractIndices negative (drop the plane's 1 cm inliers), EuclideanClusterExtraction (2 cm, min
     10 points, search::KdTree), largest cluster, its centroid; 1 warm-up call per frame.
-  pose6d: `pose6d locate --depth F --camera C --json`, the same up to the cluster and the box pose
-    on top; its time is the total_ms it reports (its own in-process timing of one locate, from the
-    decoded image to the poses). Each repetition is a fresh process, so pose6d's time is a cold one
-    (first touch of its buffers included), while the peers' are warm.
+  pose6d: bench/eval_locate_frames, PlaneLocator::locate with the standard preset (what
+    `pose6d locate` runs): the same up to the cluster and the box pose on top, from the decoded
+    16-bit image to the poses; one locator for all frames, 1 warm-up call per frame, as for the peers.
 Each time is the median over --reps repetitions per frame, then the median over the frames.
 
 Accuracy: distance from the estimated centre (pose6d: the first object's T_cam_obj translation, the
@@ -26,6 +25,9 @@ box centre; Open3D, PCL: the largest cluster's centroid, which sees only the vis
 only approximate it) to the true centre in the camera frame: the model's bounding-box centre
 (models_info min + size / 2) moved by the ground-truth pose; the demo box's is 40 mm above its base.
 The median over the frames where the method found something (failures are counted).
+
+Run it on one idle core for the figures of docs/benchmarks.md (Open3D would otherwise use both cores
+for some stages): taskset -c 1 /usr/bin/python3 bench/compare_locate.py
 
 Usage: bench/compare_locate.py [--build build] [--reps 5]
 The last line is one JSON object: pose6d_ms, open3d_ms, pcl_ms (medians), their ratios to
@@ -84,18 +86,16 @@ def make_frames(cli, tmp):
     return frames
 
 
-def pose6d_locate(cli, depth_path, camera_path, reps):
-    """(median total_ms over reps runs of `pose6d locate --json`, first object's centre or None)."""
+def pose6d_locate(exe, frames, reps):
+    """([median ms per frame], [first object's centre or None per frame]) from one eval_locate_frames call."""
     import numpy as np
 
-    times, centre = [], None
-    for _ in range(reps):
-        out = json.loads(subprocess.run([cli, "locate", "--depth", depth_path, "--camera", camera_path, "--json"],
-                                        check=True, capture_output=True, text=True).stdout)
-        times.append(out["timings_ms"]["total"])
-        centre = (np.array([row[3] for row in out["objects"][0]["T_cam_obj"][:3]])
-                  if out["status"] == "ok" and out["objects"] else None)
-    return statistics.median(times), centre
+    args = [exe, "--reps", str(reps), "--warmup", "1"]
+    for _, depth, camera, _ in frames:
+        args += [depth, camera]
+    out = json.loads(subprocess.run(args, check=True, capture_output=True, text=True).stdout)
+    return ([f["median_ms"] for f in out["frames"]],
+            [np.array(f["centre"]) if f["centre"] is not None else None for f in out["frames"]])
 
 
 def open3d_locate(depth_path, camera_path, reps):
@@ -159,8 +159,10 @@ def main():
     with tempfile.TemporaryDirectory() as tmp:
         frames = make_frames(cli, tmp)
         results = {"pose6d": [], "open3d": [], "pcl": []}  # per method: [(ms, centre or None)] per frame
+        pose6d_ms, pose6d_centres = pose6d_locate(os.path.join(args.build, "bench", "eval_locate_frames"), frames,
+                                                  args.reps)
+        results["pose6d"] = list(zip(pose6d_ms, pose6d_centres))
         for _, depth, camera, _ in frames:
-            results["pose6d"].append(pose6d_locate(cli, depth, camera, args.reps))
             results["open3d"].append(open3d_locate(depth, camera, args.reps))
         pcl_version = None
         if have_pcl:
