@@ -1,11 +1,11 @@
 // pose6d synth: a synthetic RGB-D dataset with exact ground truth, in BOP format.
-#include <chrono>
 #include <cstdint>
 #include <cstdio>
 #include <memory>
 #include <string>
 
 #include "commands.hpp"
+#include "progress.hpp"
 #include "pose6d/core/error.hpp"
 #include "pose6d/io/camera_json.hpp"
 #include "pose6d/synth/dataset.hpp"
@@ -29,18 +29,6 @@ struct SynthOptions {
   std::string camera = "d435";
   bool no_rgb = false;
 };
-
-// "[#########...........]  45/100 images  3.1 s" on one line of stderr, redrawn in place.
-void draw_progress(const synth::SynthProgress& p, std::chrono::steady_clock::time_point start) {
-  constexpr int kWidth = 30;
-  const int filled = p.images_total > 0 ? kWidth * p.images_done / p.images_total : kWidth;
-  std::string bar(static_cast<std::size_t>(filled), '#');
-  bar.append(static_cast<std::size_t>(kWidth - filled), '.');
-  const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-  std::fprintf(stderr, "\rsynth [%s] %d/%d images  %.1f s", bar.c_str(), p.images_done, p.images_total, s);
-  if (p.images_done == p.images_total) std::fprintf(stderr, "\n");
-  std::fflush(stderr);
-}
 
 void run_synth(const SynthOptions& o) {
   synth::SynthParams params;
@@ -71,9 +59,9 @@ void run_synth(const SynthOptions& o) {
     models = synth::load_model_directory(o.objects, dir);
   }
 
-  const auto start = std::chrono::steady_clock::now();
+  const ProgressBar progress("synth", params.scenes * params.images_per_scene, "images");
   const synth::SynthSummary s = synth::write_synthetic_dataset(
-      o.out, models, params, [start](const synth::SynthProgress& p) { draw_progress(p, start); });
+      o.out, models, params, [&progress](const synth::SynthProgress& p) { progress.update(p.images_done); });
 
   std::printf("pose6d synth: wrote a BOP dataset to %s (split '%s')\n", s.root.c_str(), params.split.c_str());
   std::printf("  %d scene(s) x %d image(s), %dx%d, layout %s, sensor %s, seed %llu\n", s.scenes, o.images,
