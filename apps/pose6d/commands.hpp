@@ -2,6 +2,11 @@
 // Each subcommand of the pose6d CLI registers itself on the app. The commands parse options, call
 // the library and print; they hold no algorithm.
 #include <CLI/CLI.hpp>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "pose6d/estimate/plane_locator.hpp"
 
 namespace pose6d::cli {
 
@@ -12,5 +17,19 @@ void add_eval_command(CLI::App& app);
 void add_synth_command(CLI::App& app);
 void add_render_command(CLI::App& app);
 void add_locate_command(CLI::App& app);
+void add_estimate_command(CLI::App& app);
+
+// "a,b,c" -> numbers; n > 0 requires exactly n of them. Throws InvalidArgument naming the option.
+std::vector<double> parse_numbers(const std::string& text, std::size_t n, const char* option);
+
+// The plane locator's options, shared by locate and estimate (cmd_locate.cpp).
+struct LocatorOptions {
+  std::string size;  // "L,W" metres
+  double plane_threshold = 0.01, eps = 0.02;
+  int iterations = 1000, min_points = 50;
+  std::uint64_t seed = 0;
+};
+void add_locator_options(CLI::App* cmd, LocatorOptions& options);
+LocateParams locator_params(const LocatorOptions& options);
 
 }  // namespace pose6d::cli
