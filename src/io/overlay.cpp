@@ -97,6 +97,25 @@ void label(cv::Mat& m, const std::string& text, cv::Point at, const cv::Scalar& 
   cv::putText(m, text, at, cv::FONT_HERSHEY_SIMPLEX, 0.5, colour, 1, cv::LINE_AA);
 }
 
+// Box numbers: each written above its box, moved further up while it would cover one written before.
+class Numbers {
+ public:
+  void write(cv::Mat& m, const std::string& text, cv::Point at, const cv::Scalar& colour) {
+    int baseline = 0;
+    const cv::Size size = cv::getTextSize(text, cv::FONT_HERSHEY_SIMPLEX, 0.5, 3, &baseline);
+    cv::Rect box(at.x, at.y - size.height, size.width, size.height + baseline);
+    for (int tries = 0; tries < 8 && overlaps(box); ++tries) box.y -= size.height + 4;
+    placed_.push_back(box);
+    label(m, text, {box.x, box.y + size.height}, colour);
+  }
+
+ private:
+  bool overlaps(const cv::Rect& r) const {
+    return std::any_of(placed_.begin(), placed_.end(), [&r](const cv::Rect& p) { return (p & r).area() > 0; });
+  }
+  std::vector<cv::Rect> placed_;
+};
+
 }  // namespace
 
 std::array<Eigen::Vector3d, 8> box_corners(const OverlayBox& box) {
@@ -150,6 +169,7 @@ void draw_boxes(ColorImage& image, const CameraIntrinsics& camera, const std::ve
     for (const auto& e : kEdges) line3d(m, camera, corners[e[0]], corners[e[1]], colour, style.thickness_px);
   }
   // Axes and numbers after every box, so no box hides another's axes.
+  Numbers numbers;
   for (std::size_t k = 0; k < boxes.size(); ++k) {
     const OverlayBox& box = boxes[k];
     const Eigen::Vector3d o = box.T_cam_obj.translation();
@@ -168,8 +188,8 @@ void draw_boxes(ColorImage& image, const CameraIntrinsics& camera, const std::ve
       if (!top || p.y() < top->y()) top = p;
     }
     if (top && top->allFinite() && std::abs(top->x()) < 1e6 && std::abs(top->y()) < 1e6) {
-      label(m, std::to_string(k + 1), pixel(*top + Eigen::Vector2d(-4.0, -6.0 - style.thickness_px)),
-            scalar(object_colour(k)));
+      numbers.write(m, std::to_string(k + 1), pixel(*top + Eigen::Vector2d(-4.0, -6.0 - style.thickness_px)),
+                    scalar(object_colour(k)));
     }
   }
 }
@@ -315,13 +335,14 @@ ColorImage render_cloud_view(const PointCloud& cloud, const std::vector<std::uin
       }
     }
   }
+  Numbers numbers;
   for (std::size_t k = 0; k < boxes.size(); ++k) {
     Eigen::Vector2d top(0, std::numeric_limits<double>::infinity());
     for (const Eigen::Vector3d& c : corners[k]) {
       const Eigen::Vector2d p = to_pixel(c);
       if (p.y() < top.y()) top = p;
     }
-    label(m, std::to_string(k + 1), pixel(top + Eigen::Vector2d(-4.0, -6.0)), scalar(object_colour(k)));
+    numbers.write(m, std::to_string(k + 1), pixel(top + Eigen::Vector2d(-4.0, -6.0)), scalar(object_colour(k)));
   }
   if (params.scale_bar) {
     // The longest of 1 cm, 5 cm, 10 cm, 50 cm, 1 m, 5 m that takes at most a quarter of the width.
