@@ -11,9 +11,13 @@
 #include <vector>
 
 #include "pose6d/core/rotation.hpp"
+#include "pose6d/geometry/depth_projection.hpp"
+#include "pose6d/io/camera_json.hpp"
+#include "pose6d/io/cloud_io.hpp"
 #include "pose6d/io/image_io.hpp"
 #include "pose6d/io/overlay.hpp"
 #include "pose6d/refine/pose_filter.hpp"
+#include "pose6d/synth/box_scene.hpp"
 #include "test_support.hpp"
 
 using namespace pose6d;
@@ -51,13 +55,21 @@ Eigen::Isometry3d nearer(const Eigen::Isometry3d& pose, const Eigen::Isometry3d&
              : pose;
 }
 
-// One demo frame and one synthetic 3-frame scene (a camera per frame: three different poses of
+// One box frame and one synthetic 3-frame scene (a camera per frame: three different poses of
 // the same object), made once for the suite.
 class LocateCli : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
     dir_ = std::make_unique<TempDir>();
-    ASSERT_EQ(run_cli("demo --out " + dir_->file("demo")).exit_code, 0);
+    // The analytic 200 x 120 x 80 mm box on a floor (what the first demo showed), written here so
+    // that these tests do not depend on what `pose6d demo` shows.
+    const synth::BoxScene scene = synth::make_box_scene();
+    fs::create_directory(dir_->file("demo"));
+    io::write_png16(dir_->file("demo/depth.png"), scene.depth);
+    io::write_camera_json(dir_->file("demo/camera.json"), CameraIntrinsics::realsense_d435());
+    PointCloud packed;
+    depth_to_points(scene.depth, CameraIntrinsics::realsense_d435(), {}, packed);
+    io::write_point_cloud(dir_->file("demo/cloud.ply"), packed);
     const auto s = run_cli("synth --out " + dir_->file("synth") + " --scenes 1 --images 3 --objects-per-scene 1 --sensor d435");
     ASSERT_EQ(s.exit_code, 0) << s.output;
   }
