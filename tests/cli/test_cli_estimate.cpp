@@ -1,0 +1,146 @@
+// pose6d estimate end to end: synth -> estimate -> eval, the object-id rules, bad inputs.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <memory>
+#include <nlohmann/json.hpp>
+#include <string>
+
+#include "pose6d/io/bop.hpp"
+#include "test_support.hpp"
+
+using namespace pose6d;
+using pose6d::test::expect_contains;
+using pose6d::test::read_text;
+using pose6d::test::run_cli;
+using pose6d::test::TempDir;
+
+namespace fs = std::filesystem;
+
+namespace {
+
+// One synthetic scene of five D435 frames of one object on a table, made once for the suite.
+class EstimateCli : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    dir_ = std::make_unique<TempDir>();
+    const auto s = run_cli("synth --out " + dataset() + " --scenes 1 --images 5 --objects-per-scene 1 --sensor d435");
+    ASSERT_EQ(s.exit_code, 0) << s.output;
+  }
+  static void TearDownTestSuite() { dir_.reset(); }
+  static std::string dataset() { return dir_->file("D"); }
+  static std::string file(const std::string& name) { return dir_->file(name); }
+  static std::unique_ptr<TempDir> dir_;
+};
+std::unique_ptr<TempDir> EstimateCli::dir_;
+
+}  // namespace
+
+TEST_F(EstimateCli, HelpTeachesTheRulesWithAnExample) {
+  const auto r = run_cli("estimate --help");
+  EXPECT_EQ(r.exit_code, 0);
+  for (const char* part : {"Example: pose6d estimate", "--obj-id", "--scenes", "--images", "--split", "--size", "mm",
+                           "largest", "box centre", "bounding-box"})
+    expect_contains(r.output, part);
+  expect_contains(run_cli("--help").output, "estimate");
+}
+
+TEST_F(EstimateCli, SynthEstimateEvalEndToEnd) {
+  TempDir out;
+  const auto est = run_cli("estimate --dataset " + dataset() + " --method locate --out " + out.file("r.csv"));
+  ASSERT_EQ(est.exit_code, 0) << est.output;
+  expect_contains(est.output, "5/5 frames");  // the progress bar's last state
+  expect_contains(est.output, "5 frame(s) of 1 scene(s), 5 with an object");
+  expect_contains(est.output, "wrote 5 result row(s)");
+
+  const std::vector<io::BopResult> rows = io::read_results_csv(out.file("r.csv"));
+  const std::vector<io::Target> targets = io::read_targets(dataset() + "/test_targets_bop19.json");
+  ASSERT_EQ(rows.size(), targets.size());
+  for (std::size_t i = 0; i < rows.size(); ++i) {
+    EXPECT_EQ(rows[i].scene_id, targets[i].scene_id);
+    EXPECT_EQ(rows[i].im_id, targets[i].im_id);
+    EXPECT_EQ(rows[i].obj_id, targets[i].obj_id);  // the only target of its image
+    EXPECT_GT(rows[i].score, 0.0);
+    EXPECT_LE(rows[i].score, 1.0);
+    EXPECT_GT(rows[i].time_s, 0.0);
+    EXPECT_LT(rows[i].time_s, 1.0);
+    EXPECT_GT(rows[i].t_mm.z(), 300.0);  // millimetres, in front of the camera
+    EXPECT_NEAR(rows[i].R.determinant(), 1.0, 1e-6);
+  }
+
+  // pose6d eval reads it. It scores against models_eval/, which BOP datasets ship and pose6d synth
+  // does not write yet; its models are exact, so they serve as the evaluation models.
+  if (!fs::exists(dataset() + "/models_eval")) {
+    fs::copy(dataset() + "/models", dataset() + "/models_eval", fs::copy_options::recursive);
+  }
+  const auto eval = run_cli("eval --dataset " + dataset() + " --results " + out.file("r.csv") + " --out " + out.file("E"));
+  ASSERT_EQ(eval.exit_code, 0) << eval.output;
+  expect_contains(eval.output, "rows 5 (evaluated 5), targets 5");
+  const nlohmann::json scores = nlohmann::json::parse(read_text(out.file("E/scores.json")));
+  EXPECT_EQ(scores["counts"]["rows_evaluated"], 5);
+  EXPECT_TRUE(scores["warnings"].empty()) << scores["warnings"].dump();
+  double mean_time = 0;
+  for (const auto& row : rows) mean_time += row.time_s / static_cast<double>(rows.size());
+  EXPECT_NEAR(scores["bop19_average_time_per_image"].get<double>(), mean_time, 1e-9);
+  const double ar = scores["bop19_average_recall"].get<double>();
+  EXPECT_GE(ar, 0.0);
+  EXPECT_LE(ar, 1.0);
+  // Millimetres went in as millimetres: the box centre is found within centimetres, whatever the
+  // model frame's rotation caveat (a metre/millimetre slip would be ~600 mm off).
+  EXPECT_LT(scores["overall"]["median_translation_error_m"].get<double>(), 0.1);
+}
+
+TEST_F(EstimateCli, ObjIdScenesAndImagesSelectTheRows) {
+  TempDir out;
+  // --obj-id 7 (the scene's object): one row per image, as the targets ask; --images picks two.
+  const auto seven = run_cli("estimate --dataset " + dataset() + " --obj-id 7 --scenes 0 --images 0,3 -q --out " + out.file("a.csv"));
+  ASSERT_EQ(seven.exit_code, 0) << seven.output;
+  const auto a = io::read_results_csv(out.file("a.csv"));
+  ASSERT_EQ(a.size(), 2u);
+  EXPECT_EQ(a[0].im_id, 0);
+  EXPECT_EQ(a[1].im_id, 3);
+  for (const auto& row : a) EXPECT_EQ(row.obj_id, 7);
+  // An object the targets do not ask for in these images gets no rows.
+  const auto other = run_cli("estimate --dataset " + dataset() + " --obj-id 3 -q --out " + out.file("b.csv"));
+  ASSERT_EQ(other.exit_code, 0) << other.output;
+  EXPECT_TRUE(io::read_results_csv(out.file("b.csv")).empty());
+  expect_contains(other.output, "wrote 0 result row(s)");
+  // Without a targets file: every image, the largest object as --obj-id; without --obj-id an error.
+  fs::create_directory(out.file("D"));
+  for (const auto& entry : fs::directory_iterator(dataset()))
+    if (entry.path().filename() != "test_targets_bop19.json")
+      fs::create_symlink(entry.path(), out.path() / "D" / entry.path().filename());
+  const auto untargeted = run_cli("estimate --dataset " + out.file("D") + " --obj-id 2 -q --out " + out.file("c.csv"));
+  ASSERT_EQ(untargeted.exit_code, 0) << untargeted.output;
+  const auto c = io::read_results_csv(out.file("c.csv"));
+  EXPECT_EQ(c.size(), 5u);
+  for (const auto& row : c) EXPECT_EQ(row.obj_id, 2);
+  const auto unknown = run_cli("estimate --dataset " + out.file("D") + " -q --out " + out.file("d.csv"));
+  EXPECT_EQ(unknown.exit_code, 1) << unknown.output;
+  expect_contains(unknown.output, "test_targets_bop19.json");
+  expect_contains(unknown.output, "--obj-id");
+}
+
+TEST_F(EstimateCli, BadInputsAreNamedErrors) {
+  TempDir out;
+  const auto method = run_cli("estimate --dataset " + dataset() + " --method icp --out " + out.file("r.csv"));
+  EXPECT_EQ(method.exit_code, 1) << method.output;
+  expect_contains(method.output, "--method 'icp'");
+  expect_contains(method.output, "locate");
+  const auto missing = run_cli("estimate --dataset " + out.file("nowhere") + " --out " + out.file("r.csv"));
+  EXPECT_NE(missing.exit_code, 0);
+  expect_contains(missing.output, "nowhere");
+  const auto not_bop = run_cli("estimate --dataset " + out.path().string() + " --obj-id 1 --out " + out.file("r.csv"));
+  EXPECT_EQ(not_bop.exit_code, 1) << not_bop.output;
+  expect_contains(not_bop.output, out.path().string());
+  const auto scene = run_cli("estimate --dataset " + dataset() + " --scenes 9 --out " + out.file("r.csv"));
+  EXPECT_EQ(scene.exit_code, 1) << scene.output;
+  expect_contains(scene.output, "no scene 9");
+  const auto images = run_cli("estimate --dataset " + dataset() + " --images 77 --out " + out.file("r.csv"));
+  EXPECT_EQ(images.exit_code, 1) << images.output;
+  expect_contains(images.output, "no frames");
+  const auto bad_list = run_cli("estimate --dataset " + dataset() + " --images 1,x --out " + out.file("r.csv"));
+  EXPECT_EQ(bad_list.exit_code, 1) << bad_list.output;
+  expect_contains(bad_list.output, "--images");
+  EXPECT_FALSE(fs::exists(out.file("r.csv")));
+}
