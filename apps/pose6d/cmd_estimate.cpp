@@ -52,20 +52,26 @@ struct FrameTask {
   std::vector<std::pair<int, int>> targets;  // (obj_id, inst_count), in the targets file's order
 };
 
+// The frame's depth image (.png, .tif or .tiff); "" when there is none.
 std::string depth_path(const io::BopDataset& dataset, const std::string& split, int scene_id, int im_id) {
   for (const char* ext : {".png", ".tif", ".tiff"}) {
     const std::string p = dataset.image_path(split, scene_id, "depth", im_id, ext);
     if (fs::is_regular_file(p)) return p;
   }
-  throw IoError(dataset.image_path(split, scene_id, "depth", im_id), "no depth image (.png, .tif) for scene " +
-                                                                         std::to_string(scene_id) + " image " +
-                                                                         std::to_string(im_id));
+  return "";
 }
+
+struct FrameList {
+  std::vector<FrameTask> frames;
+  std::vector<std::string> without_depth;  // selected images whose depth image is missing: skipped
+};
 
 // The frames to run on: with a targets file, its images (the BOP protocol); otherwise every image of
 // scene_camera.json. --scenes and --images select from those.
-std::vector<FrameTask> list_frames(const io::BopDataset& dataset, const EstimateOptions& o,
-                                   const std::optional<std::vector<io::Target>>& targets) {
+// Images without a depth image are left out (and listed): a partial copy of a dataset still runs,
+// and eval counts their targets as missed.
+FrameList list_frames(const io::BopDataset& dataset, const EstimateOptions& o,
+                      const std::optional<std::vector<io::Target>>& targets) {
   const std::vector<int> split_scenes = dataset.scene_ids(o.split);
   if (split_scenes.empty()) throw IoError(dataset.root + "/" + o.split, "no scene folders (6-digit names) in this split");
   const std::set<int> want_scenes = parse_ids(o.scenes, "--scenes");
@@ -79,7 +85,7 @@ std::vector<FrameTask> list_frames(const io::BopDataset& dataset, const Estimate
   size_source.width = size_source.height = 0;
   if (fs::is_regular_file(dataset.camera_path())) size_source = io::read_camera_json(dataset.camera_path());
 
-  std::vector<FrameTask> frames;
+  FrameList list;
   for (int scene_id : split_scenes) {
     if (!want_scenes.empty() && want_scenes.count(scene_id) == 0) continue;
     const std::map<int, io::SceneCamera> cameras = io::read_scene_camera(dataset.scene_camera_path(o.split, scene_id));
@@ -104,16 +110,24 @@ std::vector<FrameTask> list_frames(const io::BopDataset& dataset, const Estimate
       f.camera.height = size_source.height;
       f.depth_path = depth_path(dataset, o.split, scene_id, im_id);
       f.targets = image_targets;
-      frames.push_back(std::move(f));
+      if (f.depth_path.empty()) {
+        list.without_depth.push_back(dataset.image_path(o.split, scene_id, "depth", im_id));
+      } else {
+        list.frames.push_back(std::move(f));
+      }
     }
   }
-  if (frames.empty()) {
+  if (list.frames.empty() && !list.without_depth.empty()) {
+    throw IoError(list.without_depth.front(), "no depth image (.png, .tif) for any of the " +
+                                                  std::to_string(list.without_depth.size()) + " selected image(s)");
+  }
+  if (list.frames.empty()) {
     throw InvalidArgument(dataset.root + ": no frames to run on in split '" + o.split + "'" +
                           (o.scenes.empty() ? "" : " with --scenes " + o.scenes) +
                           (o.images.empty() ? "" : " and --images " + o.images) +
                           (targets ? " among the targets" : ""));
   }
-  return frames;
+  return list;
 }
 
 // Bounding-box volume of each model (models_info.json), to match located boxes to target objects.
@@ -208,7 +222,12 @@ void run_estimate(const EstimateOptions& o) {
                           " is missing, so which object each frame shows is unknown: give --obj-id K (the locator "
                           "reports the largest object as obj K)");
   }
-  const std::vector<FrameTask> frames = list_frames(dataset, o, targets);
+  const FrameList list = list_frames(dataset, o, targets);
+  const std::vector<FrameTask>& frames = list.frames;
+  if (!list.without_depth.empty()) {
+    std::fprintf(stderr, "pose6d estimate: warning: %zu selected image(s) have no depth image and are skipped (first: %s)\n",
+                 list.without_depth.size(), list.without_depth.front().c_str());
+  }
   const std::map<int, double> volumes = model_volumes(dataset);
   PlaneLocator locator(locator_params(o.locator));
 
@@ -242,6 +261,7 @@ void run_estimate(const EstimateOptions& o) {
   std::printf("pose6d estimate: method %s on %s (split '%s'): %zu frame(s) of %zu scene(s), %d with an object", o.method.c_str(),
               dataset.root.c_str(), o.split.c_str(), frames.size(), scenes.size(), with_object);
   for (const auto& [reason, count] : reasons) std::printf(", %d %s", count, reason.c_str());
+  if (!list.without_depth.empty()) std::printf("; %zu image(s) without depth skipped", list.without_depth.size());
   std::printf("\n  wrote %zu result row(s) to %s (objects as %s)\n", rows.size(), o.out.c_str(),
               o.obj_id > 0 ? ("obj " + std::to_string(o.obj_id)).c_str() : "the targets' objects, largest first");
   std::printf("  median per frame: locate %.2f ms, reading the depth %.2f ms; total %.2f s\n", median(locate_ms),

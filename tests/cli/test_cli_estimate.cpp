@@ -144,3 +144,21 @@ TEST_F(EstimateCli, BadInputsAreNamedErrors) {
   expect_contains(bad_list.output, "--images");
   EXPECT_FALSE(fs::exists(out.file("r.csv")));
 }
+
+TEST_F(EstimateCli, ImagesWithoutDepthAreSkippedAndCountedButNoneAtAllIsAnError) {
+  TempDir out;
+  fs::copy(dataset(), out.file("D"), fs::copy_options::recursive);
+  fs::remove(out.file("D/test/000000/depth/000002.png"));
+  const auto r = run_cli("estimate --dataset " + out.file("D") + " -q --out " + out.file("r.csv"));
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  expect_contains(r.output, "1 image(s) without depth skipped");
+  expect_contains(r.output, "000002.png");  // the warning names the first one
+  const auto rows = io::read_results_csv(out.file("r.csv"));
+  EXPECT_EQ(rows.size(), 4u);
+  for (const auto& row : rows) EXPECT_NE(row.im_id, 2);
+  fs::remove_all(out.file("D/test/000000/depth"));
+  const auto none = run_cli("estimate --dataset " + out.file("D") + " -q --out " + out.file("s.csv"));
+  EXPECT_EQ(none.exit_code, 1) << none.output;
+  expect_contains(none.output, "depth/000000.png");
+  expect_contains(none.output, "no depth image");
+}
