@@ -29,6 +29,7 @@
 #include <vector>
 
 #include "pose6d/estimate/plane_locator.hpp"
+#include "pose6d/evaluate/box_error.hpp"
 #include "pose6d/synth/dataset.hpp"
 #include "pose6d/synth/object_model.hpp"
 #include "pose6d/synth/primitives.hpp"
@@ -55,31 +56,6 @@ double quantile(std::vector<double> v, double q) {
   if (v.empty()) return std::nan("");
   std::sort(v.begin(), v.end());
   return v[std::min(v.size() - 1, static_cast<std::size_t>(q * static_cast<double>(v.size())))];
-}
-
-// The box's footprint on the table: of the model's three axes, the two lying in the plane, the
-// longer first (its direction in the camera frame and its extent).
-struct TrueFootprint {
-  Eigen::Vector3d length_axis;
-  double length = 0, width = 0;
-};
-
-TrueFootprint true_footprint(const Eigen::Isometry3d& T_cam_obj, const Eigen::Vector3d& size, const Eigen::Vector3d& up) {
-  int vertical = 0;
-  for (int a = 1; a < 3; ++a)
-    if (std::abs(T_cam_obj.linear().col(a).dot(up)) > std::abs(T_cam_obj.linear().col(vertical).dot(up))) vertical = a;
-  const int a = (vertical + 1) % 3, b = (vertical + 2) % 3;
-  const int longer = size[a] >= size[b] ? a : b, shorter = longer == a ? b : a;
-  return {T_cam_obj.linear().col(longer), size[longer], size[shorter]};
-}
-
-double yaw_error_deg(const Eigen::Vector3d& est_x, const TrueFootprint& gt, const Eigen::Vector3d& up) {
-  const Eigen::Vector3d e = (est_x - est_x.dot(up) * up).normalized();
-  const Eigen::Vector3d g = (gt.length_axis - gt.length_axis.dot(up) * up).normalized();
-  double angle = std::atan2(e.cross(g).dot(up), e.dot(g)) * kDeg;  // (-180, 180]
-  const double period = std::abs(gt.length - gt.width) < 1e-4 ? 90.0 : 180.0;
-  angle = std::fmod(std::abs(angle), period);
-  return std::min(angle, period - angle);
 }
 
 struct Method {
@@ -147,7 +123,7 @@ int main(int argc, char** argv) {
     if (frame.gt.empty()) continue;
     const Eigen::Isometry3d& T_cam_obj = frame.gt[0].T_cam_obj;
     const Eigen::Vector3d up = frame.T_world_cam.linear().transpose() * Eigen::Vector3d::UnitZ();  // table normal, camera frame
-    const TrueFootprint gt = true_footprint(T_cam_obj, size, up);
+    const RestingFootprint gt = resting_footprint(T_cam_obj, size, up);
 
     for (std::size_t k = 0; k < methods.size(); ++k) {
       LocateParams p = methods[k].params;
@@ -171,7 +147,7 @@ int main(int argc, char** argv) {
       e.centre_mm.push_back(d.norm() * 1000.0);
       e.vertical_mm.push_back(d.dot(up) * 1000.0);
       e.planar_mm.push_back((d - d.dot(up) * up).norm() * 1000.0);
-      e.yaw_deg.push_back(yaw_error_deg(o.T_cam_obj.linear().col(0), gt, up));
+      e.yaw_deg.push_back(footprint_yaw_error_deg(o.T_cam_obj.linear().col(0), gt, up));
       e.normal_deg.push_back(std::acos(std::min(1.0, std::abs(r.plane.normal.cast<double>().dot(up)))) * kDeg);
     }
     if ((f + 1) % 20 == 0) std::fprintf(stderr, "\r%d / %d frames", f + 1, frames);

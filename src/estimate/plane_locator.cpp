@@ -219,6 +219,30 @@ LocatedObject box_on_plane(const PointCloud& cloud, const segment::Indices& indi
 }
 
 namespace {
+void trim_extents(const std::vector<Eigen::Vector2f>& points, float fraction, Footprint& f) {
+  if (points.size() < 8 || fraction <= 0.0f) return;
+  const float c = std::cos(f.yaw), s = std::sin(f.yaw);
+  std::vector<float> u(points.size()), v(points.size());
+  for (std::size_t i = 0; i < points.size(); ++i) {
+    u[i] = c * points[i].x() + s * points[i].y();
+    v[i] = -s * points[i].x() + c * points[i].y();
+  }
+  const auto range = [fraction](std::vector<float>& x) {
+    const auto lo = static_cast<std::ptrdiff_t>(fraction * static_cast<float>(x.size()));
+    const auto hi = static_cast<std::ptrdiff_t>(x.size()) - 1 - lo;
+    std::nth_element(x.begin(), x.begin() + lo, x.end());
+    const float a = x[static_cast<std::size_t>(lo)];
+    std::nth_element(x.begin(), x.begin() + hi, x.end());
+    return std::make_pair(a, x[static_cast<std::size_t>(hi)]);
+  };
+  const auto [u0, u1] = range(u);
+  const auto [v0, v1] = range(v);
+  const float mu = (u0 + u1) / 2, mv = (v0 + v1) / 2;
+  f.centre = {c * mu - s * mv, s * mu + c * mv};
+  f.length = u1 - u0;
+  f.width = v1 - v0;
+}
+
 // See LocateParams::top_window_m. Reorders `heights`.
 float top_height(std::vector<float>& heights, const LocateParams& params) {
   const std::size_t q = std::min(heights.size() - 1, static_cast<std::size_t>(params.height_quantile * static_cast<float>(heights.size())));
@@ -261,7 +285,12 @@ LocatedObject box_on_plane(const std::vector<Eigen::Vector3f>& points, const seg
     const float width = std::min(params.size_m->x(), params.size_m->y());
     f = fit_footprint_with_size(footprint_points, length, width, params.sweep);
   } else {
+    // The minimum-area rectangle gives the yaw; its extents are those of the hull, which the few
+    // flying pixels and noisy edge points a depth sensor leaves around an object inflate (by
+    // 10-15 mm on D435 boxes). Measure the extents as the 0.5-99.5 % range along the rectangle's
+    // axes instead, centred on it.
     f = fit_footprint_min_area(footprint_points);
+    trim_extents(footprint_points, params.extent_trim_fraction, f);
   }
   object.height = top_height(heights, params);
   object.length = f.length;

@@ -2,10 +2,17 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <vector>
 
 #include "pose6d/core/error.hpp"
+#include "pose6d/evaluate/box_error.hpp"
+#include "pose6d/geometry/depth_projection.hpp"
 #include "pose6d/synth/box_scene.hpp"
+#include "pose6d/synth/dataset.hpp"
+#include "pose6d/synth/object_model.hpp"
+#include "pose6d/synth/primitives.hpp"
 
 using namespace pose6d;
 
@@ -80,4 +87,120 @@ TEST(PlaneLocator, RoiRestrictsTheSearch) {
   SearchRegion bad;
   bad.mask = &small;
   EXPECT_THROW(locator.locate(scene.depth, p.camera, std::nullopt, bad), InvalidArgument);
+}
+
+TEST(PlaneLocator, DecimationKeepsThePoseAndTheFullResolutionPixels) {
+  // Segmenting every 2nd pixel and taking the pose from the clusters' full-resolution pixels gives
+  // the pose of the full-resolution run to within a millimetre and a tenth of a degree, and the
+  // object's pixels are those of the full frame (pixel indices of the 640 x 480 image) less the
+  // blocks on the silhouette whose own decimated pixel is background: a band up to step - 1 pixels
+  // wide. Every 4th pixel (the fast preset) loses 7 % of them here and moves the centre 1.2 mm.
+  synth::BoxSceneParams p;
+  p.box_yaw_rad = 0.7;
+  const synth::BoxScene scene = synth::make_box_scene(p);
+  LocateParams full_params;
+  full_params.decimation = 1;
+  const LocateResult full = PlaneLocator(full_params).locate(scene.depth, p.camera);
+  ASSERT_TRUE(full.ok()) << full.message;
+  for (int step : {2, 4}) {
+    LocateParams params;
+    params.decimation = step;
+    const LocateResult r = PlaneLocator(params).locate(scene.depth, p.camera);
+    ASSERT_TRUE(r.ok()) << r.message;
+    ASSERT_EQ(r.objects.size(), 1u);
+    const LocatedObject& a = r.objects[0];
+    const LocatedObject& b = full.objects[0];
+    const double scale = step == 2 ? 1.0 : 2.0;
+    EXPECT_LT((a.T_cam_obj.translation() - b.T_cam_obj.translation()).norm(), 0.001 * scale) << "step " << step;
+    EXPECT_LT(yaw_error_deg(a.T_cam_obj, b.T_cam_obj), 0.1 * scale) << "step " << step;
+    EXPECT_GT(static_cast<double>(a.points), (1.0 - 0.05 * scale) * static_cast<double>(b.points)) << "step " << step;
+    EXPECT_LE(a.points, b.points + b.points / 50) << "step " << step;
+    EXPECT_EQ(*std::max_element(a.indices.begin(), a.indices.end()) < 640u * 480u, true);
+    // The plane's points are reported at full resolution too.
+    EXPECT_NEAR(static_cast<double>(r.plane_indices.size()), static_cast<double>(full.plane_indices.size()),
+                0.01 * static_cast<double>(full.plane_indices.size()));
+  }
+}
+
+TEST(PlaneLocator, DepthAndOrganisedCloudAndReusedResultAgree) {
+  synth::BoxSceneParams p;
+  const synth::BoxScene scene = synth::make_box_scene(p);
+  PlaneLocator locator;
+  const LocateResult from_depth = locator.locate(scene.depth, p.camera);
+  const LocateResult from_cloud = locator.locate(depth_to_cloud(scene.depth, p.camera));
+  LocateResult reused;
+  locator.locate(scene.depth, p.camera, std::nullopt, {}, reused);
+  locator.locate(scene.depth, p.camera, std::nullopt, {}, reused);  // a second frame into the same result
+  for (const LocateResult* r : {&from_cloud, static_cast<const LocateResult*>(&reused)}) {
+    ASSERT_TRUE(r->ok()) << r->message;
+    ASSERT_EQ(r->objects.size(), from_depth.objects.size());
+    EXPECT_TRUE(r->objects[0].T_cam_obj.isApprox(from_depth.objects[0].T_cam_obj, 1e-5));
+    EXPECT_EQ(r->objects[0].indices, from_depth.objects[0].indices);
+    EXPECT_EQ(r->plane_indices, from_depth.plane_indices);
+  }
+  LocateParams no_plane_points;
+  no_plane_points.report_plane_points = false;
+  const LocateResult lean = PlaneLocator(no_plane_points).locate(scene.depth, p.camera);
+  EXPECT_TRUE(lean.plane_indices.empty());
+  EXPECT_TRUE(lean.objects[0].T_cam_obj.isApprox(from_depth.objects[0].T_cam_obj, 1e-9));
+}
+
+TEST(PlaneLocator, BadParametersAreErrors) {
+  for (int step : {0, -1, 17}) {
+    LocateParams p;
+    p.decimation = step;
+    EXPECT_THROW(PlaneLocator{p}, InvalidArgument) << step;
+  }
+  LocateParams p;
+  p.top_window_m = 0;
+  EXPECT_THROW(PlaneLocator{p}, InvalidArgument);
+  for (const LocateParams& preset : {LocateParams::fast(), LocateParams::standard(), LocateParams::accurate()})
+    EXPECT_NO_THROW(PlaneLocator{preset});
+}
+
+TEST(PlaneLocator, MeetsIssue4TargetsOnNoisyD435Boxes) {
+  // Twenty synthetic D435 frames (noise, holes, flying pixels) of one box of seed 001's sizes on a
+  // table, cameras 0.5-1.5 m away at 30-89 degrees pitch: the medians of issue 4's targets (centre
+  // <= 5 mm, yaw <= 1 degree, plane normal <= 0.5 degree), and the extents measured without a size
+  // within 5 mm. bench/eval_locate_synthetic measures the same on 200 frames per preset.
+  synth::SynthParams sp;
+  sp.tabletop.objects = 1;
+  sp.tabletop.distance_min_m = 0.5;
+  sp.tabletop.distance_max_m = 1.5;
+  sp.tabletop.pitch_min_rad = 30.0 * M_PI / 180;
+  sp.tabletop.pitch_max_rad = 89.0 * M_PI / 180;
+  sp.sensor.kind = synth::SensorKind::d435;
+  sp.render.shade = false;
+  sp.seed = 11;
+  std::vector<double> centre, yaw, normal, extent;
+  PlaneLocator locator;
+  LocateResult r;
+  for (int f = 0; f < 20; ++f) {
+    const auto kind = f % 2 ? synth::PrimitiveKind::cube : synth::PrimitiveKind::cuboid;
+    const synth::PrimitiveShape shape = synth::sample_primitive(kind, 500 + static_cast<std::uint64_t>(f));
+    std::vector<synth::ObjectModel> models;
+    models.push_back(synth::make_object_model(1, "box", synth::primitive_mesh(shape), synth::primitive_symmetries(shape)));
+    synth::FrameGenerator generator(models, sp);
+    synth::SynthFrame frame;
+    generator.make(f, 0, frame, false);
+    ASSERT_EQ(frame.gt.size(), 1u);
+    locator.locate(frame.depth, sp.camera, frame.T_world_cam, {}, r);
+    ASSERT_TRUE(r.ok()) << "frame " << f << ": " << r.message;
+    const Eigen::Vector3d up = frame.T_world_cam.linear().transpose() * Eigen::Vector3d::UnitZ();
+    const RestingFootprint truth = resting_footprint(frame.gt[0].T_cam_obj, models[0].info.size, up);
+    const LocatedObject& o = r.objects[0];
+    centre.push_back((o.T_cam_obj.translation() - frame.gt[0].T_cam_obj.translation()).norm());
+    yaw.push_back(footprint_yaw_error_deg(o.T_cam_obj.linear().col(0), truth, up));
+    normal.push_back(std::acos(std::min(1.0, std::abs(up.dot(r.plane.normal.cast<double>())))) * 180 / M_PI);
+    extent.push_back(std::max({std::abs(o.length - truth.length), std::abs(o.width - truth.width),
+                               std::abs(o.height - truth.height)}));
+  }
+  const auto median = [](std::vector<double> v) {
+    std::sort(v.begin(), v.end());
+    return 0.5 * (v[v.size() / 2 - 1] + v[v.size() / 2]);
+  };
+  EXPECT_LT(median(centre), 0.005);
+  EXPECT_LT(median(yaw), 1.0);
+  EXPECT_LT(median(normal), 0.5);
+  EXPECT_LT(median(extent), 0.005);
 }

@@ -55,6 +55,9 @@ struct LocateParams {
   // length and width". Unset: the minimum-area rectangle, with measured extents.
   std::optional<Eigen::Vector2f> size_m;
   YawSweepParams sweep;
+  // Without a size: the extents (and the centre) are the range of the points along the
+  // minimum-area rectangle's axes with this fraction cut off at each end (flying pixels).
+  float extent_trim_fraction = 0.005f;
   // The object's height above the plane: its top surface, the densest slab of top_window_m among
   // the points above half of the height_quantile-th height (the median of the slab's points). The
   // quantile alone sits about two noise sigmas above a noisy flat top (+2.6 mm median on D435 boxes).
