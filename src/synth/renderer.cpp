@@ -369,13 +369,33 @@ struct Renderer::Scratch {
     }
   }
 
-  // Colours the pixels that render() drew, once each, from the face ids the z-test left behind.
+  // What shading needs of one object, looked up once per frame rather than once per pixel.
+  struct ObjectShading {
+    const Eigen::Vector3d* vertices = nullptr;  // camera frame
+    const std::array<std::uint32_t, 3>* faces = nullptr;
+    const Rgb* vertex_colors = nullptr;  // null: flat
+    Eigen::Vector3f flat_color = Eigen::Vector3f::Zero();
+  };
+  std::vector<ObjectShading> shading;
+
+  // Colours the pixels that render() drew, once each, from the face ids the z-test left behind
+  // (deferred shading: hidden fragments cost nothing here).
   void shade(const CameraIntrinsics& camera, const std::vector<RenderObject>& objects,
              const std::optional<SupportPlane>& plane, double ambient, RenderedFrame& frame) {
     const int w = camera.width;
     const int h = camera.height;
     reshape(frame.color, w, h, 3);
     rays.update(camera);
+    shading.resize(objects.size());
+    for (std::size_t k = 0; k < objects.size(); ++k) {
+      const RenderObject& o = objects[k];
+      ObjectShading& s = shading[k];
+      s.vertices = camera_vertices[k].data();
+      s.faces = o.mesh->faces.data();
+      const bool flat = o.color || !o.mesh->has_colors();
+      s.vertex_colors = flat ? nullptr : o.mesh->colors.data();
+      s.flat_color = flat ? rgb_vector(o.color ? *o.color : RenderObject::kDefaultColor) : Eigen::Vector3f::Zero();
+    }
     Eigen::Vector3f plane_normal = Eigen::Vector3f::Zero();
     Eigen::Vector3f plane_color = Eigen::Vector3f::Zero();
     if (plane) {
@@ -384,59 +404,99 @@ struct Renderer::Scratch {
     }
     const float ambient_f = static_cast<float>(ambient);
     const float diffuse = static_cast<float>(1.0 - ambient);
+    const float* ray_x = rays.x.data();
 
     for (int v = 0; v < h; ++v) {
       const float ry = rays.y[static_cast<std::size_t>(v)];
-      for (int u = 0; u < w; ++u) {
-        const std::size_t i = static_cast<std::size_t>(v) * w + u;
-        std::uint8_t* out = frame.color.data.data() + 3 * i;
-        const std::uint16_t id = frame.instance.data[i];
+      const std::size_t row = static_cast<std::size_t>(v) * w;
+      const std::uint16_t* ids = frame.instance.data.data() + row;
+      const std::uint32_t* faces = face_ids.data() + row;
+      const float* inverse_length = rays.inverse_length.data() + row;
+      std::uint8_t* out = frame.color.data.data() + 3 * row;
+      // The plane's n . r without its x term, summed in the order n.x x + n.y y + n.z.
+      const float plane_y = plane_normal.y() * ry;
+      for (int u = 0; u < w; ++u, out += 3) {
+        const std::uint16_t id = ids[u];
         if (id == 0) {
           out[0] = out[1] = out[2] = 0;
           continue;
         }
         // Lambert with the light at the camera centre: the light arrives along the ray, so the
         // cosine is that between the surface normal and the ray, whatever the depth.
-        const Eigen::Vector3f ray(rays.x[static_cast<std::size_t>(u)], ry, 1.0f);
-        Eigen::Vector3f normal = plane_normal;
-        Eigen::Vector3f color = plane_color;
-        if (id != kPlaneInstanceId) {
-          const std::size_t k = id - 1u;
-          surface(objects[k], camera_vertices[k], face_ids[i], (ray * frame.depth.data[i]).cast<double>(), normal,
-                  color);
+        float cosine;  // |cos| without the ray's 1/|r|
+        Eigen::Vector3f color;
+        if (id == kPlaneInstanceId) {
+          cosine = std::abs(plane_normal.x() * ray_x[u] + plane_y + plane_normal.z());
+          color = plane_color;
+        } else {
+          cosine = surface(shading[id - 1u], faces[u], ray_x[u], ry, color);
         }
-        const float cosine = std::abs(normal.dot(ray)) * rays.inverse_length[i];
-        const float gain = ambient_f + diffuse * cosine;
+        const float gain = ambient_f + diffuse * (cosine * inverse_length[u]);
         for (int ch = 0; ch < 3; ++ch) out[ch] = static_cast<std::uint8_t>(std::min(255.0f, color[ch] * gain + 0.5f));
       }
     }
   }
 
-  // The unit normal and the unshaded colour of an object's face at the camera-frame point p.
-  static void surface(const RenderObject& object, const std::vector<Eigen::Vector3d>& cam, std::uint32_t face_id,
-                      const Eigen::Vector3d& p, Eigen::Vector3f& normal, Eigen::Vector3f& color) {
-    const auto& face = object.mesh->faces[face_id];
-    const Eigen::Vector3d& p0 = cam[face[0]];
-    const Eigen::Vector3d& p1 = cam[face[1]];
-    const Eigen::Vector3d& p2 = cam[face[2]];
-    const Eigen::Vector3d n = (p1 - p0).cross(p2 - p0);
-    normal = n.normalized().cast<float>();
-    if (object.color || !object.mesh->has_colors()) {
-      color = rgb_vector(object.color ? *object.color : RenderObject::kDefaultColor);
-      return;
+  // The unshaded colour of an object's face where the ray r = (rx, ry, 1) through a pixel meets it,
+  // and |n . r| / |n| for its normal n. No depth is needed: for p on the face's plane, the
+  // barycentric weight of corner 1 is det(p0, p, p2) / det(p0, p1, p2), which is linear in p, so at
+  // p = t r it is det(r, e2, p0) / (n . r) (the t cancels), with e1 = p1 - p0, e2 = p2 - p0,
+  // n = e1 x e2; corner 2's is det(r, p0, e1) / (n . r). These are the 3D point's weights
+  // (perspective-correct). In double, with edges rather than corners in the products: the corners are
+  // ~1 m from the camera, the faces ~1 mm across.
+  static float surface(const ObjectShading& o, std::uint32_t face_id, double rx, double ry, Eigen::Vector3f& color) {
+    const auto& face = o.faces[face_id];
+    const Eigen::Vector3d& p0 = o.vertices[face[0]];
+    const Eigen::Vector3d& p1 = o.vertices[face[1]];
+    const Eigen::Vector3d& p2 = o.vertices[face[2]];
+    const double e1x = p1.x() - p0.x(), e1y = p1.y() - p0.y(), e1z = p1.z() - p0.z();
+    const double e2x = p2.x() - p0.x(), e2y = p2.y() - p0.y(), e2z = p2.z() - p0.z();
+    const double nx = e1y * e2z - e1z * e2y;
+    const double ny = e1z * e2x - e1x * e2z;
+    const double nz = e1x * e2y - e1y * e2x;
+    const double n_dot_r = nx * rx + ny * ry + nz;
+    const double nn = nx * nx + ny * ny + nz * nz;
+    const float cosine = nn > 0.0 ? static_cast<float>(std::abs(n_dot_r) / std::sqrt(nn)) : 0.0f;
+    if (o.vertex_colors == nullptr) {
+      color = o.flat_color;
+      return cosine;
     }
-    // Barycentric coordinates of p: sub-triangle areas over the area, measured along the normal, so
-    // that they are those of the 3D point (perspective-correct). Float rounding and the 1/256-px snap
-    // can put p a hair outside the face: clamp.
-    const double nn = n.squaredNorm();
-    const double b0 = std::max(0.0, n.dot((p2 - p1).cross(p - p1)) / nn);
-    const double b1 = std::max(0.0, n.dot((p0 - p2).cross(p - p2)) / nn);
-    const double b2 = std::max(0.0, n.dot((p1 - p0).cross(p - p0)) / nn);
-    const double sum = std::max(b0 + b1 + b2, 1e-12);
-    const auto& colors = object.mesh->colors;
-    color = (rgb_vector(colors[face[0]]) * static_cast<float>(b0 / sum) +
-             rgb_vector(colors[face[1]]) * static_cast<float>(b1 / sum) +
-             rgb_vector(colors[face[2]]) * static_cast<float>(b2 / sum));
+    double b1 = 1.0 / 3.0;
+    double b2 = 1.0 / 3.0;
+    if (n_dot_r != 0.0) {  // else seen edge-on (or degenerate): any mix will do
+      // m = p0 x r; det(r, e2, p0) = e2 . m and det(r, p0, e1) = -e1 . m.
+      const double mx = p0.y() - p0.z() * ry;
+      const double my = p0.z() * rx - p0.x();
+      const double mz = p0.x() * ry - p0.y() * rx;
+      const double inverse = 1.0 / n_dot_r;
+      b1 = (e2x * mx + e2y * my + e2z * mz) * inverse;
+      b2 = -(e1x * mx + e1y * my + e1z * mz) * inverse;
+    }
+    double b0 = 1.0 - b1 - b2;
+    if (!(b0 >= 0.0 && b1 >= 0.0 && b2 >= 0.0)) {
+      // The 1/256-px snap can leave a pixel centre a hair outside its face: clamp to the face.
+      b0 = std::max(0.0, b0);
+      b1 = std::max(0.0, b1);
+      b2 = std::max(0.0, b2);
+      const double sum = b0 + b1 + b2;
+      if (sum > 0.0 && std::isfinite(sum)) {
+        b0 /= sum;
+        b1 /= sum;
+        b2 /= sum;
+      } else {
+        b0 = b1 = b2 = 1.0 / 3.0;
+      }
+    }
+    const Rgb& c0 = o.vertex_colors[face[0]];
+    const Rgb& c1 = o.vertex_colors[face[1]];
+    const Rgb& c2 = o.vertex_colors[face[2]];
+    const auto w0 = static_cast<float>(b0);
+    const auto w1 = static_cast<float>(b1);
+    const auto w2 = static_cast<float>(b2);
+    for (int ch = 0; ch < 3; ++ch) {
+      color[ch] = static_cast<float>(c0[ch]) * w0 + static_cast<float>(c1[ch]) * w1 + static_cast<float>(c2[ch]) * w2;
+    }
+    return cosine;
   }
 };
 
