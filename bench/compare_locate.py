@@ -2,7 +2,7 @@
 """The locate pipeline of pose6d beside the same pipeline in Open3D 0.16 and PCL 1.13, on the same frames, in one run.
 
 Frames (written into a temporary folder by the pose6d CLI under test): the demo's box on a floor
-(`pose6d demo`) and 10 synthetic tabletop frames, 640x480 with D435 noise, one cube (obj 1, 65 mm)
+(`pose6d demo --scene box`) and 10 synthetic tabletop frames, 640x480 with D435 noise, one cube (obj 1, 65 mm)
 seen by 10 cameras (`pose6d synth --scenes 1 --images 10 --objects-per-scene 1 --sensor d435 --seed 1
 --no-rgb`). Every program reads the same 16-bit PNG and the same camera.json (written per frame
 from scene_camera.json's cam_K and depth_scale).
@@ -52,7 +52,7 @@ def make_frames(cli, tmp):
     import numpy as np
 
     demo = os.path.join(tmp, "demo")
-    subprocess.run([cli, "demo", "--out", demo], check=True, capture_output=True)
+    subprocess.run([cli, "demo", "--scene", "box", "--out", demo], check=True, capture_output=True)
     with open(os.path.join(demo, "T_cam_box_gt.json")) as f:
         gt = json.load(f)
     R = np.array(gt["R"]).reshape(3, 3)

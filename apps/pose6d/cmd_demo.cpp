@@ -1,6 +1,11 @@
-// pose6d demo: the README's main job on an embedded default. It makes a synthetic frame (one box on
-// a floor, D435 camera), writes it out as files a user can feed to the other commands, turns the
-// depth into a cloud and prints the ground truth in the camera and world frames.
+// pose6d demo: the README's main job on an embedded default, no files needed.
+//
+// --scene tabletop (the default): a synthetic tabletop made by the synth stage (three boxes of seed
+// 001's Table C.1 sizes resting on a table, a RealSense D435 640x480 with its noise model, shaded
+// colour), written as a BOP dataset and as single files the other commands read; its ground truth
+// printed; the plane locator run on it, its estimates printed against the ground truth and drawn
+// (overlay on the colour image, side and top views of the cloud, like seed 000's figures).
+// --scene box: the analytic box on a floor (noise-free) the first demo used.
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -19,7 +24,14 @@
 #include "pose6d/io/image_io.hpp"
 #include "pose6d/io/ply.hpp"
 #include "pose6d/io/pose_json.hpp"
+#include "pose6d/evaluate/box_error.hpp"
+#include "pose6d/io/overlay.hpp"
 #include "pose6d/synth/box_scene.hpp"
+#include "pose6d/synth/dataset.hpp"
+#include "pose6d/synth/object_model.hpp"
+#include "pose6d/synth/primitives.hpp"
+#include <nlohmann/json.hpp>
+#include <fstream>
 
 namespace pose6d::cli {
 
@@ -34,7 +46,7 @@ void print_pose(const char* name, const Eigen::Isometry3d& T) {
               q[3]);
 }
 
-void run_demo(const std::string& out_dir) {
+void run_box_demo(const std::string& out_dir) {
   std::filesystem::create_directories(out_dir);
   const synth::BoxSceneParams params;
   const synth::BoxScene scene = synth::make_box_scene(params);
@@ -92,16 +104,170 @@ void run_demo(const std::string& out_dir) {
               depth_path.c_str(), depth_path.c_str(), out_dir.c_str(), out_dir.c_str());
 }
 
+// Three boxes of Table C.1's sizes: a cuboid, a cube, another cuboid.
+std::vector<synth::ObjectModel> demo_boxes(std::uint64_t seed) {
+  std::vector<synth::ObjectModel> models;
+  const synth::PrimitiveKind kinds[] = {synth::PrimitiveKind::cuboid, synth::PrimitiveKind::cube, synth::PrimitiveKind::cuboid};
+  for (int k = 0; k < 3; ++k) {
+    const synth::PrimitiveShape shape = synth::sample_primitive(kinds[k], seed * 7919u + static_cast<std::uint64_t>(k));
+    synth::PrimitiveMeshParams mesh;
+    mesh.color = synth::kPrimitiveColors[k == 1 ? 0 : 1 + static_cast<std::size_t>(k)];
+    models.push_back(synth::make_object_model(k + 1, synth::primitive_name(kinds[k]), synth::primitive_mesh(shape, mesh),
+                                              synth::primitive_symmetries(shape)));
+  }
+  return models;
+}
+
+double yaw_on_table_deg(const Eigen::Isometry3d& T_world_obj, const Eigen::Vector3d& size) {
+  const RestingFootprint f = resting_footprint(T_world_obj, size, Eigen::Vector3d::UnitZ());
+  double yaw = std::atan2(f.length_axis.y(), f.length_axis.x()) * 180 / M_PI;
+  if (yaw < 0) yaw += 180;
+  return yaw >= 180 ? yaw - 180 : yaw;
+}
+
+void run_tabletop_demo(const std::string& out_dir, std::uint64_t seed) {
+  std::filesystem::create_directories(out_dir);
+  const std::vector<synth::ObjectModel> models = demo_boxes(seed);
+  synth::SynthParams sp;
+  sp.scenes = 1;
+  sp.images_per_scene = 1;
+  sp.seed = seed;
+  sp.sensor.kind = synth::SensorKind::d435;
+  sp.render.shade = true;
+  sp.tabletop.objects = 3;
+  // 4 cm between the boxes' footprints: the locator's DBSCAN (eps 2 cm) then sees three objects.
+  // Touching boxes need the surface-break split, which the mOSD tests exercise.
+  sp.tabletop.min_gap_m = 0.04;
+
+  // The same frame twice: in memory for the locator, and as a BOP dataset for `pose6d eval`.
+  const auto t_synth = std::chrono::steady_clock::now();
+  synth::FrameGenerator generator(models, sp);
+  synth::SynthFrame frame;
+  generator.make(0, 0, frame, true);
+  const double synth_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t_synth).count();
+  // bop/ is the demo's own sub-folder: a second run replaces it (the writer wants an empty folder).
+  std::filesystem::remove_all(out_dir + "/bop");
+  synth::write_synthetic_dataset(out_dir + "/bop", models, sp);
+
+  const CameraIntrinsics& camera = sp.camera;
+  const Eigen::Vector3d up_cam = frame.T_world_cam.linear().transpose() * Eigen::Vector3d::UnitZ();
+  const Eigen::Vector3d cam_in_world = frame.T_world_cam.translation();
+  std::printf("pose6d demo: a synthetic tabletop (seed %llu): %zu boxes of seed 001's Table C.1 sizes on a table,\n"
+              "  seen by a RealSense D435 640x480 with its noise model from %.2f m above the table (rendered in %.1f ms)\n",
+              static_cast<unsigned long long>(seed), frame.gt.size(), cam_in_world.z(), synth_ms);
+  std::printf("ground truth (world frame on the table, z up; each box's frame at its centre):\n");
+  nlohmann::json gt_json = nlohmann::json::array();
+  for (std::size_t k = 0; k < frame.gt.size(); ++k) {
+    const synth::ObjectModel& m = models[static_cast<std::size_t>(frame.gt[k].obj_id - 1)];
+    const Eigen::Isometry3d T_world_obj = frame.T_world_cam * frame.gt[k].T_cam_obj;
+    const Eigen::Vector3d t = T_world_obj.translation(), size = m.info.size;
+    const double visib = k < frame.info.size() ? frame.info[k].visib_fract : 0.0;
+    const RestingFootprint f = resting_footprint(T_world_obj, size, Eigen::Vector3d::UnitZ());
+    std::printf("  #%zu %-6s %3.0f x %3.0f x %3.0f mm (length x width on the table x height)  at (%+.3f, %+.3f, %+.3f) m"
+                "  yaw %5.1f deg  %3.0f %% visible\n",
+                k + 1, m.name.c_str(), f.length * 1e3, f.width * 1e3, f.height * 1e3, t.x(), t.y(), t.z(),
+                yaw_on_table_deg(T_world_obj, size), visib * 100);
+    nlohmann::json T = nlohmann::json::array();
+    for (int r = 0; r < 4; ++r) T.push_back({T_world_obj(r, 0), T_world_obj(r, 1), T_world_obj(r, 2), T_world_obj(r, 3)});
+    gt_json.push_back({{"obj_id", frame.gt[k].obj_id}, {"name", m.name}, {"size_m", {size.x(), size.y(), size.z()}},
+                       {"T_world_obj", T}, {"visib_fract", visib}});
+  }
+
+  // The fast path (seed 000 + seed 001's preprocessing), without the sizes: the frame five times
+  // through one locator, as a frame loop would (buffers warm after the first), and the fastest
+  // run's timings (a busy machine preempts some runs; the result is the same every time).
+  PlaneLocator locator;
+  LocateResult r;
+  LocateTimings tm;
+  for (int i = 0; i < 5; ++i) {
+    locator.locate(frame.depth, camera, frame.T_world_cam, {}, r);
+    if (i == 0 || r.timings.total_ms < tm.total_ms) tm = r.timings;
+  }
+  std::printf("locate (standard preset, no sizes given; fastest of 5 runs): %.2f ms = deproject %.2f + plane %.2f + "
+              "removal %.2f + cluster %.2f + pose %.2f\n",
+              tm.total_ms, tm.deproject_ms, tm.plane_ms, tm.removal_ms, tm.cluster_ms, tm.pose_ms);
+  std::vector<io::OverlayBox> boxes;
+  if (!r.ok()) {
+    std::printf("  %s\n", r.message.c_str());
+  } else {
+    const double normal_error = std::acos(std::min(1.0, std::abs(r.plane.normal.cast<double>().dot(up_cam)))) * 180 / M_PI;
+    std::printf("  table plane: %zu points, normal error %.4f deg\n", r.plane_indices.size(), normal_error);
+    for (std::size_t k = 0; k < r.objects.size(); ++k) {
+      const LocatedObject& o = r.objects[k];
+      boxes.push_back({o.T_cam_obj, Eigen::Vector3d(o.length, o.width, o.height)});
+      // The ground-truth box nearest the estimate's centre.
+      std::size_t best = 0;
+      double best_d = 1e30;
+      for (std::size_t g = 0; g < frame.gt.size(); ++g) {
+        const double d = (frame.gt[g].T_cam_obj.translation() - o.T_cam_obj.translation()).norm();
+        if (d < best_d) best_d = d, best = g;
+      }
+      const synth::ObjectModel& m = models[static_cast<std::size_t>(frame.gt[best].obj_id - 1)];
+      const RestingFootprint truth = resting_footprint(frame.gt[best].T_cam_obj, m.info.size, up_cam);
+      std::printf("  object %zu: %5zu points, %3.0f x %3.0f x %3.0f mm -> ground truth #%zu: centre error %.1f mm, "
+                  "yaw error %.2f deg\n",
+                  k + 1, o.points, o.length * 1e3, o.width * 1e3, o.height * 1e3, best + 1, best_d * 1e3,
+                  footprint_yaw_error_deg(o.T_cam_obj.linear().col(0), truth, up_cam));
+    }
+  }
+
+  // Files for the other commands, and the pictures.
+  io::write_png16(out_dir + "/depth.png", frame.depth);
+  io::write_color(out_dir + "/rgb.png", frame.render.color);
+  io::write_camera_json(out_dir + "/camera.json", camera);
+  io::write_pose_json(out_dir + "/T_world_cam.json", frame.T_world_cam);
+  std::ofstream(out_dir + "/ground_truth.json") << gt_json.dump(2) << "\n";
+  const PointCloud cloud = depth_to_cloud(frame.depth, camera);
+  io::write_ply(out_dir + "/cloud.ply", cloud);
+  ColorImage overlay = frame.render.color;
+  io::draw_boxes(overlay, camera, boxes);
+  io::write_color(out_dir + "/overlay.png", overlay);
+  std::vector<std::uint16_t> labels(cloud.size(), 0);
+  for (std::uint32_t i : r.plane_indices) labels[i] = 1;
+  for (std::size_t k = 0; k < r.objects.size(); ++k)
+    for (std::uint32_t i : r.objects[k].indices) labels[i] = static_cast<std::uint16_t>(k + 2);
+  io::CloudViewParams view;
+  view.T_view_cam = frame.T_world_cam;
+  io::write_color(out_dir + "/side.png", io::render_cloud_view(cloud, labels, boxes, io::CloudView::side, view));
+  io::write_color(out_dir + "/top.png", io::render_cloud_view(cloud, labels, boxes, io::CloudView::top, view));
+
+  std::printf("wrote %s/{rgb.png, depth.png, camera.json, T_world_cam.json, ground_truth.json, cloud.ply,\n"
+              "  overlay.png, side.png, top.png} and the same frame as a BOP dataset in %s/bop\n",
+              out_dir.c_str(), out_dir.c_str());
+  std::printf("next: pose6d locate --depth %s/depth.png --camera %s/camera.json --world-from-camera %s/T_world_cam.json --json\n",
+              out_dir.c_str(), out_dir.c_str(), out_dir.c_str());
+  std::printf("      pose6d synth --out my_scenes --scenes 10 --images 20 --sensor d435   (a dataset of your own)\n");
+}
+
 }  // namespace
 
 void add_demo_command(CLI::App& app) {
-  auto out = std::make_shared<std::string>("pose6d_demo");
+  struct Options {
+    std::string out = "pose6d_demo";
+    std::string scene = "tabletop";
+    std::uint64_t seed = 0;
+  };
+  auto o = std::make_shared<Options>();
   CLI::App* cmd = app.add_subcommand(
       "demo",
-      "Runs pose6d on an embedded synthetic scene (no files needed): a box on a floor seen by a D435,\n"
-      "written as depth.png + camera.json + ground-truth poses + cloud.ply, with the ground truth printed.");
-  cmd->add_option("--out", *out, "folder for the demo's files")->capture_default_str();
-  cmd->callback([out] { run_demo(*out); });
+      "Runs pose6d on an embedded synthetic scene (no files needed). Default: three boxes on a table seen by a\n"
+      "RealSense D435 with its noise model; prints the ground truth, locates the boxes (the plane locator, seed 000)\n"
+      "and prints each estimate's error; writes the frame (rgb, depth, camera, T_world_cam, ground truth, cloud),\n"
+      "pictures of the estimates (overlay.png, side.png, top.png) and the frame as a BOP dataset (bop/).\n"
+      "Example: pose6d demo --out demo --seed 3");
+  cmd->add_option("--out", o->out, "folder for the demo's files")->capture_default_str();
+  cmd->add_option("--scene", o->scene, "tabletop: synthetic boxes on a table with D435 noise; box: one noise-free box on a floor")
+      ->check(CLI::IsMember({"tabletop", "box"}))
+      ->capture_default_str();
+  cmd->add_option("--seed", o->seed, "tabletop: random seed of the boxes' sizes, the layout, the camera and the noise")
+      ->capture_default_str();
+  cmd->callback([o] {
+    if (o->scene == "box") {
+      run_box_demo(o->out);
+    } else {
+      run_tabletop_demo(o->out, o->seed);
+    }
+  });
 }
 
 }  // namespace pose6d::cli

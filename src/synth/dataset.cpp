@@ -224,6 +224,15 @@ SynthSummary write_synthetic_dataset(const std::string& out_dir, const std::vect
     }
   }
   io::write_models_info(dataset.models_info_path(), infos);
+  // models_eval/: what the BOP toolkit (and pose6d eval) scores with. BOP ships resampled meshes
+  // there; ours are exact already, so the same files.
+  fs::create_directories(dataset.models_dir(true), ec);
+  if (ec) throw IoError(dataset.models_dir(true), "cannot create folder: " + ec.message());
+  for (const ObjectModel& m : models) {
+    fs::copy_file(dataset.model_path(m.obj_id), dataset.model_path(m.obj_id, true), fs::copy_options::overwrite_existing, ec);
+    if (ec) throw IoError(dataset.model_path(m.obj_id, true), "cannot write: " + ec.message());
+  }
+  io::write_models_info(dataset.models_info_path(true), infos);
   if (!primitives.empty()) io::write_json_file((fs::path(dataset.models_dir()) / "primitives.json").string(), primitives);
   io::write_camera_json(dataset.camera_path(), params.camera);
   io::write_targets(dataset.targets_path(), targets);

@@ -1,6 +1,9 @@
 // The pose6d executable end to end: exit codes, messages, files written.
 #include <gtest/gtest.h>
 
+#include <set>
+#include <vector>
+
 #include <cstdio>
 #include <filesystem>
 
@@ -37,9 +40,52 @@ TEST(Cli, NoCommandOrUnknownOptionFails) {
   EXPECT_NE(run_cli("cloud --frobnicate").exit_code, 0);
 }
 
-TEST(Cli, DemoWritesAFrameThatTheOtherCommandsRead) {
+TEST(Cli, DemoLocatesTheSyntheticTabletopBoxesAndDrawsThem) {
   TempDir dir;
   const auto r = run_cli("demo --out " + dir.file("demo"));
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_TRUE(contains(r.output, "ground truth")) << r.output;
+  // Three boxes on the table; each located one is matched to a different ground-truth box, with the
+  // errors of issue 4's targets (centre 5 mm, yaw 1 degree as medians; each of these three boxes of
+  // seed 0 is within 2.5 mm and 1.5 degrees).
+  std::vector<double> centre, yaw;
+  std::set<int> matched;
+  std::size_t at = 0;
+  while ((at = r.output.find("-> ground truth #", at)) != std::string::npos) {
+    int gt = 0;
+    double centre_mm = 1e9, yaw_deg = 1e9;
+    ASSERT_EQ(std::sscanf(r.output.c_str() + at, "-> ground truth #%d: centre error %lf mm, yaw error %lf deg", &gt, &centre_mm,
+                          &yaw_deg),
+              3);
+    matched.insert(gt);
+    centre.push_back(centre_mm);
+    yaw.push_back(yaw_deg);
+    ++at;
+  }
+  ASSERT_EQ(centre.size(), 3u) << r.output;
+  EXPECT_EQ(matched.size(), 3u) << r.output;
+  for (std::size_t k = 0; k < 3; ++k) {
+    EXPECT_LT(centre[k], 5.0) << r.output;
+    EXPECT_LT(yaw[k], 2.0) << r.output;
+  }
+  for (const char* f : {"depth.png", "rgb.png", "camera.json", "T_world_cam.json", "ground_truth.json", "cloud.ply", "overlay.png",
+                        "side.png", "top.png", "bop/camera.json", "bop/test/000000/scene_gt.json"})
+    EXPECT_TRUE(std::filesystem::is_regular_file(dir.path() / "demo" / f)) << f;
+  const ColorImage overlay = io::read_color(dir.file("demo/overlay.png"));
+  EXPECT_EQ(overlay.width, 640);
+  EXPECT_EQ(overlay.height, 480);
+  // What it wrote is what the other commands read: the locator on the written frame finds the three.
+  const auto located = run_cli("locate --depth " + dir.file("demo/depth.png") + " --camera " + dir.file("demo/camera.json") +
+                               " --json");
+  ASSERT_EQ(located.exit_code, 0) << located.output;
+  EXPECT_EQ(nlohmann::json::parse(located.output)["objects"].size(), 3u);
+  // A second run into the same folder replaces its files (and its bop/ dataset).
+  EXPECT_EQ(run_cli("demo --out " + dir.file("demo")).exit_code, 0);
+}
+
+TEST(Cli, DemoBoxSceneWritesAFrameThatTheOtherCommandsRead) {
+  TempDir dir;
+  const auto r = run_cli("demo --scene box --out " + dir.file("demo"));
   ASSERT_EQ(r.exit_code, 0) << r.output;
   EXPECT_TRUE(contains(r.output, "T_cam_box")) << r.output;
   // The demo locates the box with both footprint methods and prints its error against the truth.
@@ -62,6 +108,9 @@ TEST(Cli, DemoWritesAFrameThatTheOtherCommandsRead) {
   const PointCloud c = io::read_point_cloud(dir.file("c.pcd"));
   EXPECT_EQ(c.width, 640u);
   EXPECT_EQ(c.height, 480u);
+  const auto bad = run_cli("demo --scene moon --out " + dir.file("x"));
+  EXPECT_NE(bad.exit_code, 0);
+  EXPECT_TRUE(contains(bad.output, "--scene")) << bad.output;
 }
 
 TEST(Cli, CloudOnLmoKeepsEveryMeasuredPixel) {
@@ -170,7 +219,7 @@ TEST(Cli, MalformedResultsAndTruncatedMeshesAreNamedErrors) {
 
 TEST(Cli, LocateReportsTheDemoBoxAsJsonAndLabels) {
   TempDir dir;
-  ASSERT_EQ(run_cli("demo --out " + dir.file("d")).exit_code, 0);
+  ASSERT_EQ(run_cli("demo --scene box --out " + dir.file("d")).exit_code, 0);
   const std::string frame = "--depth " + dir.file("d/depth.png") + " --camera " + dir.file("d/camera.json");
   const auto r = run_cli("locate " + frame + " --world-from-camera " + dir.file("d/T_world_cam.json") +
                          " --size 0.2,0.12 --json --labels " + dir.file("labels.png"));

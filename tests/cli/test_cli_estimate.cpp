@@ -68,11 +68,8 @@ TEST_F(EstimateCli, SynthEstimateEvalEndToEnd) {
     EXPECT_NEAR(rows[i].R.determinant(), 1.0, 1e-6);
   }
 
-  // pose6d eval reads it. It scores against models_eval/, which BOP datasets ship and pose6d synth
-  // does not write yet; its models are exact, so they serve as the evaluation models.
-  if (!fs::exists(dataset() + "/models_eval")) {
-    fs::copy(dataset() + "/models", dataset() + "/models_eval", fs::copy_options::recursive);
-  }
+  // pose6d eval reads it, scoring against the models_eval/ that pose6d synth writes.
+  ASSERT_TRUE(fs::is_regular_file(dataset() + "/models_eval/models_info.json"));
   const auto eval = run_cli("eval --dataset " + dataset() + " --results " + out.file("r.csv") + " --out " + out.file("E"));
   ASSERT_EQ(eval.exit_code, 0) << eval.output;
   expect_contains(eval.output, "rows 5 (evaluated 5), targets 5");

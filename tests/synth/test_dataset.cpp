@@ -77,6 +77,10 @@ TEST(Dataset, EveryFileReadsBackWithTheBopReaders) {
 
   const std::map<int, io::ModelInfo> models_info = io::read_models_info(ds.models_info_path());
   ASSERT_EQ(models_info.size(), 7u);
+  // models_eval/ (what evaluation reads) holds the same exact models.
+  EXPECT_EQ(io::read_models_info(ds.models_info_path(true)).size(), 7u);
+  for (int id = 1; id <= 7; ++id)
+    EXPECT_EQ(fs::file_size(ds.model_path(id, true)), fs::file_size(ds.model_path(id))) << id;
   for (const ObjectModel& m : primitives()) {
     const io::ModelInfo& info = models_info.at(m.obj_id);
     EXPECT_NEAR(info.diameter, m.info.diameter, 1e-9);
