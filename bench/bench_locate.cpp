@@ -1,6 +1,9 @@
-// The whole locate of one 640x480 frame (issue 4 target: median <= 2 ms on one core), per stage
-// as counters. Frames: the demo's box on a floor (noise-free) and, when ../shared/data is there,
-// the mOSD tabletop scene test0 (a real Kinect cloud, organised).
+// The whole locate of one 640x480 frame (issue 4 target: median <= 2 ms on one core), with the
+// per-stage times averaged over the iterations as counters. Frames: a synthetic D435 tabletop (one
+// box of seed 001's sizes, the D435 noise model), the analytic demo box on a floor (noise-free),
+// and, when ../shared/data is there, the mOSD tabletop scene test0 (a real Kinect cloud, organised).
+// Each benchmark keeps one PlaneLocator and one LocateResult, as a frame loop would.
+// Run: taskset -c 1 build/bench/bench_locate --benchmark_repetitions=5 --benchmark_report_aggregates_only=true
 #include <benchmark/benchmark.h>
 
 #include "bench_data.hpp"
@@ -10,16 +13,69 @@
 #include "pose6d/estimate/plane_locator.hpp"
 #include "pose6d/io/pcd.hpp"
 #include "pose6d/synth/box_scene.hpp"
+#include "pose6d/synth/dataset.hpp"
+#include "pose6d/synth/object_model.hpp"
+#include "pose6d/synth/primitives.hpp"
 
 namespace {
 
-void report(benchmark::State& state, const pose6d::LocateResult& r) {
-  state.counters["plane_ms"] = r.timings.plane_ms;
-  state.counters["removal_ms"] = r.timings.removal_ms;
-  state.counters["cluster_ms"] = r.timings.cluster_ms;
-  state.counters["pose_ms"] = r.timings.pose_ms;
+struct StageSums {
+  double deproject = 0, plane = 0, removal = 0, cluster = 0, pose = 0;
+  void add(const pose6d::LocateTimings& t) {
+    deproject += t.deproject_ms, plane += t.plane_ms, removal += t.removal_ms, cluster += t.cluster_ms, pose += t.pose_ms;
+  }
+};
+
+void report(benchmark::State& state, const StageSums& s, const pose6d::LocateResult& r) {
+  const auto avg = benchmark::Counter::kAvgIterations;
+  state.counters["deproject_ms"] = benchmark::Counter(s.deproject, avg);
+  state.counters["plane_ms"] = benchmark::Counter(s.plane, avg);
+  state.counters["removal_ms"] = benchmark::Counter(s.removal, avg);
+  state.counters["cluster_ms"] = benchmark::Counter(s.cluster, avg);
+  state.counters["pose_ms"] = benchmark::Counter(s.pose, avg);
   state.counters["objects"] = static_cast<double>(r.objects.size());
 }
+
+pose6d::LocateParams preset(std::int64_t k) {
+  return k == 0 ? pose6d::LocateParams::fast() : k == 2 ? pose6d::LocateParams::accurate() : pose6d::LocateParams::standard();
+}
+
+// A D435 frame of one cuboid on a table, 0.8-1.2 m away.
+const pose6d::synth::SynthFrame& d435_frame() {
+  static const pose6d::synth::SynthFrame frame = [] {
+    using namespace pose6d::synth;
+    const PrimitiveShape shape = sample_primitive(PrimitiveKind::cuboid, 3);
+    std::vector<ObjectModel> models;
+    models.push_back(make_object_model(1, "cuboid", primitive_mesh(shape), primitive_symmetries(shape)));
+    SynthParams sp;
+    sp.tabletop.objects = 1;
+    sp.tabletop.distance_min_m = 0.8;
+    sp.tabletop.distance_max_m = 1.2;
+    sp.sensor.kind = SensorKind::d435;
+    sp.render.shade = false;
+    sp.seed = 5;
+    FrameGenerator generator(models, sp);
+    SynthFrame f;
+    generator.make(0, 0, f, false);
+    return f;
+  }();
+  return frame;
+}
+
+// Arg 0: preset (0 fast, 1 standard, 2 accurate).
+void BM_LocateD435Box(benchmark::State& state) {
+  const pose6d::synth::SynthFrame& frame = d435_frame();
+  pose6d::PlaneLocator locator(preset(state.range(0)));
+  pose6d::LocateResult r;
+  StageSums sums;
+  for (auto _ : state) {
+    locator.locate(frame.depth, pose6d::CameraIntrinsics{}, frame.T_world_cam, {}, r);
+    sums.add(r.timings);
+    benchmark::DoNotOptimize(r.objects.data());
+  }
+  report(state, sums, r);
+}
+BENCHMARK(BM_LocateD435Box)->Arg(0)->Arg(1)->Arg(2)->ArgName("preset")->Unit(benchmark::kMillisecond);
 
 void BM_LocateDemoBox(benchmark::State& state) {
   const pose6d::synth::BoxSceneParams p;
@@ -28,11 +84,13 @@ void BM_LocateDemoBox(benchmark::State& state) {
   if (state.range(0) != 0) params.size_m = Eigen::Vector2f(0.20f, 0.12f);
   pose6d::PlaneLocator locator(params);
   pose6d::LocateResult r;
+  StageSums sums;
   for (auto _ : state) {
     locator.locate(scene.depth, p.camera, scene.T_world_cam, {}, r);
+    sums.add(r.timings);
     benchmark::DoNotOptimize(r.objects.data());
   }
-  report(state, r);
+  report(state, sums, r);
 }
 BENCHMARK(BM_LocateDemoBox)->Arg(0)->Arg(1)->ArgName("with_size")->Unit(benchmark::kMillisecond);
 
@@ -45,11 +103,13 @@ void BM_LocateMosdTest0(benchmark::State& state) {
   const pose6d::PointCloud cloud = pose6d::io::read_pcd(path);
   pose6d::PlaneLocator locator;
   pose6d::LocateResult r;
+  StageSums sums;
   for (auto _ : state) {
     locator.locate(cloud, std::nullopt, {}, r);
+    sums.add(r.timings);
     benchmark::DoNotOptimize(r.objects.data());
   }
-  report(state, r);
+  report(state, sums, r);
 }
 BENCHMARK(BM_LocateMosdTest0)->Unit(benchmark::kMillisecond);
 

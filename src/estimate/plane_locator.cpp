@@ -56,17 +56,28 @@ class DepthFrame {
     out.resize(n);
     const float t = static_cast<float>(distance_m), d = plane.d;
     std::vector<float> a(width());
+    std::vector<std::uint8_t> hit(width());
     std::size_t k = 0;
     for (std::uint32_t v = 0; v < height(); ++v) {
       const float row_term = plane.normal.y() * y_per_z_[v] + plane.normal.z();
       for (std::uint32_t u = 0; u < width(); ++u) a[u] = plane.normal.x() * x_per_z_[u] + row_term;
       const std::uint16_t* raw = depth_.data.data() + static_cast<std::size_t>(v) * width();
+      // Two passes per row: the test (vectorised: no dependency between pixels), then the packing
+      // (one store and one add per pixel). Fused, the running count k keeps the test scalar.
+      // Locals, not members: the byte stores could alias them and force a reload per pixel.
+      const float scale = scale_, lo = min_z_, hi = max_z_;
+      const float* ar = a.data();
+      std::uint8_t* h = hit.data();
+      const int w = static_cast<int>(width());
+      for (int u = 0; u < w; ++u) {
+        const float z = static_cast<float>(raw[u]) * scale;
+        h[u] = static_cast<std::uint8_t>((raw[u] != 0) & (z >= lo) & (z <= hi) & (std::fabs(z * ar[u] + d) <= t));
+      }
       const std::uint32_t base = v * width();
-      for (std::uint32_t u = 0; u < width(); ++u) {
-        const float z = static_cast<float>(raw[u]) * scale_;
-        const bool hit = raw[u] != 0 && z >= min_z_ && z <= max_z_ && std::abs(z * a[u] + d) <= t;
-        out[k] = base + u;
-        k += hit ? 1u : 0u;
+      std::uint32_t* o = out.data();
+      for (int u = 0; u < w; ++u) {
+        o[k] = base + static_cast<std::uint32_t>(u);
+        k += h[u];
       }
     }
     out.resize(k);
