@@ -10,6 +10,7 @@
 #include <cstdint>
 #include <filesystem>
 #include <fstream>
+#include <sstream>
 #include <string>
 #include <string_view>
 #include <system_error>
@@ -195,10 +196,20 @@ TriangleMesh read_obj(const std::string& path, double scale) {
   if (std::filesystem::is_directory(path, ec)) throw IoError(path, "is a directory, not an OBJ file");
   std::ifstream in(path, std::ios::binary);
   if (!in) throw IoError(path, "cannot open for reading");
-  ObjParser parser(path, scale);
-  std::string line;
-  for (std::size_t line_number = 1; std::getline(in, line); ++line_number) parser.parse_line(line, line_number);
+  std::ostringstream text;
+  text << in.rdbuf();
   if (in.bad()) throw IoError(path, "read error");
+  return read_obj_from_memory(text.str(), path, scale);
+}
+
+TriangleMesh read_obj_from_memory(std::string_view text, const std::string& source, double scale) {
+  ObjParser parser(source, scale);
+  std::size_t line_number = 1;
+  for (std::size_t pos = 0; pos < text.size(); ++line_number) {
+    const std::size_t eol = std::min(text.find('\n', pos), text.size());
+    parser.parse_line(text.substr(pos, eol - pos), line_number);
+    pos = eol + 1;
+  }
   return parser.finish();
 }
 

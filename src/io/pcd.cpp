@@ -668,11 +668,12 @@ std::string compressed_body(std::size_t n, const std::vector<OutColumn>& columns
 
 }  // namespace
 
-PointCloud read_pcd(const std::string& path) {
-  const std::string file = read_whole_file(path);
+PointCloud read_pcd(const std::string& path) { return read_pcd_from_memory(read_whole_file(path), path); }
+
+PointCloud read_pcd_from_memory(std::string_view file, const std::string& path) {
   const Header header = parse_header(path, file);
   const Selection selection = select_fields(path, header.fields);
-  const std::string_view body = std::string_view(file).substr(header.body);
+  const std::string_view body = file.substr(header.body);
   if (header.encoding == PcdEncoding::ascii) return read_ascii_body(path, body, header, selection);
   if (header.encoding == PcdEncoding::binary) return read_binary_body(path, body, header, selection);
   return read_compressed_body(path, body, header, selection);

@@ -630,10 +630,9 @@ PlyData read_body(Body& body, const Header& header, double scale, bool want_face
   return data;
 }
 
-PlyData read_ply(const std::string& path, double scale, bool want_faces) {
-  const std::string content = read_whole_file(path);
+PlyData read_ply(std::string_view content, const std::string& path, double scale, bool want_faces) {
   const Header header = parse_header(path, content);
-  const std::string_view body_bytes = std::string_view(content).substr(header.body_offset);
+  const std::string_view body_bytes = content.substr(header.body_offset);
   if (header.format == Format::ascii) {
     AsciiBody body(path, body_bytes, header.line_count);
     return read_body(body, header, scale, want_faces, path);
@@ -760,7 +759,15 @@ void check_writable(const std::string& path, const PointCloud& cloud) {
 }  // namespace
 
 TriangleMesh read_ply_mesh(const std::string& path, double scale) {
-  PlyData data = read_ply(path, scale, true);
+  return read_ply_mesh_from_memory(read_whole_file(path), path, scale);
+}
+
+PointCloud read_ply_cloud(const std::string& path, double scale) {
+  return read_ply_cloud_from_memory(read_whole_file(path), path, scale);
+}
+
+TriangleMesh read_ply_mesh_from_memory(std::string_view bytes, const std::string& source, double scale) {
+  PlyData data = read_ply(bytes, source, scale, true);
   TriangleMesh mesh;
   mesh.vertices = std::move(data.positions);
   mesh.normals = std::move(data.normals);
@@ -769,8 +776,8 @@ TriangleMesh read_ply_mesh(const std::string& path, double scale) {
   return mesh;
 }
 
-PointCloud read_ply_cloud(const std::string& path, double scale) {
-  const PlyData data = read_ply(path, scale, false);
+PointCloud read_ply_cloud_from_memory(std::string_view bytes, const std::string& source, double scale) {
+  const PlyData data = read_ply(bytes, source, scale, false);
   PointCloud cloud;
   const std::size_t n = data.positions.size();
   cloud.x.reserve(n);

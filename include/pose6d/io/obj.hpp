@@ -8,6 +8,7 @@
 // geometry, or a file that is not OBJ) is a FormatError. Faces refer to vertices and normals defined
 // on earlier lines.
 #include <string>
+#include <string_view>
 
 #include "pose6d/core/mesh.hpp"
 
@@ -16,5 +17,7 @@ namespace pose6d::io {
 // Coordinates (not normals) are multiplied by `scale`. Throws IoError when the file cannot be read,
 // FormatError naming the line for a bad number, a face index that is 0 or out of range, ...
 TriangleMesh read_obj(const std::string& path, double scale = 1.0);
+// The same for an OBJ file's text held in memory; `source` names it in error messages.
+TriangleMesh read_obj_from_memory(std::string_view text, const std::string& source, double scale = 1.0);
 
 }  // namespace pose6d::io

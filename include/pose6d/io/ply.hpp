@@ -4,6 +4,7 @@
 // vertex indices (vertex_indices or vertex_index; polygons fan-triangulated). Other elements and
 // properties are skipped.
 #include <string>
+#include <string_view>
 
 #include "pose6d/core/mesh.hpp"
 #include "pose6d/core/point_cloud.hpp"
@@ -18,6 +19,9 @@ enum class PlyEncoding { ascii, binary_little_endian };
 TriangleMesh read_ply_mesh(const std::string& path, double scale = 1.0);
 // The vertices as a cloud (unorganised), with normals and colours (alpha 255) where present.
 PointCloud read_ply_cloud(const std::string& path, double scale = 1.0);
+// The same for a PLY file's bytes held in memory; `source` names them in error messages.
+TriangleMesh read_ply_mesh_from_memory(std::string_view bytes, const std::string& source, double scale = 1.0);
+PointCloud read_ply_cloud_from_memory(std::string_view bytes, const std::string& source, double scale = 1.0);
 
 // Writes float x y z, float nx ny nz and uchar red green blue where present, and faces as
 // "list uchar int vertex_indices". Floats round-trip exactly in both encodings. Throws IoError when
