@@ -50,28 +50,42 @@ std::vector<double> parse_numbers(const std::string& text, std::size_t n, const 
 }
 
 void add_locator_options(CLI::App* cmd, LocatorOptions& o) {
+  cmd->add_option("--preset", o.preset,
+                  "speed/accuracy trade-off (docs/benchmarks.md): fast (every 4th pixel, small RANSAC), standard,\n"
+                  "accurate (every pixel, more hypotheses, refit on all inliers)")
+      ->check(CLI::IsMember({"fast", "standard", "accurate"}))
+      ->capture_default_str();
   cmd->add_option("--size", o.size, "approximate length,width of the object in metres: use seed 000's yaw sweep");
-  cmd->add_option("--plane-threshold", o.plane_threshold, "RANSAC inlier distance and plane band, metres")
-      ->capture_default_str()
+  cmd->add_option("--plane-threshold", o.plane_threshold, "RANSAC inlier distance and plane band, metres [preset: 0.01]")
       ->check(CLI::PositiveNumber);
-  cmd->add_option("--iterations", o.iterations, "RANSAC hypotheses at most (adaptive stopping may use fewer)")
-      ->capture_default_str()
+  cmd->add_option("--iterations", o.iterations, "RANSAC hypotheses at most; adaptive stopping may use fewer [preset: 1000, fast 200]")
       ->check(CLI::PositiveNumber);
-  cmd->add_option("--eps", o.eps, "DBSCAN neighbourhood radius, metres")->capture_default_str()->check(CLI::PositiveNumber);
-  cmd->add_option("--min-points", o.min_points, "smallest cluster reported as an object")
-      ->capture_default_str()
+  cmd->add_option("--eps", o.eps, "DBSCAN neighbourhood radius, metres [preset: 0.02]")->check(CLI::PositiveNumber);
+  cmd->add_option("--min-points", o.min_points, "smallest cluster reported as an object, full-resolution points [preset: 50]")
       ->check(CLI::PositiveNumber);
+  cmd->add_option("--decimation", o.decimation,
+                  "segment every N-th pixel of each row and column; poses use every pixel [preset: 2, fast 4, accurate 1]")
+      ->check(CLI::Range(1, 16));
+  cmd->add_option("--threads", o.threads, "threads for the segment stages (the answer is the same for any count)")
+      ->capture_default_str()
+      ->check(CLI::Range(1, 256));
   cmd->add_option("--seed", o.seed, "RANSAC seed (same seed and input, same answer)")->capture_default_str();
 }
 
 LocateParams locator_params(const LocatorOptions& o) {
-  LocateParams params;
-  params.plane.distance_threshold_m = o.plane_threshold;
-  params.plane.max_iterations = o.iterations;
+  LocateParams params = o.preset == "fast"       ? LocateParams::fast()
+                        : o.preset == "accurate" ? LocateParams::accurate()
+                                                 : LocateParams::standard();
+  if (o.plane_threshold) {
+    params.plane.distance_threshold_m = *o.plane_threshold;
+    params.removal.distance_m = *o.plane_threshold;
+  }
+  if (o.iterations) params.plane.max_iterations = *o.iterations;
+  if (o.eps) params.cluster.eps_m = *o.eps;
+  if (o.min_points) params.min_object_points = static_cast<std::size_t>(*o.min_points);
+  if (o.decimation) params.decimation = *o.decimation;
+  params.threads = o.threads;
   params.plane.seed = o.seed;
-  params.removal.distance_m = o.plane_threshold;
-  params.cluster.eps_m = o.eps;
-  params.min_object_points = static_cast<std::size_t>(o.min_points);
   if (!o.size.empty()) {
     const auto s = parse_numbers(o.size, 2, "--size");
     params.size_m = Eigen::Vector2f(static_cast<float>(s[0]), static_cast<float>(s[1]));

@@ -3,6 +3,7 @@
 // the library and print; they hold no algorithm.
 #include <CLI/CLI.hpp>
 #include <cstdint>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -24,9 +25,12 @@ std::vector<double> parse_numbers(const std::string& text, std::size_t n, const 
 
 // The plane locator's options, shared by locate and estimate (cmd_locate.cpp).
 struct LocatorOptions {
-  std::string size;  // "L,W" metres
-  double plane_threshold = 0.01, eps = 0.02;
-  int iterations = 1000, min_points = 50;
+  std::string preset = "standard";  // fast | standard | accurate (LocateParams's presets)
+  std::string size;                 // "L,W" metres
+  // Unset: the preset's value.
+  std::optional<double> plane_threshold, eps;
+  std::optional<int> iterations, min_points, decimation;
+  int threads = 1;
   std::uint64_t seed = 0;
 };
 void add_locator_options(CLI::App* cmd, LocatorOptions& options);

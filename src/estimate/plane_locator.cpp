@@ -175,6 +175,7 @@ void check_params(const LocateParams& p) {
     throw InvalidArgument("LocateParams: height_quantile must be in (0, 1]");
   }
   if (!(p.top_window_m > 0.0f)) throw InvalidArgument("LocateParams: top_window_m must be > 0 metres");
+  if (p.threads < 1) throw InvalidArgument("LocateParams: threads must be >= 1, got " + std::to_string(p.threads));
   if (p.size_m && !(p.size_m->x() > 0 && p.size_m->y() > 0)) {
     throw InvalidArgument("LocateParams: size_m (length, width) must be > 0 metres");
   }
@@ -217,7 +218,12 @@ LocateParams LocateParams::accurate() {
   return p;
 }
 
-PlaneLocator::PlaneLocator(const LocateParams& params) : params_(params) { check_params(params_); }
+PlaneLocator::PlaneLocator(const LocateParams& params) : params_(params) {
+  check_params(params_);
+  if (params_.threads > 1) {
+    params_.plane.threads = params_.removal.threads = params_.cluster.threads = params_.breaks.threads = params_.threads;
+  }
+}
 
 LocatedObject box_on_plane(const PointCloud& cloud, const segment::Indices& indices, const segment::Plane& plane,
                            const LocateParams& params) {

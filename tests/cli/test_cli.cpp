@@ -247,3 +247,27 @@ TEST(Cli, LocateReportsTheDemoBoxAsJsonAndLabels) {
   const auto both = run_cli("locate " + frame + " --cloud " + dir.file("d/cloud.ply"));
   EXPECT_NE(both.exit_code, 0);
 }
+
+TEST(Cli, LocatePresetsAndThreadsFindTheSameBoxes) {
+  TempDir dir;
+  ASSERT_EQ(run_cli("demo --out " + dir.file("d")).exit_code, 0);
+  const std::string frame = "locate --depth " + dir.file("d/depth.png") + " --camera " + dir.file("d/camera.json") + " --json";
+  const auto standard = run_cli(frame);
+  ASSERT_EQ(standard.exit_code, 0) << standard.output;
+  const nlohmann::json s = nlohmann::json::parse(standard.output);
+  for (const char* options : {" --preset fast", " --preset accurate", " --threads 2", " --decimation 1 --iterations 500"}) {
+    const auto r = run_cli(frame + options);
+    ASSERT_EQ(r.exit_code, 0) << options << "\n" << r.output;
+    const nlohmann::json j = nlohmann::json::parse(r.output);
+    ASSERT_EQ(j["objects"].size(), s["objects"].size()) << options;
+    for (std::size_t k = 0; k < s["objects"].size(); ++k)  // the same boxes, within a few millimetres
+      for (int row = 0; row < 3; ++row)
+        EXPECT_NEAR(j["objects"][k]["T_cam_obj"][row][3].get<double>(), s["objects"][k]["T_cam_obj"][row][3].get<double>(), 0.006)
+            << options;
+  }
+  // Threads never change the answer.
+  EXPECT_EQ(nlohmann::json::parse(run_cli(frame + " --threads 2").output)["objects"], s["objects"]);
+  const auto bad = run_cli(frame + " --preset quick");
+  EXPECT_NE(bad.exit_code, 0);
+  EXPECT_TRUE(contains(bad.output, "--preset")) << bad.output;
+}

@@ -154,6 +154,9 @@ TEST(PlaneLocator, BadParametersAreErrors) {
   LocateParams p;
   p.top_window_m = 0;
   EXPECT_THROW(PlaneLocator{p}, InvalidArgument);
+  LocateParams no_threads;
+  no_threads.threads = 0;
+  EXPECT_THROW(PlaneLocator{no_threads}, InvalidArgument);
   for (const LocateParams& preset : {LocateParams::fast(), LocateParams::standard(), LocateParams::accurate()})
     EXPECT_NO_THROW(PlaneLocator{preset});
 }
@@ -203,4 +206,27 @@ TEST(PlaneLocator, MeetsIssue4TargetsOnNoisyD435Boxes) {
   EXPECT_LT(median(yaw), 1.0);
   EXPECT_LT(median(normal), 0.5);
   EXPECT_LT(median(extent), 0.005);
+}
+
+TEST(PlaneLocator, BitIdenticalWithOneAndTwoThreads) {
+  // Same frame, same seed: the same plane, objects, poses and pixels with 1 and 2 threads, for
+  // every preset (the accurate one runs at full resolution, where the threads do the most work).
+  synth::BoxSceneParams p;
+  p.box_yaw_rad = 1.1;
+  const synth::BoxScene scene = synth::make_box_scene(p);
+  for (LocateParams params : {LocateParams::fast(), LocateParams::standard(), LocateParams::accurate()}) {
+    params.threads = 1;
+    const LocateResult one = PlaneLocator(params).locate(scene.depth, p.camera);
+    params.threads = 2;
+    const LocateResult two = PlaneLocator(params).locate(scene.depth, p.camera);
+    ASSERT_TRUE(one.ok()) << one.message;
+    ASSERT_EQ(one.objects.size(), two.objects.size());
+    EXPECT_EQ(one.plane.normal, two.plane.normal);
+    EXPECT_EQ(one.plane.d, two.plane.d);
+    EXPECT_EQ(one.plane_indices, two.plane_indices);
+    for (std::size_t k = 0; k < one.objects.size(); ++k) {
+      EXPECT_EQ(one.objects[k].T_cam_obj.matrix(), two.objects[k].T_cam_obj.matrix());
+      EXPECT_EQ(one.objects[k].indices, two.objects[k].indices);
+    }
+  }
 }

@@ -66,6 +66,11 @@ struct LocateParams {
   // Fill LocateResult::plane_indices with every full-resolution pixel within removal.distance_m of
   // the plane (a pass over the whole frame; turn off in a loop that does not need them).
   bool report_plane_points = true;
+  // Threads for the segment stages (RANSAC scoring, plane removal, DBSCAN, surface breaks); each
+  // stage's own `threads` is overridden when this is > 1. The result is bit-identical whatever the
+  // count (every stage splits its work into fixed chunks and merges them in order). At 640x480 with
+  // decimation 2 a frame is ~1 ms and threads barely pay; they do for accurate (full resolution).
+  int threads = 1;
 
   // Three presets of the speed/accuracy trade-off (docs/benchmarks.md has the measured table).
   // standard (the defaults): decimation 2, RANSAC on a 2000-point subset, refit on 20,000 points,
