@@ -19,6 +19,25 @@ set(POSE6D_SHARED_DATA "${CMAKE_SOURCE_DIR}/../shared/data" CACHE PATH
 # Warnings are errors, for our code only (third-party headers are included as SYSTEM).
 set(POSE6D_WARNINGS -Wall -Wextra -Wpedantic -Wshadow -Wnon-virtual-dtor -Werror)
 
+# Sanitizers (issue 6, scripts/sanitize.sh): POSE6D_SANITIZE=address,undefined or thread instruments
+# everything defined below (library, CLI, tests, benchmarks), compile and link. A UB finding aborts
+# (-fno-sanitize-recover) so that it fails the test that hit it, as ASan and TSan findings do.
+set(POSE6D_SANITIZE "" CACHE STRING "Sanitizers: empty (none), address,undefined, address, undefined or thread")
+if(POSE6D_SANITIZE)
+  if(POSE6D_SANITIZE MATCHES "thread" AND POSE6D_SANITIZE MATCHES "address")
+    message(FATAL_ERROR "POSE6D_SANITIZE: thread and address cannot be combined (got ${POSE6D_SANITIZE})")
+  endif()
+  set(POSE6D_SANITIZE_FLAGS -fsanitize=${POSE6D_SANITIZE} -fno-omit-frame-pointer)
+  if(POSE6D_SANITIZE MATCHES "undefined")
+    # GCC's "undefined" leaves out float-cast-overflow (a NaN or huge float converted to an int: pixel
+    # and grid coordinates from bad points), which is the UB degenerate inputs reach most easily.
+    list(APPEND POSE6D_SANITIZE_FLAGS -fsanitize=float-cast-overflow -fno-sanitize-recover=all)
+  endif()
+  add_compile_options(${POSE6D_SANITIZE_FLAGS})
+  add_link_options(${POSE6D_SANITIZE_FLAGS})
+  message(STATUS "pose6d: sanitizers ${POSE6D_SANITIZE}")
+endif()
+
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(OpenCV 4 REQUIRED COMPONENTS core imgcodecs imgproc)
 find_package(nlohmann_json 3 REQUIRED)

@@ -1,0 +1,46 @@
+#!/usr/bin/env bash
+# Issue 6: the test suite under the sanitizers, as CI (.ci/run) runs it. A finding fails.
+#   scripts/sanitize.sh          both stages below
+#   scripts/sanitize.sh asan     AddressSanitizer + UndefinedBehaviorSanitizer: every test (ctest), in build-asan
+#   scripts/sanitize.sh tsan     ThreadSanitizer: the multi-threaded kernels' tests, in build-tsan
+# The threaded kernels are the segment stage's (fit_plane, remove_plane, radius_filter, dbscan,
+# split_surface_breaks, farthest_point_sampling and the preprocess chain and plane locator above
+# them, all with `threads`); test_segment runs each with 2 and 3 threads (test_determinism.cpp among
+# others), so the TSan stage builds and runs that program only.
+# -O1 -g1: a third less compile time than -O2 -g, with file:line in every report. Uses the default
+# compiler (GCC 12 on Debian 12: its libasan, libubsan and libtsan come with build-essential).
+set -euo pipefail
+cd "$(dirname "$0")/.."
+stage="${1:-all}"
+case "$stage" in all | asan | tsan) ;; *) echo "usage: $0 [asan|tsan]" >&2; exit 2 ;; esac
+jobs="${POSE6D_JOBS:-$(nproc)}"
+flags=(-DCMAKE_BUILD_TYPE=RelWithDebInfo "-DCMAKE_CXX_FLAGS_RELWITHDEBINFO=-O1 -g1 -DNDEBUG" -DPOSE6D_BUILD_BENCH=OFF)
+supp="$(pwd)/scripts/sanitize"
+seconds() { date +%s; }
+
+if [[ "$stage" == all || "$stage" == asan ]]; then
+  t0=$(seconds)
+  cmake -S . -B build-asan "${flags[@]}" -DPOSE6D_SANITIZE=address,undefined
+  cmake --build build-asan -j"$jobs"
+  t1=$(seconds)
+  # detect_leaks: a leak fails the test that leaked; abort_on_error/halt_on_error: the first report
+  # ends the program with a failure; check_initialization_order and strict_init_order: static
+  # initialisation order bugs too. LeakSanitizer suppressions (third-party only) in scripts/sanitize/.
+  ASAN_OPTIONS="detect_leaks=1:abort_on_error=1:check_initialization_order=1:strict_init_order=1:detect_stack_use_after_return=1" \
+  LSAN_OPTIONS="suppressions=$supp/lsan.supp:print_suppressions=0" \
+  UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1" \
+    ctest --test-dir build-asan --output-on-failure -j"$jobs"
+  t2=$(seconds)
+  echo "sanitize: asan+ubsan build $((t1 - t0)) s, tests $((t2 - t1)) s"
+fi
+
+if [[ "$stage" == all || "$stage" == tsan ]]; then
+  t0=$(seconds)
+  cmake -S . -B build-tsan "${flags[@]}" -DPOSE6D_SANITIZE=thread
+  cmake --build build-tsan -j"$jobs" --target test_segment
+  t1=$(seconds)
+  # The program directly, not ctest: only test_segment is built here.
+  TSAN_OPTIONS="halt_on_error=1:second_deadlock_stack=1:suppressions=$supp/tsan.supp" build-tsan/test_segment
+  t2=$(seconds)
+  echo "sanitize: tsan build $((t1 - t0)) s, test_segment $((t2 - t1)) s"
+fi
