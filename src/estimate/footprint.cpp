@@ -180,7 +180,8 @@ Footprint fit_footprint_with_size(const std::vector<Eigen::Vector2f>& points, fl
                           std::to_string(length) + " and " + std::to_string(width));
   }
   if (!(params.coarse_step_rad > 0) || !(params.fine_step_rad > 0) || !(params.bin_m > 0) ||
-      !(params.coarse_bin_m > 0) || params.max_sweep_points == 0 || params.coarse_max_points == 0) {
+      !(params.coarse_bin_m > 0) || params.max_sweep_points == 0 || params.coarse_max_points == 0 ||
+      !(params.search_half_range_rad > 0) || !std::isfinite(params.search_centre_rad)) {
     throw InvalidArgument("fit_footprint_with_size: sweep steps, bin sizes and point counts must be > 0");
   }
   Footprint result;
@@ -203,9 +204,12 @@ Footprint fit_footprint_with_size(const std::vector<Eigen::Vector2f>& points, fl
   // A rectangle repeats after half a turn: sweep [0, pi).
   float best_yaw = 0.0f;
   std::size_t best_score = 0;
-  const int coarse_steps = static_cast<int>(std::ceil(kPi / params.coarse_step_rad));
+  // The whole half turn, or the window around a prior yaw.
+  const float range = std::min(kPi, 2.0f * params.search_half_range_rad);
+  const float first = range >= kPi ? 0.0f : params.search_centre_rad - range / 2;
+  const int coarse_steps = std::max(1, static_cast<int>(std::ceil(range / params.coarse_step_rad)));
   for (int k = 0; k < coarse_steps; ++k) {
-    const float yaw = static_cast<float>(k) * params.coarse_step_rad;
+    const float yaw = first + static_cast<float>(k) * params.coarse_step_rad;
     const std::size_t score = score_yaw(coarse, yaw, length, width, params.coarse_bin_m, scratch);
     if (score > best_score) best_score = score, best_yaw = yaw;
   }

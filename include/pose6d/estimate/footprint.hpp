@@ -47,6 +47,10 @@ struct YawSweepParams {
   // on coarser bins (0.2 mm).
   std::size_t coarse_max_points = 1000;
   float coarse_bin_m = 0.0002f;
+  // The coarse sweep covers [centre - half_range, centre + half_range); a half range of pi / 2 or
+  // more is the whole half turn (the default, no prior). A known approximate yaw narrows it.
+  float search_centre_rad = 0.0f;
+  float search_half_range_rad = 1.5707964f;
 };
 
 // Sweep with a known approximate size (metres). Throws InvalidArgument for sizes <= 0 or steps <= 0.

@@ -58,6 +58,9 @@ struct LocateParams {
   // Without a size: the extents (and the centre) are the range of the points along the
   // minimum-area rectangle's axes with this fraction cut off at each end (flying pixels).
   float extent_trim_fraction = 0.005f;
+  // Without a size: the minimum-area rectangle's yaw is refined by the yaw sweep with the measured
+  // extents within this angle of it (0 = off; the fast preset skips it).
+  float refine_yaw_range_rad = 0.0873f;  // 5 degrees
   // The object's height above the plane: its top surface, the densest slab of top_window_m among
   // the points above half of the height_quantile-th height (the median of the slab's points). The
   // quantile alone sits about two noise sigmas above a noisy flat top (+2.6 mm median on D435 boxes).
@@ -77,7 +80,8 @@ struct LocateParams {
   // DBSCAN eps 2 cm in a 5 x 5 window, surface-break splitting on.
   static LocateParams standard() { return LocateParams{}; }
   // fast: one object on a clear plane at frame rate: decimation 4, a 500-point subset and at most
-  // 200 hypotheses, DBSCAN in the 3 x 3 window, no surface-break split, coarser yaw sweep.
+  // 200 hypotheses, DBSCAN in the 3 x 3 window, no surface-break split, coarser yaw sweep, no yaw
+  // refinement of the minimum-area rectangle.
   static LocateParams fast();
   // accurate: every pixel, a 5000-point subset with 99.999 % confidence, refit on every inlier in
   // three rounds, a finer yaw sweep.
