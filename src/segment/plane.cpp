@@ -416,6 +416,9 @@ void split(const PointCloud& cloud, const std::uint32_t* idx, std::size_t n, con
   const float* X = cloud.x.data();
   const float* Y = cloud.y.data();
   const float* Z = cloud.z.data();
+  // An infinite coordinate makes the distance infinite or NaN: such a point is invalid, never on the
+  // plane nor kept (with the default max_height_m = inf, +inf once passed as "above the plane").
+  const auto finite = [](float dist) { return dist - dist == 0.0f; };
   // Classifies [from, to) into the two outputs with branch-free compaction; returns the counts.
   // Blocks of 1024: the class of every point in a loop that vectorises on contiguous input (bit 0:
   // on the plane, bit 1: kept), then the two branch-free compactions.
@@ -429,8 +432,8 @@ void split(const PointCloud& cloud, const std::uint32_t* idx, std::size_t n, con
           const std::uint32_t i = idx[b + j];
           const float dist = nx * X[i] + ny * Y[i] + nz * Z[i] + d;  // NaN for invalid points: neither
           const bool is_on = std::fabs(dist) <= t;
-          const bool is_rest = ((dist > t) & (dist <= hmax)) | (below & (dist < -t));
-          cls[j] = static_cast<std::uint8_t>((is_on ? 1u : 0u) | (is_rest ? 2u : 0u) | (dist - dist == 0.0f ? 4u : 0u));
+          const bool is_rest = finite(dist) & (((dist > t) & (dist <= hmax)) | (below & (dist < -t)));
+          cls[j] = static_cast<std::uint8_t>((is_on ? 1u : 0u) | (is_rest ? 2u : 0u) | (finite(dist) ? 4u : 0u));
         }
       } else {
         const float* xb = X + b;
@@ -439,8 +442,8 @@ void split(const PointCloud& cloud, const std::uint32_t* idx, std::size_t n, con
         for (std::size_t j = 0; j < len; ++j) {
           const float dist = nx * xb[j] + ny * yb[j] + nz * zb[j] + d;
           const bool is_on = std::fabs(dist) <= t;
-          const bool is_rest = ((dist > t) & (dist <= hmax)) | (below & (dist < -t));
-          cls[j] = static_cast<std::uint8_t>((is_on ? 1u : 0u) | (is_rest ? 2u : 0u) | (dist - dist == 0.0f ? 4u : 0u));
+          const bool is_rest = finite(dist) & (((dist > t) & (dist <= hmax)) | (below & (dist < -t)));
+          cls[j] = static_cast<std::uint8_t>((is_on ? 1u : 0u) | (is_rest ? 2u : 0u) | (finite(dist) ? 4u : 0u));
         }
       }
       for (std::size_t j = 0; j < len; ++j) {

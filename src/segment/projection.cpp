@@ -53,8 +53,14 @@ void organise_by_projection(const PointCloud& cloud, const Indices& indices, con
     const auto cell_key = [&](std::int64_t ca, std::int64_t cb) {
       return (static_cast<std::uint64_t>(ca + (1ll << 31)) << 32) ^ static_cast<std::uint64_t>(cb + (1ll << 31));
     };
-    const auto ca_of = [&](float v) { return static_cast<std::int64_t>(std::floor((v - amin) / guess)); };
-    const auto cb_of = [&](float v) { return static_cast<std::int64_t>(std::floor((v - bmin) / guess)); };
+    // Clamped before the conversion: with all points on one line (area 0, guess 1e-7) a far point
+    // would be a cell beyond the 64-bit range (undefined behaviour); clamped cells merely hold more.
+    const auto cell_of = [&](float v, float vmin) {
+      const double c = std::floor((double(v) - double(vmin)) / guess);
+      return static_cast<std::int64_t>(std::min(c, double(1 << 30)));
+    };
+    const auto ca_of = [&](float v) { return cell_of(v, amin); };
+    const auto cb_of = [&](float v) { return cell_of(v, bmin); };
     for (std::uint32_t p : front) cells[cell_key(ca_of(a[p]), cb_of(b[p]))].push_back(p);
     std::vector<double> nn;
     const std::size_t stride = std::max<std::size_t>(1, front.size() / 2048);
@@ -80,22 +86,22 @@ void organise_by_projection(const PointCloud& cloud, const Indices& indices, con
     }
     focal = params.pixel_density / pitch;
   }
-  // Fit the image under max_pixels.
-  const auto dims = [&](double f, std::size_t& w, std::size_t& h) {
-    w = static_cast<std::size_t>(std::ceil(double(amax - amin) * f)) + 1;
-    h = static_cast<std::size_t>(std::ceil(double(bmax - bmin) * f)) + 1;
+  // Fit the image under max_pixels and 65535 pixels a side, in double precision: with the points on
+  // one line (one of the ranges 0) or closely spaced around a far point, the first guess can be
+  // beyond any size_t (and the single-row case once skipped the limits: gigabytes for collinear
+  // points). At least 2 rows: a single row would not be "organised".
+  const auto dims = [&](double f, double& w, double& h) {
+    w = std::ceil((double(amax) - double(amin)) * f) + 1.0;
+    h = std::max(2.0, std::ceil((double(bmax) - double(bmin)) * f) + 1.0);
   };
-  std::size_t W = 0, H = 0;
-  dims(focal, W, H);
-  while (W * H > params.max_pixels || W > 0xFFFFu || H < 2) {
-    if (H < 2) {
-      H = 2;  // a single row would not be "organised"
-      break;
-    }
-    focal *= std::sqrt(double(params.max_pixels) / double(W * H)) * 0.999;
-    dims(focal, W, H);
+  const double max_pixels = static_cast<double>(params.max_pixels);
+  double Wd = 0, Hd = 0;
+  dims(focal, Wd, Hd);
+  while (Wd * Hd > max_pixels || Wd > 65535.0 || Hd > 65535.0) {
+    focal *= std::min({std::sqrt(max_pixels / (Wd * Hd)), 65535.0 / Wd, 65535.0 / Hd}) * 0.999;
+    dims(focal, Wd, Hd);
   }
-  H = std::max<std::size_t>(H, 2);
+  const auto W = static_cast<std::size_t>(Wd), H = static_cast<std::size_t>(Hd);
   out.focal_px = focal;
   out.cx = -double(amin) * focal;
   out.cy = -double(bmin) * focal;

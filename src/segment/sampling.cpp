@@ -8,6 +8,11 @@ namespace pose6d::segment {
 namespace {
 
 constexpr std::size_t kPointsPerChunk = 8192;
+// The distance of a selected point: below every real distance (>= 0) and below Best's start (-1),
+// so that a point is never selected twice. Without it, once every remaining point coincides with a
+// selected one (duplicate points: all distances 0) the earliest position was selected again and
+// again, though the selection is documented as min(count, inputs) of the given points.
+constexpr float kSelected = -2.0f;
 
 struct Best {
   float distance = -1.0f;
@@ -99,6 +104,7 @@ void farthest_point_sampling(const PointCloud& cloud, const Indices& indices, co
   if (workers <= 1 || n < 4 * kPointsPerChunk) {
     for (std::size_t it = 0; it < count; ++it) {
       out.indices.push_back(src[current]);
+      mind[current] = kSelected;
       if (it + 1 == count) break;
       for (std::size_t c = 0; c < chunks; ++c)
         chunk_best[c] = update_chunk(x.data(), y.data(), z.data(), mind.data(), c * kPointsPerChunk,
@@ -130,6 +136,7 @@ void farthest_point_sampling(const PointCloud& cloud, const Indices& indices, co
     }
     for (std::size_t it = 0; it < count; ++it) {
       out.indices.push_back(src[current]);
+      mind[current] = kSelected;  // before the barrier: the workers see it
       if (it + 1 == count) break;
       selected.store(current, std::memory_order_release);
       start.wait();
