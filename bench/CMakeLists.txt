@@ -38,3 +38,10 @@ if(PCL_FOUND)
 else()
   message(STATUS "pose6d: PCL 1.13 not found, bench/pcl_locate (compare_locate.py's PCL peer) is not built")
 endif()
+
+# The soak test of issue 6 (scripts/soak.sh): a plain program without Google Benchmark, so that it
+# runs under valgrind or heaptrack with nothing but pose6d's own allocations in the way.
+add_executable(soak_locate soak_locate.cpp)
+target_link_libraries(soak_locate PRIVATE pose6d)
+target_compile_options(soak_locate PRIVATE ${POSE6D_WARNINGS})
+set_target_properties(soak_locate PROPERTIES RUNTIME_OUTPUT_DIRECTORY "${CMAKE_BINARY_DIR}/bench")
