@@ -8,7 +8,9 @@
 // one by value (allocated and freed every frame), so that both paths are soaked.
 //
 // Every `--every` frames it prints the resident set size (/proc/self/statm) and the mean and maximum
-// time per frame of the last window. Each frame's result is compared with the result of the same
+// wall-clock time per frame of the last window, and its mean CPU time per frame (the process's CPU
+// clock: the locator runs on one thread here, so this is its own time, whatever else shares the
+// machine's cores). Each frame's result is compared with the result of the same
 // frame in the first cycle (poses bit for bit): a buffer reused wrongly would show as a difference.
 // At the end: RSS after the first window and at the end, its growth, the first and last windows'
 // mean times, and one JSON line. Exit status 1 when the poses differ between cycles or the RSS grew
@@ -17,6 +19,7 @@
 //
 // Usage: build-soak/bench/soak_locate [--frames 10000] [--distinct 50] [--every 100] [--seed 1]
 //                                     [--preset standard|fast|accurate] [--max-rss-growth-kb 1024]
+#include <time.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -43,6 +46,12 @@ long rss_kb() {
   std::fclose(f);
   if (got != 2) return -1;
   return pages_resident * (sysconf(_SC_PAGESIZE) / 1024);
+}
+
+double cpu_ms() {
+  timespec ts{};
+  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
+  return static_cast<double>(ts.tv_sec) * 1e3 + static_cast<double>(ts.tv_nsec) * 1e-6;
 }
 
 struct Frame {
@@ -126,7 +135,7 @@ int main(int argc, char** argv) {
                                                                                              : LocateParams::standard();
   std::printf("soak_locate: %ld frames, %d distinct synthetic D435 tabletop frames (3 objects each), preset %s, seed %llu\n",
               frames, distinct, preset.c_str(), static_cast<unsigned long long>(seed));
-  std::printf("%8s %10s %12s %12s\n", "frame", "rss kB", "mean ms", "max ms");
+  std::printf("%8s %10s %12s %12s %12s\n", "frame", "rss kB", "mean ms", "max ms", "cpu ms");
   std::fflush(stdout);
 
   PlaneLocator locator(params);
@@ -136,6 +145,7 @@ int main(int argc, char** argv) {
   const long rss_start = rss_kb();
   long rss_first_window = -1, rss_last = -1;
   double window_sum = 0, window_max = 0, first_window_ms = 0, last_window_ms = 0;
+  double window_cpu_start = cpu_ms(), first_window_cpu_ms = 0, last_window_cpu_ms = 0;
   long window_count = 0;
   std::vector<long> rss_series;
   for (long f = 0; f < frames; ++f) {
@@ -164,12 +174,16 @@ int main(int argc, char** argv) {
     if ((f + 1) % every == 0 || f + 1 == frames) {
       const long rss = rss_kb();
       const double mean = window_sum / static_cast<double>(window_count);
-      std::printf("%8ld %10ld %12.3f %12.3f\n", f + 1, rss, mean, window_max);
+      const double cpu_now = cpu_ms(), cpu = (cpu_now - window_cpu_start) / static_cast<double>(window_count);
+      window_cpu_start = cpu_now;
+      std::printf("%8ld %10ld %12.3f %12.3f %12.3f\n", f + 1, rss, mean, window_max, cpu);
       std::fflush(stdout);
       if (rss_first_window < 0) {
         rss_first_window = rss;
         first_window_ms = mean;
+        first_window_cpu_ms = cpu;
       }
+      last_window_cpu_ms = cpu;
       rss_last = rss;
       last_window_ms = mean;
       rss_series.push_back(rss);
@@ -183,14 +197,15 @@ int main(int argc, char** argv) {
   std::printf("\nRSS: %ld kB before the loop, %ld kB after the first %ld frames, %ld kB at the end (growth %+ld kB, "
               "largest %ld kB)\n",
               rss_start, rss_first_window, std::min(every, frames), rss_last, growth, rss_max_after);
-  std::printf("time per frame: %.3f ms in the first window, %.3f ms in the last\n", first_window_ms, last_window_ms);
+  std::printf("time per frame: %.3f ms in the first window, %.3f ms in the last (CPU: %.3f and %.3f ms)\n",
+              first_window_ms, last_window_ms, first_window_cpu_ms, last_window_cpu_ms);
   std::printf("objects located: %ld (%.2f per frame); results differing from the same frame's first cycle: %ld\n",
               located_objects, static_cast<double>(located_objects) / static_cast<double>(frames), mismatches);
   std::printf("{\"frames\": %ld, \"distinct\": %d, \"preset\": \"%s\", \"rss_start_kb\": %ld, \"rss_after_first_window_kb\": %ld, "
               "\"rss_end_kb\": %ld, \"rss_growth_kb\": %ld, \"rss_max_kb\": %ld, \"first_window_ms\": %.4f, "
-              "\"last_window_ms\": %.4f, \"mismatches\": %ld}\n",
+              "\"last_window_ms\": %.4f, \"first_window_cpu_ms\": %.4f, \"last_window_cpu_ms\": %.4f, \"mismatches\": %ld}\n",
               frames, distinct, preset.c_str(), rss_start, rss_first_window, rss_last, growth, rss_max_after,
-              first_window_ms, last_window_ms, mismatches);
+              first_window_ms, last_window_ms, first_window_cpu_ms, last_window_cpu_ms, mismatches);
   int status = 0;
   if (mismatches > 0) {
     std::fprintf(stderr, "soak_locate: %ld results differ from the first cycle's\n", mismatches);
