@@ -176,6 +176,7 @@ void check_params(const LocateParams& p) {
     throw InvalidArgument("LocateParams: height_quantile must be in (0, 1]");
   }
   if (!(p.top_window_m > 0.0f)) throw InvalidArgument("LocateParams: top_window_m must be > 0 metres");
+  if (!(p.size_match_tolerance_m >= 0)) throw InvalidArgument("LocateParams: size_match_tolerance_m must be >= 0");
   if (!(p.refine_yaw_range_rad >= 0)) throw InvalidArgument("LocateParams: refine_yaw_range_rad must be >= 0");
   if (p.threads < 1) throw InvalidArgument("LocateParams: threads must be >= 1, got " + std::to_string(p.threads));
   if (p.size_m && !(p.size_m->x() > 0 && p.size_m->y() > 0)) {
@@ -304,6 +305,14 @@ LocatedObject box_on_plane(const std::vector<Eigen::Vector3f>& points, const seg
     const float length = std::max(params.size_m->x(), params.size_m->y());
     const float width = std::min(params.size_m->x(), params.size_m->y());
     f = fit_footprint_with_size(footprint_points, length, width, params.sweep);
+    // The segments of the given length sit where the points are densest, which pulls them towards
+    // a visible side face (D435 boxes: 2.8 mm median, 8.2 mm p90). When the points' own extent at
+    // that yaw matches the given size the whole footprint is in view, and its middle is the better
+    // centre (2.0 / 4.6 mm); a partly hidden object keeps the segments' centre.
+    Footprint measured = f;
+    trim_extents(footprint_points, params.extent_trim_fraction, measured);
+    const float tol = params.size_match_tolerance_m;
+    if (std::abs(measured.length - length) <= tol && std::abs(measured.width - width) <= tol) f.centre = measured.centre;
   } else {
     // The minimum-area rectangle gives the yaw; its extents are those of the hull, which the few
     // flying pixels and noisy edge points a depth sensor leaves around an object inflate (by

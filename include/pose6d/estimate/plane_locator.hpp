@@ -55,6 +55,10 @@ struct LocateParams {
   // length and width". Unset: the minimum-area rectangle, with measured extents.
   std::optional<Eigen::Vector2f> size_m;
   YawSweepParams sweep;
+  // With a size: when the points' measured extents at the swept yaw are within this of the given
+  // length and width, the footprint is wholly in view and its measured middle is the centre;
+  // otherwise the centre of the sweep's segments (seed 000). 0 = always the segments.
+  float size_match_tolerance_m = 0.02f;
   // Without a size: the extents (and the centre) are the range of the points along the
   // minimum-area rectangle's axes with this fraction cut off at each end (flying pixels).
   float extent_trim_fraction = 0.005f;
