@@ -5,7 +5,7 @@
 # 1. FRAMES (default 10,000) frames natively: resident memory and time per
 #    frame every 100 frames; fails when RSS grows by more than 1 MB after the first 100 frames or a
 #    frame's result differs from the same frame's first cycle.
-# 2. VALGRIND_FRAMES (default 2,000: about 10 minutes on one core of the CI machine) frames under
+# 2. VALGRIND_FRAMES (default 2,000: about 0.13 s of CPU a frame under valgrind, 5 minutes) frames under
 #    valgrind --leak-check=full (the same binary);
 #    fails on any definitely or indirectly lost byte or memory error. 0 skips it.
 # Results are recorded in docs/reliability.md (Soak).
