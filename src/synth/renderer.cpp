@@ -2,7 +2,9 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <string>
+#include <type_traits>
 #include <utility>
 
 #include "pose6d/core/error.hpp"
@@ -63,6 +65,13 @@ std::uint32_t outside_bits(const ClipPlanes& planes, const Eigen::Vector3d& p) {
   return bits;
 }
 
+// floor(x) for |x| < 2^31, exactly: a conversion and a compare (std::floor is a sequence of a dozen
+// instructions on baseline x86-64, which lacks SSE4.1's roundsd).
+inline std::int32_t floor_to_int(double x) {
+  const auto i = static_cast<std::int32_t>(x);  // rounds towards zero
+  return i - (static_cast<double>(i) > x ? 1 : 0);
+}
+
 // The projection of pose6d::project, snapped to the fixed-point grid. p must be inside the clip
 // planes (z >= near > 0, within the guard band).
 ScreenVertex to_screen(const CameraIntrinsics& c, const Eigen::Vector3d& p) {
@@ -70,8 +79,8 @@ ScreenVertex to_screen(const CameraIntrinsics& c, const Eigen::Vector3d& p) {
   const double u = c.fx * p.x() * inverse_z + c.cx;
   const double v = c.fy * p.y() * inverse_z + c.cy;
   ScreenVertex s;
-  s.x = static_cast<std::int32_t>(std::floor(u * kSubpixel + 0.5));
-  s.y = static_cast<std::int32_t>(std::floor(v * kSubpixel + 0.5));
+  s.x = floor_to_int(u * kSubpixel + 0.5);  // |u| < 2^15 px inside the guard band
+  s.y = floor_to_int(v * kSubpixel + 0.5);
   s.inverse_depth = static_cast<float>(inverse_z);
   return s;
 }
@@ -106,32 +115,49 @@ struct SampleBox {
   bool empty() const { return (u_min > u_max) | (v_min > v_max); }  // one branch, not two
 };
 
+inline std::int32_t min3(std::int32_t a, std::int32_t b, std::int32_t c) { return std::min(std::min(a, b), c); }
+inline std::int32_t max3(std::int32_t a, std::int32_t b, std::int32_t c) { return std::max(std::max(a, b), c); }
+
 inline SampleBox sample_box(const ScreenVertex& a, const ScreenVertex& b, const ScreenVertex& c, const Target& t) {
-  return {std::max(0, ceil_px(std::min({a.x, b.x, c.x}))), std::min(t.width - 1, floor_px(std::max({a.x, b.x, c.x}))),
-          std::max(0, ceil_px(std::min({a.y, b.y, c.y}))), std::min(t.height - 1, floor_px(std::max({a.y, b.y, c.y})))};
+  return {std::max(0, ceil_px(min3(a.x, b.x, c.x))), std::min(t.width - 1, floor_px(max3(a.x, b.x, c.x))),
+          std::max(0, ceil_px(min3(a.y, b.y, c.y))), std::min(t.height - 1, floor_px(max3(a.y, b.y, c.y)))};
+}
+
+inline std::int32_t float_bits(float f) {
+  std::int32_t i;
+  std::memcpy(&i, &f, sizeof i);
+  return i;
+}
+
+inline float bits_float(std::int32_t i) {
+  float f;
+  std::memcpy(&f, &i, sizeof f);
+  return f;
 }
 
 // Draws one triangle whose corners are inside the clip planes and whose sample box is not empty.
+// Most triangles here cover a pixel or two, in no pattern a branch predictor could learn (front and
+// back faces of a detailed model, both drawn, half of them missing the one sample in their box), so
+// the code has no data-dependent branches: the orientation, the fill rule and the z-test are
+// arithmetic, and every sample in the box is written, with its old value where the triangle loses.
 void rasterise(const ScreenVertex& a, const ScreenVertex& b, const ScreenVertex& c, const SampleBox& box,
                std::uint32_t face, const Target& t) {
   const int u_min = box.u_min;
   const int u_max = box.u_max;
   const int v_min = box.v_min;
   const int v_max = box.v_max;
-  std::int64_t area = edge_function(a, b, c.x, c.y);
-  if (area == 0) return;  // degenerate: no inside
+  const std::int64_t signed_area = edge_function(a, b, c.x, c.y);
+  if (signed_area == 0) return;  // degenerate: no inside
   // With y pointing down the screen, a face that is counter-clockwise seen from its front side
-  // (mesh.hpp) has negative area. Back faces are drawn as they come; front faces are turned so that
-  // the inside of every triangle has positive edge functions.
-  const ScreenVertex* v0 = &a;
-  const ScreenVertex* v1 = &b;
-  const ScreenVertex* v2 = &c;
-  if (area > 0) {
-    if (t.cull_back_faces) return;
-  } else {
-    std::swap(v1, v2);
-    area = -area;
-  }
+  // (mesh.hpp) has negative area. Back faces are drawn as they come; front faces are turned (b and c
+  // swapped) so that the inside of every triangle has positive edge functions.
+  const int back = signed_area > 0;
+  if (t.cull_back_faces && back) return;
+  const std::array<const ScreenVertex*, 3> corners{&a, &b, &c};
+  const ScreenVertex& v0 = a;
+  const ScreenVertex& v1 = *corners[static_cast<std::size_t>(2 - back)];  // an index, not a branch
+  const ScreenVertex& v2 = *corners[static_cast<std::size_t>(1 + back)];
+  const std::int64_t area = std::abs(signed_area);  // = back ? signed_area : -signed_area
 
   // Edge functions at the first pixel centre and their steps per pixel. The top-left fill rule: a
   // sample exactly on an edge (value 0) belongs to this triangle only if the edge is a left edge
@@ -147,50 +173,70 @@ void rasterise(const ScreenVertex& a, const ScreenVertex& b, const ScreenVertex&
   const std::int64_t px = std::int64_t{u_min} * kSubpixel;
   const std::int64_t py = std::int64_t{v_min} * kSubpixel;
   const auto make_edge = [&](const ScreenVertex& from, const ScreenVertex& to) {
-    const bool top_left = to.y < from.y || (to.y == from.y && to.x > from.x);
-    return Edge{edge_function(from, to, px, py) - (top_left ? 0 : 1), -std::int64_t{to.y - from.y} * kSubpixel,
+    const int top_left = (to.y < from.y) | ((to.y == from.y) & (to.x > from.x));  // bitwise: no branches
+    return Edge{edge_function(from, to, px, py) - (1 - top_left), -std::int64_t{to.y - from.y} * kSubpixel,
                 std::int64_t{to.x - from.x} * kSubpixel};
   };
-  Edge e0 = make_edge(*v1, *v2);  // weight of v0
-  Edge e1 = make_edge(*v2, *v0);  // weight of v1
-  Edge e2 = make_edge(*v0, *v1);  // weight of v2
-  // Most faces that get here are still smaller than a pixel, with one candidate sample that they
-  // usually miss: leave before the division below.
-  if (u_min == u_max && v_min == v_max && (e0.row | e1.row | e2.row) < 0) return;
+  Edge e0 = make_edge(v1, v2);  // weight of v0
+  Edge e1 = make_edge(v2, v0);  // weight of v1
+  Edge e2 = make_edge(v0, v1);  // weight of v2
 
   // 1/z is linear in screen space (perspective-correct depth): with the barycentric weights
   // w_i = e_i / area, 1/z = 1/z0 + (1/z1 - 1/z0) w1 + (1/z2 - 1/z0) w2. In double: a triangle cut at
   // the near plane can span 1/z from 1/near_m down to ~0, and float terms that large would cost the
-  // far end its precision (it costs nothing more here: the loop is scalar either way).
+  // far end its precision (it costs nothing more here: the loop is scalar either way). Outside the
+  // triangle the formula extrapolates, to values that are computed and thrown away.
   const double inverse_area = 1.0 / static_cast<double>(area);
-  const double iz0 = v0->inverse_depth;
-  const double k1 = (v1->inverse_depth - iz0) * inverse_area;
-  const double k2 = (v2->inverse_depth - iz0) * inverse_area;
+  const double iz0 = v0.inverse_depth;
+  const double k1 = (v1.inverse_depth - iz0) * inverse_area;
+  const double k2 = (v2.inverse_depth - iz0) * inverse_area;
 
-  for (int v = v_min; v <= v_max; ++v) {
-    std::int64_t w0 = e0.row;
-    std::int64_t w1 = e1.row;
-    std::int64_t w2 = e2.row;
-    float* depth_row = t.inverse_depth + static_cast<std::size_t>(v) * t.width;
-    for (int u = u_min; u <= u_max; ++u) {
-      if ((w0 | w1 | w2) >= 0) {
+  // The z-buffer holds values >= 0 (1/far, or a 1/z that beat it), and non-negative floats order
+  // like their bit patterns; an extrapolated iz < 0 has a negative pattern and never wins. So the
+  // z-test and the selects are integer operations, which the compiler does not turn into branches.
+  const auto width = static_cast<std::size_t>(t.width);
+  const int columns = u_max - u_min + 1;
+  const auto scan = [&](auto with_ids) {
+    constexpr bool kWithIds = decltype(with_ids)::value;
+    const std::int32_t id = t.id;
+    const auto face_bits = static_cast<std::int32_t>(face);  // the same 32 bits
+    const std::size_t first = static_cast<std::size_t>(v_min) * width + static_cast<std::size_t>(u_min);
+    float* depth_row = t.inverse_depth + first;
+    std::uint16_t* instance_row = kWithIds ? t.instance + first : nullptr;
+    std::uint32_t* face_row = kWithIds ? t.face + first : nullptr;
+    for (int v = v_min; v <= v_max; ++v) {
+      std::int64_t w0 = e0.row;
+      std::int64_t w1 = e1.row;
+      std::int64_t w2 = e2.row;
+      for (int i = 0; i < columns; ++i) {
         const auto iz = static_cast<float>(iz0 + k1 * static_cast<double>(w1) + k2 * static_cast<double>(w2));
-        if (iz > depth_row[u]) {
-          depth_row[u] = iz;
-          if (t.instance != nullptr) {
-            const std::size_t i = static_cast<std::size_t>(v) * t.width + u;
-            t.instance[i] = t.id;
-            t.face[i] = face;
-          }
+        const std::int32_t iz_bits = float_bits(iz);
+        const std::int32_t old_bits = float_bits(depth_row[i]);
+        const std::int32_t take = -static_cast<std::int32_t>(((w0 | w1 | w2) >= 0) & (iz_bits > old_bits));
+        depth_row[i] = bits_float((iz_bits & take) | (old_bits & ~take));
+        if constexpr (kWithIds) {
+          instance_row[i] = static_cast<std::uint16_t>((id & take) | (instance_row[i] & ~take));
+          const auto old_face = static_cast<std::int32_t>(face_row[i]);
+          face_row[i] = static_cast<std::uint32_t>((face_bits & take) | (old_face & ~take));
         }
+        w0 += e0.step_u;
+        w1 += e1.step_u;
+        w2 += e2.step_u;
       }
-      w0 += e0.step_u;
-      w1 += e1.step_u;
-      w2 += e2.step_u;
+      e0.row += e0.step_v;
+      e1.row += e1.step_v;
+      e2.row += e2.step_v;
+      depth_row += width;
+      if constexpr (kWithIds) {
+        instance_row += width;
+        face_row += width;
+      }
     }
-    e0.row += e0.step_v;
-    e1.row += e1.step_v;
-    e2.row += e2.step_v;
+  };
+  if (t.instance != nullptr) {
+    scan(std::true_type{});
+  } else {
+    scan(std::false_type{});
   }
 }
 
@@ -249,8 +295,28 @@ float inverse_far(const RenderParams& params) {
 }
 
 // 1/z buffer -> depth in metres, 0 where nothing was drawn.
+// The buffer holds 1/far or 1/z > 1/far, all >= 0, and non-negative floats order like their bit
+// patterns: the selects are on integers, which lets the compiler vectorise the loop (it will not
+// if-convert float compares, which may trap), and the division never sees a zero.
 void inverse_to_depth(std::vector<float>& buffer, float iz_far) {
-  for (float& value : buffer) value = value > iz_far ? 1.0f / value : 0.0f;
+  float* const values = buffer.data();
+  const std::size_t n = buffer.size();
+  std::int32_t far_bits;
+  std::memcpy(&far_bits, &iz_far, sizeof far_bits);
+  constexpr std::int32_t kOneBits = 0x3f800000;  // 1.0f
+  for (std::size_t i = 0; i < n; ++i) {
+    std::int32_t bits;
+    std::memcpy(&bits, values + i, sizeof bits);
+    const std::int32_t drawn = -static_cast<std::int32_t>(bits > far_bits);  // all ones where drawn
+    const std::int32_t denominator_bits = (bits & drawn) | (kOneBits & ~drawn);
+    float denominator;
+    std::memcpy(&denominator, &denominator_bits, sizeof denominator);
+    const float inverse = 1.0f / denominator;
+    std::int32_t depth_bits;
+    std::memcpy(&depth_bits, &inverse, sizeof depth_bits);
+    depth_bits &= drawn;  // 0.0f where nothing was drawn
+    std::memcpy(values + i, &depth_bits, sizeof depth_bits);
+  }
 }
 
 Eigen::Vector3f rgb_vector(const Rgb& c) {
@@ -311,8 +377,13 @@ struct Renderer::Scratch {
       fail(name() + "mesh has " + std::to_string(mesh.colors.size()) + " colours for " + std::to_string(n) +
            " vertices");
     }
-    std::uint32_t max_index = 0;
-    for (const auto& f : mesh.faces) max_index = std::max({max_index, f[0], f[1], f[2]});
+    std::uint32_t max0 = 0, max1 = 0, max2 = 0;  // one per corner: the loop vectorises
+    for (const auto& f : mesh.faces) {
+      max0 = std::max(max0, f[0]);
+      max1 = std::max(max1, f[1]);
+      max2 = std::max(max2, f[2]);
+    }
+    const std::uint32_t max_index = std::max(std::max(max0, max1), max2);
     if (!mesh.faces.empty() && max_index >= n) {
       for (std::size_t f = 0; f < mesh.faces.size(); ++f) {
         for (const std::uint32_t index : mesh.faces[f]) {
@@ -551,12 +622,12 @@ void Renderer::render(const CameraIntrinsics& camera, const std::vector<RenderOb
       float* depth_row = frame.depth.data.data() + static_cast<std::size_t>(v) * w;
       std::uint16_t* id_row = frame.instance.data.data() + static_cast<std::size_t>(v) * w;
       const double row = b * v + c;
+      // Two simple loops rather than one with two element sizes, so that both vectorise.
       for (int u = 0; u < w; ++u) {
         const float iz = static_cast<float>(row + a * u);
-        const bool in_view = iz > iz_far && iz <= iz_near;
-        depth_row[u] = in_view ? iz : iz_far;
-        id_row[u] = in_view ? kPlaneInstanceId : 0;
+        depth_row[u] = iz > iz_far && iz <= iz_near ? iz : iz_far;
       }
+      for (int u = 0; u < w; ++u) id_row[u] = depth_row[u] > iz_far ? kPlaneInstanceId : 0;
     }
   } else {
     std::fill(frame.depth.data.begin(), frame.depth.data.end(), iz_far);
