@@ -233,7 +233,13 @@ LocatedObject box_on_plane(const PointCloud& cloud, const segment::Indices& indi
                            const LocateParams& params) {
   std::vector<Eigen::Vector3f> points;
   points.reserve(indices.size());
-  for (std::uint32_t i : indices) points.emplace_back(cloud.x[i], cloud.y[i], cloud.z[i]);
+  for (std::uint32_t i : indices) {
+    if (i >= cloud.size()) {
+      throw InvalidArgument("box_on_plane: index " + std::to_string(i) + " is outside the cloud of " +
+                            std::to_string(cloud.size()) + " points");
+    }
+    points.emplace_back(cloud.x[i], cloud.y[i], cloud.z[i]);
+  }
   LocatedObject object = box_on_plane(points, plane, params);
   object.indices = indices;
   return object;
@@ -291,15 +297,19 @@ LocatedObject box_on_plane(const std::vector<Eigen::Vector3f>& points, const seg
   std::vector<float> heights;
   footprint_points.reserve(points.size());
   heights.reserve(points.size());
+  if (!plane.normal.allFinite() || !std::isfinite(plane.d) || std::abs(plane.normal.norm() - 1.0f) > 1e-3f) {
+    throw InvalidArgument("box_on_plane: the plane's normal must be a finite unit vector and d finite");
+  }
   for (const Eigen::Vector3f& q : points) {
+    if (!q.allFinite()) continue;  // invalid points (NaN) are not part of any footprint
     const Eigen::Vector3f p = q - origin;
     footprint_points.emplace_back(p.dot(e1), p.dot(e2));
     heights.push_back(p.dot(n));
   }
 
   LocatedObject object;
-  object.points = points.size();
-  if (points.empty()) return object;
+  object.points = heights.size();
+  if (heights.empty()) return object;
   Footprint f;
   if (params.size_m) {
     const float length = std::max(params.size_m->x(), params.size_m->y());

@@ -116,6 +116,7 @@ double mssd_error(const Eigen::Isometry3d& T_est, const Eigen::Isometry3d& T_gt,
 
 double mspd_error(const Eigen::Isometry3d& T_est, const Eigen::Isometry3d& T_gt, const CameraIntrinsics& camera,
                   const ObjectModel& model) {
+  camera.validate();  // fx = 0 would project every point onto the principal point: MSPD 0 for any pose
   const std::vector<Eigen::Vector2d> uv_est = projected(T_est, camera, model.points);
   double best = kNaN;
   for (std::size_t k = 0; k < model.symmetries.size(); ++k) {
@@ -131,6 +132,7 @@ double mspd_error(const Eigen::Isometry3d& T_est, const Eigen::Isometry3d& T_gt,
 
 double projection_error(const Eigen::Isometry3d& T_est, const Eigen::Isometry3d& T_gt, const CameraIntrinsics& camera,
                         const ObjectModel& model) {
+  camera.validate();  // fx = 0 would project every point onto the principal point: MSPD 0 for any pose
   const std::vector<Eigen::Vector2d> uv_est = projected(T_est, camera, model.points);
   double best = kNaN;
   for (std::size_t k = 0; k < model.symmetries.size(); ++k) {

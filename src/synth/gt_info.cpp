@@ -50,6 +50,11 @@ void GtInfoCalculator::compute(const CameraIntrinsics& camera, const std::vector
   const int W = camera.width;
   const int H = camera.height;
   if (W <= 0 || H <= 0) throw InvalidArgument("gt_info: the camera needs the image size (width, height > 0)");
+  for (std::size_t k = 0; k < objects.size(); ++k) {
+    if (!objects[k].T_cam_obj.matrix().allFinite()) {
+      throw InvalidArgument("gt_info: object " + std::to_string(k) + "'s pose T_cam_obj holds NaN or Inf");
+    }
+  }
   if (measured.width != W || measured.height != H || measured.channels != 1) {
     throw InvalidArgument("gt_info: measured depth is " + std::to_string(measured.width) + "x" +
                           std::to_string(measured.height) + ", the camera " + std::to_string(W) + "x" + std::to_string(H));

@@ -230,3 +230,27 @@ TEST(PlaneLocator, BitIdenticalWithOneAndTwoThreads) {
     }
   }
 }
+
+TEST(PlaneLocator, BoxOnPlaneSkipsInvalidPointsAndRefusesBadIndices) {
+  synth::BoxSceneParams p;
+  const synth::BoxScene scene = synth::make_box_scene(p);
+  LocateParams params;
+  params.decimation = 1;
+  const LocateResult r = PlaneLocator(params).locate(scene.depth, p.camera);
+  ASSERT_TRUE(r.ok()) << r.message;
+  PointCloud cloud = depth_to_cloud(scene.depth, p.camera);
+  const LocatedObject clean = box_on_plane(cloud, r.objects[0].indices, r.plane, params);
+  EXPECT_TRUE(clean.T_cam_obj.isApprox(r.objects[0].T_cam_obj, 1e-6));
+  // A NaN point among the indices is skipped, not averaged in.
+  segment::Indices with_nan = r.objects[0].indices;
+  with_nan.push_back(0);
+  cloud.x[0] = std::nanf("");
+  const LocatedObject skipped = box_on_plane(cloud, with_nan, r.plane, params);
+  EXPECT_EQ(skipped.points, clean.points);
+  EXPECT_TRUE(skipped.T_cam_obj.matrix().allFinite());
+  segment::Indices outside = {static_cast<std::uint32_t>(cloud.size())};
+  EXPECT_THROW(box_on_plane(cloud, outside, r.plane, params), InvalidArgument);
+  segment::Plane bad = r.plane;
+  bad.normal *= 2.0f;
+  EXPECT_THROW(box_on_plane(cloud, r.objects[0].indices, bad, params), InvalidArgument);
+}

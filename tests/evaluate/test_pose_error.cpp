@@ -123,6 +123,12 @@ TEST(PoseErrorByHand, MspdAndProjectionErrorInPixels) {
   // A point projected from z = 0 makes MSPD NaN, as numpy's max does.
   const ObjectModel at_centre = make_object_model({{0, 0, 0}, {0, 0, 1}}, 1.0);
   EXPECT_TRUE(std::isnan(mspd_error(shifted, T_gt, camera_100px(), at_centre)));
+  // A camera with fx = 0 would project every point onto the principal point (MSPD 0 for any pose):
+  // it is refused.
+  CameraIntrinsics flat = camera_100px();
+  flat.fx = 0;
+  EXPECT_THROW(mspd_error(shifted, T_gt, flat, m), InvalidArgument);
+  EXPECT_THROW(projection_error(shifted, T_gt, flat, m), InvalidArgument);
 }
 
 TEST(PoseErrorByHand, MssdIsTheLargestPointDistanceAndMinimumOverSymmetries) {

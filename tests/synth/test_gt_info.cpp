@@ -223,3 +223,19 @@ TEST(GtInfo, ReproducesTheBopToolkitsFiguresOnLmoScene2Image3) {
                 ours.visib_fract, ref.visib_fract, ours.px_count_all, ref.px_count_all);
   }
 }
+
+TEST(GtInfo, ANonFinitePoseIsANamedError) {
+  const CameraIntrinsics camera;
+  const TriangleMesh cube = primitive_mesh(make_cube(0.1));
+  std::vector<RenderObject> objects = {at(cube, 0.02, -0.01, 0.8)};
+  const DepthImage measured = measure(camera, objects);
+  objects[0].T_cam_obj.translation().x() = std::nan("");
+  GtInfoCalculator calc;
+  std::vector<io::GtInfo> info;
+  try {
+    calc.compute(camera, objects, measured, info, nullptr, nullptr);
+    FAIL() << "no error";
+  } catch (const InvalidArgument& e) {
+    EXPECT_NE(std::string(e.what()).find("T_cam_obj holds NaN"), std::string::npos) << e.what();
+  }
+}

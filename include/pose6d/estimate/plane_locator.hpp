@@ -160,7 +160,8 @@ class PlaneLocator {
 };
 
 // One cluster's box on a plane: what locate() does per cluster, exposed for callers that segment
-// themselves. `indices` must be valid points of `cloud`.
+// themselves. Invalid (non-finite) points are skipped; an index outside the cloud or a plane whose
+// normal is not a finite unit vector is an InvalidArgument.
 LocatedObject box_on_plane(const PointCloud& cloud, const segment::Indices& indices, const segment::Plane& plane,
                            const LocateParams& params);
 // The same from the cluster's points themselves (camera frame); indices are left empty.

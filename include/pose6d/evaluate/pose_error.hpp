@@ -62,6 +62,7 @@ double mssd_error(const Eigen::Isometry3d& T_est, const Eigen::Isometry3d& T_gt,
 // of |pi(T_est x) - pi(T_gt S x)|, pixels, pi the pinhole projection of `camera` (its K only).
 // A point projected from z = 0 makes that symmetry's distance NaN, as in the toolkit (numpy's max
 // propagates NaN; the minimum keeps the first value unless a later one is smaller, as Python's min).
+// Throws InvalidArgument for an invalid camera (CameraIntrinsics::validate), as projection_error.
 double mspd_error(const Eigen::Isometry3d& T_est, const Eigen::Isometry3d& T_gt, const CameraIntrinsics& camera,
                   const ObjectModel& model);
 
