@@ -11,6 +11,10 @@
 #include "pose6d/core/rotation.hpp"
 #include "pose6d/io/bop.hpp"
 
+#if defined(__SSE2__)
+#include <emmintrin.h>
+#endif
+
 namespace pose6d::synth {
 
 namespace {
@@ -55,14 +59,6 @@ ClipPlanes make_clip_planes(const CameraIntrinsics& c, double near_m) {
 
 double plane_distance(const Eigen::Vector4d& plane, const Eigen::Vector3d& p) {
   return plane.head<3>().dot(p) + plane.w();
-}
-
-std::uint32_t outside_bits(const ClipPlanes& planes, const Eigen::Vector3d& p) {
-  std::uint32_t bits = 0;
-  for (std::size_t j = 0; j < planes.size(); ++j) {
-    if (plane_distance(planes[j], p) < 0.0) bits |= 1u << j;
-  }
-  return bits;
 }
 
 // floor(x) for |x| < 2^31, exactly: a conversion and a compare (std::floor is a sequence of a dozen
@@ -410,12 +406,29 @@ struct Renderer::Scratch {
     std::vector<ProjectedVertex>& proj = projected[slot];
     cam.resize(n);
     proj.resize(n);
+    // Which clip planes a vertex is outside of (bit j: plane_distance(clip_planes[j], p) < 0), with
+    // only the two non-zero coefficients each plane has: the general dot product's other terms are
+    // exact zeros, so the signs, and the bits, are the same.
+    const double near_w = clip_planes[0].w();
+    const double left_x = clip_planes[1].x(), left_z = clip_planes[1].z();
+    const double right_x = clip_planes[2].x(), right_z = clip_planes[2].z();
+    const double top_y = clip_planes[3].y(), top_z = clip_planes[3].z();
+    const double bottom_y = clip_planes[4].y(), bottom_z = clip_planes[4].z();
     for (std::size_t i = 0; i < n; ++i) {
-      if (!mesh.vertices[i].allFinite()) fail(name() + "vertex " + std::to_string(i) + " is not finite");
-      const Eigen::Vector3d p = R * mesh.vertices[i].cast<double>() + t;
+      const Eigen::Vector3f& q = mesh.vertices[i];
+      // Three floats cannot overflow a double: the sum is finite exactly when all three are.
+      if (!std::isfinite(static_cast<double>(q.x()) + static_cast<double>(q.y()) + static_cast<double>(q.z()))) {
+        fail(name() + "vertex " + std::to_string(i) + " is not finite");
+      }
+      const Eigen::Vector3d p = R * q.cast<double>() + t;
       cam[i] = p;
-      proj[i].outside = outside_bits(clip_planes, p);
-      if (proj[i].outside == 0) proj[i].screen = to_screen(camera, p);
+      const std::uint32_t outside = static_cast<std::uint32_t>(p.z() + near_w < 0.0) |
+                                    static_cast<std::uint32_t>(left_x * p.x() + left_z * p.z() < 0.0) << 1 |
+                                    static_cast<std::uint32_t>(right_x * p.x() + right_z * p.z() < 0.0) << 2 |
+                                    static_cast<std::uint32_t>(top_y * p.y() + top_z * p.z() < 0.0) << 3 |
+                                    static_cast<std::uint32_t>(bottom_y * p.y() + bottom_z * p.z() < 0.0) << 4;
+      proj[i].outside = outside;
+      if (outside == 0) proj[i].screen = to_screen(camera, p);
     }
   }
 
@@ -486,11 +499,12 @@ struct Renderer::Scratch {
       std::uint8_t* out = frame.color.data.data() + 3 * row;
       // The plane's n . r without its x term, summed in the order n.x x + n.y y + n.z.
       const float plane_y = plane_normal.y() * ry;
-      for (int u = 0; u < w; ++u, out += 3) {
+      const auto shade_pixel = [&](int u) {
+        std::uint8_t* rgb = out + 3 * u;
         const std::uint16_t id = ids[u];
         if (id == 0) {
-          out[0] = out[1] = out[2] = 0;
-          continue;
+          rgb[0] = rgb[1] = rgb[2] = 0;
+          return;
         }
         // Lambert with the light at the camera centre: the light arrives along the ray, so the
         // cosine is that between the surface normal and the ray, whatever the depth.
@@ -503,8 +517,51 @@ struct Renderer::Scratch {
           cosine = surface(shading[id - 1u], faces[u], ray_x[u], ry, color);
         }
         const float gain = ambient_f + diffuse * (cosine * inverse_length[u]);
-        for (int ch = 0; ch < 3; ++ch) out[ch] = static_cast<std::uint8_t>(std::min(255.0f, color[ch] * gain + 0.5f));
+        for (int ch = 0; ch < 3; ++ch) rgb[ch] = static_cast<std::uint8_t>(std::min(255.0f, color[ch] * gain + 0.5f));
+      };
+      int u = 0;
+#if defined(__SSE2__)
+      // The plane fills most of a tabletop frame: four plane pixels at a time, with the very
+      // operations of shade_pixel in the same order (so the same bytes); packus saturates at 255
+      // where shade_pixel takes the minimum first, which gives the same byte for values >= 0.
+      const __m128 nx4 = _mm_set1_ps(plane_normal.x());
+      const __m128 plane_y4 = _mm_set1_ps(plane_y);
+      const __m128 nz4 = _mm_set1_ps(plane_normal.z());
+      const __m128 abs_mask = _mm_castsi128_ps(_mm_set1_epi32(0x7fffffff));
+      const __m128 ambient4 = _mm_set1_ps(ambient_f);
+      const __m128 diffuse4 = _mm_set1_ps(diffuse);
+      const __m128 half = _mm_set1_ps(0.5f);
+      // Channels of four interleaved RGB pixels, r0 g0 b0 r1 | g1 b1 r2 g2 | b2 r3 g3 b3.
+      const __m128 rgbr = _mm_setr_ps(plane_color[0], plane_color[1], plane_color[2], plane_color[0]);
+      const __m128 gbrg = _mm_setr_ps(plane_color[1], plane_color[2], plane_color[0], plane_color[1]);
+      const __m128 brgb = _mm_setr_ps(plane_color[2], plane_color[0], plane_color[1], plane_color[2]);
+      for (; u + 4 <= w; u += 4) {
+        std::uint64_t four_ids;
+        std::memcpy(&four_ids, ids + u, sizeof four_ids);
+        if (four_ids == 0) {  // background
+          std::memset(out + 3 * u, 0, 12);
+          continue;
+        }
+        if (four_ids != ~std::uint64_t{0}) {  // not all plane (kPlaneInstanceId is 0xffff)
+          for (int k = 0; k < 4; ++k) shade_pixel(u + k);
+          continue;
+        }
+        const __m128 dot = _mm_add_ps(_mm_add_ps(_mm_mul_ps(nx4, _mm_loadu_ps(ray_x + u)), plane_y4), nz4);
+        const __m128 cosine = _mm_and_ps(dot, abs_mask);
+        const __m128 gain = _mm_add_ps(ambient4, _mm_mul_ps(diffuse4, _mm_mul_ps(cosine, _mm_loadu_ps(inverse_length + u))));
+        const __m128 g0 = _mm_shuffle_ps(gain, gain, _MM_SHUFFLE(1, 0, 0, 0));
+        const __m128 g1 = _mm_shuffle_ps(gain, gain, _MM_SHUFFLE(2, 2, 1, 1));
+        const __m128 g2 = _mm_shuffle_ps(gain, gain, _MM_SHUFFLE(3, 3, 3, 2));
+        const __m128i q0 = _mm_cvttps_epi32(_mm_add_ps(_mm_mul_ps(rgbr, g0), half));
+        const __m128i q1 = _mm_cvttps_epi32(_mm_add_ps(_mm_mul_ps(gbrg, g1), half));
+        const __m128i q2 = _mm_cvttps_epi32(_mm_add_ps(_mm_mul_ps(brgb, g2), half));
+        const __m128i bytes = _mm_packus_epi16(_mm_packs_epi32(q0, q1), _mm_packs_epi32(q2, q2));
+        _mm_storel_epi64(reinterpret_cast<__m128i*>(out + 3 * u), bytes);
+        const auto last = static_cast<std::uint32_t>(_mm_cvtsi128_si32(_mm_srli_si128(bytes, 8)));
+        std::memcpy(out + 3 * u + 8, &last, sizeof last);
       }
+#endif
+      for (; u < w; ++u) shade_pixel(u);
     }
   }
 
