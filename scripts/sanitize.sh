@@ -40,7 +40,7 @@ if [[ "$stage" == all || "$stage" == tsan ]]; then
   cmake --build build-tsan -j"$jobs" --target test_segment
   t1=$(seconds)
   # The program directly, not ctest: only test_segment is built here.
-  TSAN_OPTIONS="halt_on_error=1:second_deadlock_stack=1:suppressions=$supp/tsan.supp" build-tsan/test_segment
+  TSAN_OPTIONS="halt_on_error=1:second_deadlock_stack=1:suppressions=$supp/tsan.supp" build-tsan/tests/test_segment
   t2=$(seconds)
   echo "sanitize: tsan build $((t1 - t0)) s, test_segment $((t2 - t1)) s"
 fi
