@@ -52,17 +52,18 @@ void require_array(const json& value, const std::string& what, const Place& at) 
 }
 
 double to_double(const json& value, const std::string& what, const Place& at) {
-  if (!value.is_number()) at.fail(what + " must be a number, found " + value.dump());
+  if (!value.is_number()) at.fail(what + " must be a number, found " + json_excerpt(value));
   const double d = value.get<double>();
-  // JSON has no NaN or infinity, but a literal beyond the double range parses to infinity.
-  if (!std::isfinite(d)) at.fail(what + " " + value.dump() + " is not a finite double");
+  // JSON has no NaN or infinity, and parse_json refuses a literal beyond the double range; a value
+  // built in code may still hold one.
+  if (!std::isfinite(d)) at.fail(what + " " + json_excerpt(value) + " is not a finite double");
   return d;
 }
 
 int to_int(const json& value, const std::string& what, const Place& at) {
-  if (!value.is_number_integer()) at.fail(what + " must be an integer, found " + value.dump());
+  if (!value.is_number_integer()) at.fail(what + " must be an integer, found " + json_excerpt(value));
   const double d = value.get<double>();  // covers the signed and the unsigned JSON integers
-  if (d < INT_MIN || d > INT_MAX) at.fail(what + " " + value.dump() + " does not fit an int");
+  if (d < INT_MIN || d > INT_MAX) at.fail(what + " " + json_excerpt(value) + " does not fit an int");
   return value.get<int>();
 }
 
@@ -142,8 +143,8 @@ int parse_id(const std::string& key, const std::string& id_name, const std::stri
 
 // The files keyed by image or object id: {"3": entry, "8": entry, ...}.
 template <class T, class ParseEntry>
-std::map<int, T> read_id_map(const std::string& path, const std::string& id_name, ParseEntry parse_entry) {
-  const json doc = read_json_file(path);
+std::map<int, T> read_id_map(const json& doc, const std::string& path, const std::string& id_name,
+                             ParseEntry parse_entry) {
   if (!doc.is_object()) {
     throw FormatError(path,
                       std::string("expected a JSON object keyed by ") + id_name + " id, found " + doc.type_name());
@@ -261,7 +262,7 @@ ModelInfo parse_model_info(const json& entry, const Place& at) {
   ModelInfo info;
   info.diameter = mm_to_m(number(entry, "diameter", at));
   // The diameter scales every BOP threshold (e.g. ADD < 0.1 d): a non-positive one is no model.
-  if (info.diameter <= 0.0) at.fail("\"diameter\" must be > 0, found " + entry.at("diameter").dump());
+  if (info.diameter <= 0.0) at.fail("\"diameter\" must be > 0, found " + json_excerpt(entry.at("diameter")));
   info.min = Eigen::Vector3d(number(entry, "min_x", at), number(entry, "min_y", at), number(entry, "min_z", at))
                  .unaryExpr(&mm_to_m);
   info.size = Eigen::Vector3d(number(entry, "size_x", at), number(entry, "size_y", at), number(entry, "size_z", at))
@@ -353,8 +354,18 @@ json instances_json(const std::vector<T>& instances, const std::string& where, T
 
 // ---------------------------------------------------------------------------------------------
 
+namespace {
+std::map<int, SceneCamera> read_scene_camera_json(const json& doc, const std::string& path) {
+  return read_id_map<SceneCamera>(doc, path, "image", parse_scene_camera);
+}
+}  // namespace
+
 std::map<int, SceneCamera> read_scene_camera(const std::string& path) {
-  return read_id_map<SceneCamera>(path, "image", parse_scene_camera);
+  return read_scene_camera_json(read_json_file(path), path);
+}
+
+std::map<int, SceneCamera> read_scene_camera_from_memory(std::string_view json_text, const std::string& source) {
+  return read_scene_camera_json(parse_json(json_text, source), source);
 }
 
 void write_scene_camera(const std::string& path, const std::map<int, SceneCamera>& cameras) {
@@ -376,9 +387,20 @@ void write_scene_camera(const std::string& path, const std::map<int, SceneCamera
   });
 }
 
+namespace {
+std::map<int, std::vector<GtPose>> read_scene_gt_json(const json& doc, const std::string& path) {
+  return read_id_map<std::vector<GtPose>>(doc, path, "image", [](const json& list, const Place& at) {
+    return read_instances<GtPose>(list, at, parse_gt_pose);
+  });
+}
+}  // namespace
+
 std::map<int, std::vector<GtPose>> read_scene_gt(const std::string& path) {
-  return read_id_map<std::vector<GtPose>>(
-      path, "image", [](const json& list, const Place& at) { return read_instances<GtPose>(list, at, parse_gt_pose); });
+  return read_scene_gt_json(read_json_file(path), path);
+}
+
+std::map<int, std::vector<GtPose>> read_scene_gt_from_memory(std::string_view json_text, const std::string& source) {
+  return read_scene_gt_json(parse_json(json_text, source), source);
 }
 
 void write_scene_gt(const std::string& path, const std::map<int, std::vector<GtPose>>& gt) {
@@ -393,9 +415,21 @@ void write_scene_gt(const std::string& path, const std::map<int, std::vector<GtP
   });
 }
 
+namespace {
+std::map<int, std::vector<GtInfo>> read_scene_gt_info_json(const json& doc, const std::string& path) {
+  return read_id_map<std::vector<GtInfo>>(doc, path, "image", [](const json& list, const Place& at) {
+    return read_instances<GtInfo>(list, at, parse_gt_info);
+  });
+}
+}  // namespace
+
 std::map<int, std::vector<GtInfo>> read_scene_gt_info(const std::string& path) {
-  return read_id_map<std::vector<GtInfo>>(
-      path, "image", [](const json& list, const Place& at) { return read_instances<GtInfo>(list, at, parse_gt_info); });
+  return read_scene_gt_info_json(read_json_file(path), path);
+}
+
+std::map<int, std::vector<GtInfo>> read_scene_gt_info_from_memory(std::string_view json_text,
+                                                                  const std::string& source) {
+  return read_scene_gt_info_json(parse_json(json_text, source), source);
 }
 
 void write_scene_gt_info(const std::string& path, const std::map<int, std::vector<GtInfo>>& info) {
@@ -412,8 +446,18 @@ void write_scene_gt_info(const std::string& path, const std::map<int, std::vecto
   });
 }
 
+namespace {
+std::map<int, ModelInfo> read_models_info_json(const json& doc, const std::string& path) {
+  return read_id_map<ModelInfo>(doc, path, "object", parse_model_info);
+}
+}  // namespace
+
 std::map<int, ModelInfo> read_models_info(const std::string& path) {
-  return read_id_map<ModelInfo>(path, "object", parse_model_info);
+  return read_models_info_json(read_json_file(path), path);
+}
+
+std::map<int, ModelInfo> read_models_info_from_memory(std::string_view json_text, const std::string& source) {
+  return read_models_info_json(parse_json(json_text, source), source);
 }
 
 void write_models_info(const std::string& path, const std::map<int, ModelInfo>& info) {
@@ -443,8 +487,8 @@ void write_models_info(const std::string& path, const std::map<int, ModelInfo>& 
   });
 }
 
-std::vector<Target> read_targets(const std::string& path) {
-  const json doc = read_json_file(path);
+namespace {
+std::vector<Target> read_targets_json(const json& doc, const std::string& path) {
   if (!doc.is_array())
     throw FormatError(path, std::string("expected a JSON list of targets, found ") + doc.type_name());
   std::vector<Target> targets;
@@ -452,6 +496,13 @@ std::vector<Target> read_targets(const std::string& path) {
     targets.push_back(parse_target(doc[i], Place{path, "target " + std::to_string(i)}));
   }
   return targets;
+}
+}  // namespace
+
+std::vector<Target> read_targets(const std::string& path) { return read_targets_json(read_json_file(path), path); }
+
+std::vector<Target> read_targets_from_memory(std::string_view json_text, const std::string& source) {
+  return read_targets_json(parse_json(json_text, source), source);
 }
 
 void write_targets(const std::string& path, const std::vector<Target>& targets) {

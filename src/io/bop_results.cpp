@@ -174,8 +174,10 @@ Eigen::Isometry3d BopResult::T_cam_obj() const {
 }
 
 std::vector<BopResult> read_results_csv(const std::string& path) {
-  const std::string content = read_text(path);
-  std::string_view text = content;
+  return read_results_csv_from_memory(read_text(path), path);
+}
+
+std::vector<BopResult> read_results_csv_from_memory(std::string_view text, const std::string& path) {
   if (text.substr(0, kUtf8Bom.size()) == kUtf8Bom) text.remove_prefix(kUtf8Bom.size());  // spreadsheets add one
   std::vector<BopResult> results;
   bool first = true;

@@ -13,15 +13,16 @@ namespace {
 int json_size(const nlohmann::json& j, const char* key, const std::string& path) {
   const double v = json_number(j, key, path);
   if (v < 0 || v != std::floor(v) || v > 1e6) {
-    throw FormatError(path, std::string("key '") + key + "' must be a non-negative integer, found " + j.at(key).dump());
+    throw FormatError(path, std::string("key '") + key + "' must be a non-negative integer, found " + json_excerpt(j.at(key)));
   }
   return static_cast<int>(v);
 }
 
 }  // namespace
 
-CameraIntrinsics read_camera_json(const std::string& path) {
-  const nlohmann::json j = read_json_file(path);
+namespace {
+
+CameraIntrinsics camera_from_json(const nlohmann::json& j, const std::string& path) {
   if (!j.is_object()) throw FormatError(path, "expected a JSON object with camera intrinsics");
   CameraIntrinsics c;
   if (j.contains("cam_K")) {
@@ -51,6 +52,14 @@ CameraIntrinsics read_camera_json(const std::string& path) {
     throw FormatError(path, e.what());
   }
   return c;
+}
+
+}  // namespace
+
+CameraIntrinsics read_camera_json(const std::string& path) { return camera_from_json(read_json_file(path), path); }
+
+CameraIntrinsics read_camera_json_from_memory(std::string_view json_text, const std::string& source) {
+  return camera_from_json(parse_json(json_text, source), source);
 }
 
 CameraIntrinsics read_camera(const std::string& path, std::optional<int> image_id) {

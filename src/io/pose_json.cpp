@@ -6,8 +6,9 @@
 
 namespace pose6d::io {
 
-Eigen::Isometry3d read_pose_json(const std::string& path) {
-  const nlohmann::json j = read_json_file(path);
+namespace {
+
+Eigen::Isometry3d pose_from_json(const nlohmann::json& j, const std::string& path) {
   if (!j.is_object()) throw FormatError(path, "expected a JSON object with \"R\" and \"t\", or \"matrix\"");
   Eigen::Matrix3d R;
   Eigen::Vector3d t;
@@ -18,7 +19,7 @@ Eigen::Isometry3d read_pose_json(const std::string& path) {
     for (int r = 0; r < 4; ++r) {
       if (!m[r].is_array() || m[r].size() != 4) throw FormatError(path, "key 'matrix' must be 4 rows of 4 numbers");
       for (int c = 0; c < 4; ++c) {
-        if (!m[r][c].is_number()) throw FormatError(path, "key 'matrix' holds a non-number: " + m[r][c].dump());
+        if (!m[r][c].is_number()) throw FormatError(path, "key 'matrix' holds a non-number: " + json_excerpt(m[r][c]));
         M(r, c) = m[r][c].get<double>();
       }
     }
@@ -38,6 +39,14 @@ Eigen::Isometry3d read_pose_json(const std::string& path) {
   T.linear() = R;
   T.translation() = t;
   return T;
+}
+
+}  // namespace
+
+Eigen::Isometry3d read_pose_json(const std::string& path) { return pose_from_json(read_json_file(path), path); }
+
+Eigen::Isometry3d read_pose_json_from_memory(std::string_view json_text, const std::string& source) {
+  return pose_from_json(parse_json(json_text, source), source);
 }
 
 void write_pose_json(const std::string& path, const Eigen::Isometry3d& T) {

@@ -8,6 +8,9 @@
 // Errors: IoError when a file cannot be opened or written, FormatError naming the file and the
 // offending entry (image id, 0-based instance index as in BOP's mask names, object id, key, CSV
 // line) for malformed content.
+// Each reader has a *_from_memory twin that parses the file's text held in memory, with `source`
+// in place of the path in its messages. JSON inputs are bounded as json_file.hpp says (128 MiB,
+// 10^6 objects and arrays, 10^7 values, 64 levels): beyond that a FormatError, not an exhausted memory.
 // Writers produce the layout of the BOP toolkit's save_json (one id per line, ids as string keys,
 // keys sorted) with numbers that read back to the same double.
 #include <Eigen/Geometry>
@@ -15,6 +18,7 @@
 #include <map>
 #include <optional>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "pose6d/core/camera.hpp"
@@ -36,6 +40,7 @@ struct SceneCamera {
   std::optional<int> view_level;                 // viewpoint subdivision level of rendered views
 };
 std::map<int, SceneCamera> read_scene_camera(const std::string& path);
+std::map<int, SceneCamera> read_scene_camera_from_memory(std::string_view json_text, const std::string& source);
 void write_scene_camera(const std::string& path, const std::map<int, SceneCamera>& cameras);
 
 // scene_gt.json: per image id, the annotated instances in file order.
@@ -44,6 +49,7 @@ struct GtPose {
   Eigen::Isometry3d T_cam_obj = Eigen::Isometry3d::Identity();  // metres
 };
 std::map<int, std::vector<GtPose>> read_scene_gt(const std::string& path);
+std::map<int, std::vector<GtPose>> read_scene_gt_from_memory(std::string_view json_text, const std::string& source);
 void write_scene_gt(const std::string& path, const std::map<int, std::vector<GtPose>>& gt);
 
 // scene_gt_info.json: per image id, one entry per scene_gt instance (same order).
@@ -56,6 +62,8 @@ struct GtInfo {
   double visib_fract = 0.0;  // px_count_visib / px_count_all
 };
 std::map<int, std::vector<GtInfo>> read_scene_gt_info(const std::string& path);
+std::map<int, std::vector<GtInfo>> read_scene_gt_info_from_memory(std::string_view json_text,
+                                                                  const std::string& source);
 void write_scene_gt_info(const std::string& path, const std::map<int, std::vector<GtInfo>>& info);
 
 // models_info.json: per object id.
@@ -71,6 +79,7 @@ struct ModelInfo {
   std::vector<ContinuousSymmetry> symmetries_continuous;
 };
 std::map<int, ModelInfo> read_models_info(const std::string& path);
+std::map<int, ModelInfo> read_models_info_from_memory(std::string_view json_text, const std::string& source);
 void write_models_info(const std::string& path, const std::map<int, ModelInfo>& info);
 
 // test_targets_bop19.json: the instances a method is evaluated on, in file order.
@@ -81,6 +90,7 @@ struct Target {
   int inst_count = 0;  // how many instances of obj_id in that image are targets
 };
 std::vector<Target> read_targets(const std::string& path);
+std::vector<Target> read_targets_from_memory(std::string_view json_text, const std::string& source);
 void write_targets(const std::string& path, const std::vector<Target>& targets);
 
 // One row of a BOP results CSV: scene_id,im_id,obj_id,score,R,t,time (R row-major, t in mm,
@@ -104,6 +114,7 @@ struct BopResult {
 // Throws FormatError naming the file, the 1-based line and the field of a malformed row (wrong
 // field count, wrong number of values, a non-number, a non-finite value).
 std::vector<BopResult> read_results_csv(const std::string& path);
+std::vector<BopResult> read_results_csv_from_memory(std::string_view csv_text, const std::string& source);
 // Writes the header and one row per result. Numbers are written in the shortest form that reads
 // back to the same double, so read -> write -> read is exact. Throws InvalidArgument, before
 // creating the file, for a result holding a non-finite number.

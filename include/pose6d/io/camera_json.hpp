@@ -4,12 +4,15 @@
 // then 0 = taken from the image). The result is validated.
 #include <optional>
 #include <string>
+#include <string_view>
 
 #include "pose6d/core/camera.hpp"
 
 namespace pose6d::io {
 
 CameraIntrinsics read_camera_json(const std::string& path);
+// The same for the file's text in memory; `source` names it in error messages.
+CameraIntrinsics read_camera_json_from_memory(std::string_view json_text, const std::string& source);
 // Either of the above, or, when `image_id` is given, entry `image_id` of a whole BOP
 // scene_camera.json (FormatError naming the id when the file has no such entry).
 CameraIntrinsics read_camera(const std::string& path, std::optional<int> image_id = std::nullopt);

@@ -4,10 +4,13 @@
 // R is checked to be a rotation (orthonormal, det +1, within 1e-6) and rejected otherwise.
 #include <Eigen/Geometry>
 #include <string>
+#include <string_view>
 
 namespace pose6d::io {
 
 Eigen::Isometry3d read_pose_json(const std::string& path);
+// The same for the file's text in memory; `source` names it in error messages.
+Eigen::Isometry3d read_pose_json_from_memory(std::string_view json_text, const std::string& source);
 void write_pose_json(const std::string& path, const Eigen::Isometry3d& T);
 
 }  // namespace pose6d::io
