@@ -510,7 +510,9 @@ PointCloud read_ascii_body(const std::string& path, std::string_view body, const
   PointCloud cloud = empty_cloud(header, s);
   const bool normals = s.normal[0] != nullptr;
   std::vector<std::string_view> tokens;
-  tokens.reserve(header.values_per_line);
+  // COUNT is untrusted too (up to 2^32 - 1 a field): with POINTS = 0 the check above passes for any
+  // line length, so reserve no more tokens than the body has characters for.
+  tokens.reserve(std::min(header.values_per_line, body.size() / 2 + 1));
   std::size_t point = 0;
   std::size_t line = header.body_line;
   for (std::size_t pos = 0; pos < body.size(); ++line) {

@@ -561,11 +561,19 @@ void read_vertices(Body& body, const Element& element, const VertexLayout& layou
   }
 }
 
+// Faces hold 32-bit vertex indices (and clouds a 32-bit width).
+constexpr std::uint64_t kMaxVertices = std::numeric_limits<std::uint32_t>::max();
+
 // Reads each face's index list and fan-triangulates it: (v0, v1, v2), (v0, v2, v3), ...
 template <class Body>
 void read_faces(Body& body, const Element& element, const Property& indices, std::uint64_t vertex_count,
                 const std::string& path, PlyData& out) {
   out.faces.reserve(element.count);
+  // The face element may come before the vertex element, whose count has then not been checked
+  // against the file yet: an index is compared with at most 2^32 - 1 so that its conversion to 32
+  // bits is defined (a double index of 5e9 under a claim of 10^10 vertices was undefined behaviour,
+  // found by review and reproduced with fuzz_ply, issue 6).
+  const std::uint64_t index_limit = std::min(vertex_count, kMaxVertices);
   for (std::uint64_t i = 0; i < element.count; ++i) {
     body.begin_record(element, i);
     for (const Property& property : element.properties) {
@@ -578,7 +586,7 @@ void read_faces(Body& body, const Element& element, const Property& indices, std
       std::uint32_t previous = 0;
       for (std::uint64_t k = 0; k < count; ++k) {
         const double index = body.read(property.type, property);
-        if (!(index >= 0 && index < static_cast<double>(vertex_count)) || index != std::floor(index)) {
+        if (!(index >= 0 && index < static_cast<double>(index_limit)) || index != std::floor(index)) {
           std::ostringstream message;
           message << std::setprecision(17) << "face " << i << ": vertex index " << index << " out of range (element vertex has "
                   << vertex_count << " vertices)";
@@ -608,6 +616,7 @@ template <class Body>
 PlyData read_body(Body& body, const Header& header, double scale, bool want_faces, const std::string& path) {
   const Element* vertex = header.find("vertex");
   if (vertex == nullptr) throw FormatError(path, "the header declares no element vertex");
+
   const VertexLayout layout = vertex_layout(path, *vertex);
   const Element* face = want_faces ? header.find("face") : nullptr;
   const Property* indices = face != nullptr ? &face_indices(path, *face) : nullptr;
@@ -615,6 +624,11 @@ PlyData read_body(Body& body, const Header& header, double scale, bool want_face
   PlyData data;
   for (const Element& element : header.elements) {
     check_count_fits(body, element, path);
+    if (&element == vertex && element.count > kMaxVertices) {
+      // Only a file of more than 48 GB gets here: faces hold 32-bit indices, clouds a 32-bit width.
+      throw FormatError(path, "element vertex has " + std::to_string(element.count) + " vertices, more than the " +
+                                  std::to_string(kMaxVertices) + " a mesh can index");
+    }
     if (&element == vertex) {
       read_vertices(body, element, layout, scale, path, data);
     } else if (&element == face) {
