@@ -136,12 +136,9 @@ inline float bits_float(std::int32_t i) {
 // back faces of a detailed model, both drawn, half of them missing the one sample in their box), so
 // the code has no data-dependent branches: the orientation, the fill rule and the z-test are
 // arithmetic, and every sample in the box is written, with its old value where the triangle loses.
-void rasterise(const ScreenVertex& a, const ScreenVertex& b, const ScreenVertex& c, const SampleBox& box,
-               std::uint32_t face, const Target& t) {
-  const int u_min = box.u_min;
-  const int u_max = box.u_max;
-  const int v_min = box.v_min;
-  const int v_max = box.v_max;
+template <bool kWithIds>
+void rasterise_samples(const ScreenVertex& a, const ScreenVertex& b, const ScreenVertex& c, const SampleBox& box,
+                       std::uint32_t face, const Target& t) {
   const std::int64_t signed_area = edge_function(a, b, c.x, c.y);
   if (signed_area == 0) return;  // degenerate: no inside
   // With y pointing down the screen, a face that is counter-clockwise seen from its front side
@@ -160,22 +157,24 @@ void rasterise(const ScreenVertex& a, const ScreenVertex& b, const ScreenVertex&
   // (going up the screen) or a top edge (horizontal, inside below); on any other edge the bias of -1
   // makes 0 fail the >= 0 test. The neighbour across a shared edge, also turned to positive area,
   // lies on the other side and so traverses the edge the other way round (whatever the winding in
-  // the mesh): exactly one of the two takes the sample.
-  struct Edge {
-    std::int64_t row;     // value at (u_min, v)
-    std::int64_t step_u;  // change per pixel to the right
-    std::int64_t step_v;  // change per pixel down
+  // the mesh): exactly one of the two takes the sample. The three unbiased edge functions sum to the
+  // area everywhere, so the third is the area less the other two, and its steps minus theirs.
+  const std::int64_t px = std::int64_t{box.u_min} * kSubpixel;
+  const std::int64_t py = std::int64_t{box.v_min} * kSubpixel;
+  const auto bias = [](const ScreenVertex& from, const ScreenVertex& to) {
+    return 1 - ((to.y < from.y) | ((to.y == from.y) & (to.x > from.x)));  // bitwise: no branches
   };
-  const std::int64_t px = std::int64_t{u_min} * kSubpixel;
-  const std::int64_t py = std::int64_t{v_min} * kSubpixel;
-  const auto make_edge = [&](const ScreenVertex& from, const ScreenVertex& to) {
-    const int top_left = (to.y < from.y) | ((to.y == from.y) & (to.x > from.x));  // bitwise: no branches
-    return Edge{edge_function(from, to, px, py) - (1 - top_left), -std::int64_t{to.y - from.y} * kSubpixel,
-                std::int64_t{to.x - from.x} * kSubpixel};
-  };
-  Edge e0 = make_edge(v1, v2);  // weight of v0
-  Edge e1 = make_edge(v2, v0);  // weight of v1
-  Edge e2 = make_edge(v0, v1);  // weight of v2
+  const std::int64_t f0 = edge_function(v1, v2, px, py);  // weight of v0, unbiased
+  const std::int64_t f1 = edge_function(v2, v0, px, py);  // weight of v1
+  std::int64_t row0 = f0 - bias(v1, v2);
+  std::int64_t row1 = f1 - bias(v2, v0);
+  std::int64_t row2 = area - f0 - f1 - bias(v0, v1);  // weight of v2
+  const std::int64_t step0_u = -std::int64_t{v2.y - v1.y} * kSubpixel;
+  const std::int64_t step1_u = -std::int64_t{v0.y - v2.y} * kSubpixel;
+  const std::int64_t step2_u = -step0_u - step1_u;
+  const std::int64_t step0_v = std::int64_t{v2.x - v1.x} * kSubpixel;
+  const std::int64_t step1_v = std::int64_t{v0.x - v2.x} * kSubpixel;
+  const std::int64_t step2_v = -step0_v - step1_v;
 
   // 1/z is linear in screen space (perspective-correct depth): with the barycentric weights
   // w_i = e_i / area, 1/z = 1/z0 + (1/z1 - 1/z0) w1 + (1/z2 - 1/z0) w2. In double: a triangle cut at
@@ -191,48 +190,49 @@ void rasterise(const ScreenVertex& a, const ScreenVertex& b, const ScreenVertex&
   // like their bit patterns; an extrapolated iz < 0 has a negative pattern and never wins. So the
   // z-test and the selects are integer operations, which the compiler does not turn into branches.
   const auto width = static_cast<std::size_t>(t.width);
-  const int columns = u_max - u_min + 1;
-  const auto scan = [&](auto with_ids) {
-    constexpr bool kWithIds = decltype(with_ids)::value;
-    const std::int32_t id = t.id;
-    const auto face_bits = static_cast<std::int32_t>(face);  // the same 32 bits
-    const std::size_t first = static_cast<std::size_t>(v_min) * width + static_cast<std::size_t>(u_min);
-    float* depth_row = t.inverse_depth + first;
-    std::uint16_t* instance_row = kWithIds ? t.instance + first : nullptr;
-    std::uint32_t* face_row = kWithIds ? t.face + first : nullptr;
-    for (int v = v_min; v <= v_max; ++v) {
-      std::int64_t w0 = e0.row;
-      std::int64_t w1 = e1.row;
-      std::int64_t w2 = e2.row;
-      for (int i = 0; i < columns; ++i) {
-        const auto iz = static_cast<float>(iz0 + k1 * static_cast<double>(w1) + k2 * static_cast<double>(w2));
-        const std::int32_t iz_bits = float_bits(iz);
-        const std::int32_t old_bits = float_bits(depth_row[i]);
-        const std::int32_t take = -static_cast<std::int32_t>(((w0 | w1 | w2) >= 0) & (iz_bits > old_bits));
-        depth_row[i] = bits_float((iz_bits & take) | (old_bits & ~take));
-        if constexpr (kWithIds) {
-          instance_row[i] = static_cast<std::uint16_t>((id & take) | (instance_row[i] & ~take));
-          const auto old_face = static_cast<std::int32_t>(face_row[i]);
-          face_row[i] = static_cast<std::uint32_t>((face_bits & take) | (old_face & ~take));
-        }
-        w0 += e0.step_u;
-        w1 += e1.step_u;
-        w2 += e2.step_u;
-      }
-      e0.row += e0.step_v;
-      e1.row += e1.step_v;
-      e2.row += e2.step_v;
-      depth_row += width;
+  const int columns = box.u_max - box.u_min + 1;
+  const std::int32_t id = t.id;
+  const auto face_bits = static_cast<std::int32_t>(face);  // the same 32 bits
+  const std::size_t first = static_cast<std::size_t>(box.v_min) * width + static_cast<std::size_t>(box.u_min);
+  float* depth_row = t.inverse_depth + first;
+  std::uint16_t* instance_row = kWithIds ? t.instance + first : nullptr;
+  std::uint32_t* face_row = kWithIds ? t.face + first : nullptr;
+  for (int v = box.v_min; v <= box.v_max; ++v) {
+    std::int64_t w0 = row0;
+    std::int64_t w1 = row1;
+    std::int64_t w2 = row2;
+    for (int i = 0; i < columns; ++i) {
+      const auto iz = static_cast<float>(iz0 + k1 * static_cast<double>(w1) + k2 * static_cast<double>(w2));
+      const std::int32_t iz_bits = float_bits(iz);
+      const std::int32_t old_bits = float_bits(depth_row[i]);
+      const std::int32_t take = -static_cast<std::int32_t>(((w0 | w1 | w2) >= 0) & (iz_bits > old_bits));
+      depth_row[i] = bits_float((iz_bits & take) | (old_bits & ~take));
       if constexpr (kWithIds) {
-        instance_row += width;
-        face_row += width;
+        instance_row[i] = static_cast<std::uint16_t>((id & take) | (instance_row[i] & ~take));
+        const auto old_face = static_cast<std::int32_t>(face_row[i]);
+        face_row[i] = static_cast<std::uint32_t>((face_bits & take) | (old_face & ~take));
       }
+      w0 += step0_u;
+      w1 += step1_u;
+      w2 += step2_u;
     }
-  };
+    row0 += step0_v;
+    row1 += step1_v;
+    row2 += step2_v;
+    depth_row += width;
+    if constexpr (kWithIds) {
+      instance_row += width;
+      face_row += width;
+    }
+  }
+}
+
+void rasterise(const ScreenVertex& a, const ScreenVertex& b, const ScreenVertex& c, const SampleBox& box,
+               std::uint32_t face, const Target& t) {
   if (t.instance != nullptr) {
-    scan(std::true_type{});
+    rasterise_samples<true>(a, b, c, box, face, t);
   } else {
-    scan(std::false_type{});
+    rasterise_samples<false>(a, b, c, box, face, t);
   }
 }
 
@@ -274,6 +274,18 @@ void draw_clipped(const std::array<Eigen::Vector3d, 3>& corners, std::uint32_t c
     if (!box.empty()) rasterise(screen[0], screen[i], screen[i + 1], box, face, t);
   }
 }
+
+// A hint that *p will be read soon (no effect on results; nothing where the compiler has no hint).
+// A macro, not a function: GCC finds a function that only prefetches free of side effects and
+// deletes the calls.
+#if defined(__GNUC__) || defined(__clang__)
+#define POSE6D_PREFETCH(p) __builtin_prefetch(p)
+#else
+#define POSE6D_PREFETCH(p) static_cast<void>(p)
+#endif
+
+// How many faces ahead draw() asks for the corners it will need.
+constexpr std::size_t kPrefetchFaces = 16;
 
 [[noreturn]] void fail(const std::string& what) { throw InvalidArgument("Renderer: " + what); }
 
@@ -435,7 +447,16 @@ struct Renderer::Scratch {
   void draw(std::size_t slot, const TriangleMesh& mesh, const CameraIntrinsics& camera, const Target& target) const {
     const std::vector<Eigen::Vector3d>& cam = camera_vertices[slot];
     const ProjectedVertex* proj = projected[slot].data();
-    for (std::size_t f = 0; f < mesh.faces.size(); ++f) {
+    const std::size_t faces = mesh.faces.size();
+    for (std::size_t f = 0; f < faces; ++f) {
+      if (f + kPrefetchFaces < faces) {
+        // The corners of a face a little ahead: the projected vertices of an LM-O object (~1 MB
+        // together) do not stay in the L2 cache, and this loop waits on them otherwise.
+        const auto& ahead = mesh.faces[f + kPrefetchFaces];
+        POSE6D_PREFETCH(proj + ahead[0]);
+        POSE6D_PREFETCH(proj + ahead[1]);
+        POSE6D_PREFETCH(proj + ahead[2]);
+      }
       const auto& idx = mesh.faces[f];
       const ProjectedVertex& a = proj[idx[0]];
       const ProjectedVertex& b = proj[idx[1]];
@@ -490,7 +511,36 @@ struct Renderer::Scratch {
     const float diffuse = static_cast<float>(1.0 - ambient);
     const float* ray_x = rays.x.data();
 
-    for (int v = 0; v < h; ++v) {
+    // An object pixel reads its face's corner indices, then the corners' camera-frame positions and
+    // colours: two dependent loads from a few MB of mesh data, which wait for memory more than the
+    // arithmetic takes. So each row first asks for the next row's faces and for its own corners
+    // (whose faces were asked for a row earlier), and the loads are under way together. (The loops
+    // are written out here: GCC deletes calls to a function that only prefetches.)
+    const std::uint16_t* const all_ids = frame.instance.data.data();
+    const std::uint32_t* const all_faces = face_ids.data();
+    for (int v = -1; v < h; ++v) {  // v = -1: only the first row's faces
+      if (v + 1 < h) {
+        const std::size_t next = static_cast<std::size_t>(v + 1) * w;
+        for (int u = 0; u < w; ++u) {
+          const unsigned object = all_ids[next + u] - 1u;  // plane and background: >= kPlaneInstanceId - 1
+          if (object < kPlaneInstanceId - 1u) POSE6D_PREFETCH(shading[object].faces + all_faces[next + u]);
+        }
+      }
+      if (v < 0) continue;
+      {
+        const std::size_t row = static_cast<std::size_t>(v) * w;
+        for (int u = 0; u < w; ++u) {
+          const unsigned object = all_ids[row + u] - 1u;
+          if (object < kPlaneInstanceId - 1u) {
+            const ObjectShading& o = shading[object];
+            const auto& face = o.faces[all_faces[row + u]];
+            POSE6D_PREFETCH(o.vertices + face[0]);
+            POSE6D_PREFETCH(o.vertices + face[1]);
+            POSE6D_PREFETCH(o.vertices + face[2]);
+            if (o.vertex_colors != nullptr) POSE6D_PREFETCH(o.vertex_colors + face[0]);
+          }
+        }
+      }
       const float ry = rays.y[static_cast<std::size_t>(v)];
       const std::size_t row = static_cast<std::size_t>(v) * w;
       const std::uint16_t* ids = frame.instance.data.data() + row;
