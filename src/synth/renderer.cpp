@@ -615,6 +615,38 @@ struct Renderer::Scratch {
     }
   }
 
+  // RenderedFrame::normal for the pixels render() drew: each face's geometric normal, the plane's,
+  // turned towards the camera.
+  void compute_normals(const CameraIntrinsics& camera, const std::vector<RenderObject>& objects,
+                       const std::optional<SupportPlane>& plane, RenderedFrame& frame) {
+    const int w = camera.width;
+    const int h = camera.height;
+    reshape(frame.normal, w, h, 3);
+    rays.update(camera);
+    const Eigen::Vector3d plane_normal = plane ? plane->normal.normalized() : Eigen::Vector3d::Zero();
+    for (int v = 0; v < h; ++v) {
+      for (int u = 0; u < w; ++u) {
+        const std::size_t i = static_cast<std::size_t>(v) * w + u;
+        const std::uint16_t id = frame.instance.data[i];
+        Eigen::Vector3d n = Eigen::Vector3d::Zero();
+        if (id == kPlaneInstanceId) {
+          n = plane_normal;
+        } else if (id != 0) {
+          const std::size_t k = id - 1u;
+          const auto& face = objects[k].mesh->faces[face_ids[i]];
+          const std::vector<Eigen::Vector3d>& cam = camera_vertices[k];
+          n = (cam[face[1]] - cam[face[0]]).cross(cam[face[2]] - cam[face[0]]);
+          const double length = n.norm();
+          n = length > 0.0 ? Eigen::Vector3d(n / length) : Eigen::Vector3d::Zero();  // degenerate: none
+        }
+        const Eigen::Vector3d ray(rays.x[static_cast<std::size_t>(u)], rays.y[static_cast<std::size_t>(v)], 1.0);
+        if (n.dot(ray) > 0.0) n = -n;
+        float* out = frame.normal.data.data() + 3 * i;
+        for (int ch = 0; ch < 3; ++ch) out[ch] = static_cast<float>(n[ch]);
+      }
+    }
+  }
+
   // The unshaded colour of an object's face where the ray r = (rx, ry, 1) through a pixel meets it,
   // and |n . r| / |n| for its normal n. No depth is needed: for p on the face's plane, the
   // barycentric weight of corner 1 is det(p0, p, p2) / det(p0, p1, p2), which is linear in p, so at
@@ -754,6 +786,7 @@ void Renderer::render(const CameraIntrinsics& camera, const std::vector<RenderOb
   }
   inverse_to_depth(frame.depth.data, iz_far);
   if (params_.shade) s.shade(camera, objects, plane, params_.ambient, frame);
+  if (params_.normals) s.compute_normals(camera, objects, plane, frame);
 }
 
 void Renderer::render_depth(const CameraIntrinsics& camera, const RenderObject& object, Image<float>& depth) {

@@ -687,6 +687,215 @@ TEST(RendererColour, VertexColoursInterpolatedPerspectiveCorrectly) {
   EXPECT_GT(std::abs(255 * screen_wb - 255 * wb), 10.0);
 }
 
+// The exact Lambert gain a + (1 - a) |n . r| / (|n| |r|) for the ray through pixel (u, v).
+double lambert_gain(const CameraIntrinsics& cam, int u, int v, const Eigen::Vector3d& normal, double ambient) {
+  const Eigen::Vector3d r = ray(cam, u, v);
+  return ambient + (1.0 - ambient) * std::abs(normal.dot(r)) / (normal.norm() * r.norm());
+}
+
+// A slanted face lit from the camera: at every pixel it covers, each channel is the flat colour
+// times the exact Lambert gain of that pixel's ray, rounded (float arithmetic inside: within 0.501).
+TEST(RendererColour, SlantedFlatFaceIsTheLambertFormulaAtEveryPixel) {
+  const CameraIntrinsics cam = make_camera(61, 47, 40.0, 30.0, 23.0);  // odd sizes: every code path
+  const Eigen::Vector3d a = at_pixel(cam, 2, 3, 0.6).cast<double>();
+  const Eigen::Vector3d b = at_pixel(cam, 58, 6, 2.0).cast<double>();
+  const Eigen::Vector3d c = at_pixel(cam, 10, 44, 1.1).cast<double>();
+  const TriangleMesh tri = make_mesh({a.cast<float>(), b.cast<float>(), c.cast<float>()}, {{0, 1, 2}});
+  RenderObject o = object_of(tri);
+  o.color = Rgb{250, 130, 7};
+  RenderParams params;
+  params.ambient = 0.2;
+  Renderer renderer(params);
+  RenderedFrame frame;
+  renderer.render(cam, {o}, std::nullopt, frame);
+  const Eigen::Vector3d n = (b - a).cross(c - a);
+  std::size_t checked = 0;
+  for (int v = 0; v < cam.height; ++v) {
+    for (int u = 0; u < cam.width; ++u) {
+      if (frame.instance.at(u, v) != 1) {
+        ASSERT_EQ(frame.color.at(u, v, 0) + frame.color.at(u, v, 1) + frame.color.at(u, v, 2), 0) << u << ", " << v;
+        continue;
+      }
+      const double gain = lambert_gain(cam, u, v, n, params.ambient);
+      for (int ch = 0; ch < 3; ++ch) {
+        ASSERT_NEAR(frame.color.at(u, v, ch), (*o.color)[static_cast<std::size_t>(ch)] * gain, 0.501)
+            << u << ", " << v << " channel " << ch;
+      }
+      ++checked;
+    }
+  }
+  EXPECT_GT(checked, 500u);
+}
+
+// The support plane, alone and with an object in front of part of it: at every plane pixel the
+// colour is the plane colour times the exact Lambert gain, and the plane pixels the object leaves
+// are byte for byte those of the plane alone (plane pixels are shaded four at a time where four
+// neighbours are all plane, one at a time beside an object: both give the same bytes).
+TEST(RendererColour, PlaneIsTheLambertFormulaAtEveryPixelAndTheSameBesideObjects) {
+  const CameraIntrinsics cam = make_camera(61, 47, 35.0, 29.5, 22.0);
+  SupportPlane table;
+  table.normal = Eigen::Vector3d(0.2, -1.0, -0.45);  // tilted, facing the camera from below
+  table.offset_m = 0.5;
+  table.color = Rgb{255, 201, 64};
+  RenderParams params;
+  params.ambient = 0.35;
+  Renderer renderer(params);
+  RenderedFrame alone;
+  renderer.render(cam, {}, table, alone);
+  std::size_t plane_pixels = 0;
+  for (int v = 0; v < cam.height; ++v) {
+    for (int u = 0; u < cam.width; ++u) {
+      if (alone.instance.at(u, v) != kPlaneInstanceId) continue;
+      ++plane_pixels;
+      const double gain = lambert_gain(cam, u, v, table.normal, params.ambient);
+      for (int ch = 0; ch < 3; ++ch) {
+        ASSERT_NEAR(alone.color.at(u, v, ch), table.color[static_cast<std::size_t>(ch)] * gain, 0.501)
+            << u << ", " << v << " channel " << ch;
+      }
+    }
+  }
+  EXPECT_GT(plane_pixels, 1000u);
+
+  const TriangleMesh cube = make_cube(0.05f);
+  Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+  T.linear() = rotation_from_euler_xyz({0.3, -0.4, 0.2});
+  T.translation() = Eigen::Vector3d(0.01, 0.05, 0.45);
+  RenderedFrame with_cube;
+  renderer.render(cam, {object_of(cube, T)}, table, with_cube);
+  std::size_t cube_pixels = 0;
+  std::size_t compared = 0;
+  for (std::size_t i = 0; i < with_cube.instance.data.size(); ++i) {
+    if (with_cube.instance.data[i] == 1) ++cube_pixels;
+    if (with_cube.instance.data[i] != kPlaneInstanceId) continue;
+    ASSERT_EQ(alone.instance.data[i], kPlaneInstanceId);
+    for (std::size_t ch = 0; ch < 3; ++ch) ASSERT_EQ(with_cube.color.data[3 * i + ch], alone.color.data[3 * i + ch]) << i;
+    ++compared;
+  }
+  EXPECT_GT(cube_pixels, 50u);
+  EXPECT_GT(compared, 1000u);
+}
+
+// Deferred shading: a face is shaded only where it won the z-test. A red face in front of a larger
+// blue one, drawn before it, after it, as two objects or as one mesh: where they overlap the pixels
+// are pure red, never a trace of blue; where only the blue one is, pure blue.
+TEST(RendererColour, AHiddenSurfaceNeverShows) {
+  const CameraIntrinsics cam = make_camera(48, 40, 50.0, 24.0, 20.0);
+  const auto square = [&](double lo, double hi, double z) {
+    return std::vector<Eigen::Vector3f>{at_pixel(cam, lo, lo, z), at_pixel(cam, hi, lo, z), at_pixel(cam, hi, hi, z),
+                                        at_pixel(cam, lo, hi, z)};
+  };
+  TriangleMesh red = make_mesh(square(12.5, 27.5, 0.5), {{0, 1, 2}, {0, 2, 3}});
+  red.colors.assign(4, Rgb{255, 0, 0});
+  TriangleMesh blue = make_mesh(square(6.5, 33.5, 0.9), {{0, 1, 2}, {0, 2, 3}});
+  blue.colors.assign(4, Rgb{0, 0, 255});
+  TriangleMesh both = red;  // one mesh: the red faces first, then the blue ones
+  for (std::size_t i = 0; i < 4; ++i) both.vertices.push_back(blue.vertices[i]);
+  both.colors.insert(both.colors.end(), blue.colors.begin(), blue.colors.end());
+  both.faces.push_back({4, 5, 6});
+  both.faces.push_back({4, 6, 7});
+  TriangleMesh both_reversed = both;  // the blue faces first
+  std::swap(both_reversed.faces[0], both_reversed.faces[2]);
+  std::swap(both_reversed.faces[1], both_reversed.faces[3]);
+
+  RenderParams params;
+  params.ambient = 1.0;  // no angle dependence: the colour alone
+  Renderer renderer(params);
+  const std::vector<std::vector<RenderObject>> scenes = {{object_of(red), object_of(blue)},
+                                                         {object_of(blue), object_of(red)},
+                                                         {object_of(both)},
+                                                         {object_of(both_reversed)}};
+  for (std::size_t scene = 0; scene < scenes.size(); ++scene) {
+    RenderedFrame frame;
+    renderer.render(cam, scenes[scene], std::nullopt, frame);
+    std::size_t red_pixels = 0;
+    std::size_t blue_pixels = 0;
+    for (int v = 0; v < cam.height; ++v) {
+      for (int u = 0; u < cam.width; ++u) {
+        const bool in_red = u >= 13 && u <= 27 && v >= 13 && v <= 27;
+        const bool in_blue = u >= 7 && u <= 33 && v >= 7 && v <= 33;
+        const Rgb got{frame.color.at(u, v, 0), frame.color.at(u, v, 1), frame.color.at(u, v, 2)};
+        const Rgb want = in_red ? Rgb{255, 0, 0} : in_blue ? Rgb{0, 0, 255} : Rgb{0, 0, 0};
+        ASSERT_EQ(got, want) << "scene " << scene << " pixel " << u << ", " << v;
+        red_pixels += in_red;
+        blue_pixels += in_blue && !in_red;
+        if (in_red) {
+          EXPECT_NEAR(frame.depth.at(u, v), 0.5, 1e-6);
+        }
+      }
+    }
+    EXPECT_EQ(red_pixels, 15u * 15u);
+    EXPECT_EQ(blue_pixels, 27u * 27u - 15u * 15u);
+  }
+}
+
+// The normal image: unit normals of the surface each pixel sees, camera frame, turned towards the
+// camera; on a rotated cube each is one of its six face normals, the one the colour was shaded
+// with; on the plane the plane's; zeros elsewhere. Left alone unless asked for.
+TEST(RendererNormals, UnitNormalsOfTheVisibleSurfaceFacingTheCamera) {
+  const CameraIntrinsics cam = make_camera(64, 48, 60.0, 32.0, 24.0);
+  const TriangleMesh cube = make_cube(0.08f);
+  Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+  T.linear() = rotation_from_euler_xyz({0.6, -0.5, 0.3});
+  T.translation() = Eigen::Vector3d(0.0, -0.02, 0.5);
+  SupportPlane floor;
+  floor.normal = Eigen::Vector3d(0.0, 2.0, 0.0);  // not unit length, pointing away from the camera
+  floor.offset_m = -0.15;
+  RenderParams params;
+  params.ambient = 0.25;
+  params.normals = true;
+  Renderer renderer(params);
+  RenderedFrame frame;
+  renderer.render(cam, {object_of(cube, T)}, floor, frame);
+  ASSERT_EQ(frame.normal.width, cam.width);
+  ASSERT_EQ(frame.normal.height, cam.height);
+  ASSERT_EQ(frame.normal.channels, 3);
+
+  const Eigen::Matrix3d R = T.linear();
+  std::size_t cube_pixels = 0;
+  std::size_t floor_pixels = 0;
+  std::size_t background = 0;
+  for (int v = 0; v < cam.height; ++v) {
+    for (int u = 0; u < cam.width; ++u) {
+      const Eigen::Vector3d n(frame.normal.at(u, v, 0), frame.normal.at(u, v, 1), frame.normal.at(u, v, 2));
+      const std::uint16_t id = frame.instance.at(u, v);
+      if (id == 0) {
+        ASSERT_EQ(n, Eigen::Vector3d::Zero()) << u << ", " << v;
+        ++background;
+        continue;
+      }
+      ASSERT_NEAR(n.norm(), 1.0, 1e-6) << u << ", " << v;
+      ASSERT_LE(n.dot(ray(cam, u, v)), 0.0) << u << ", " << v;
+      if (id == kPlaneInstanceId) {
+        ASSERT_NEAR((n - Eigen::Vector3d(0.0, -1.0, 0.0)).norm(), 0.0, 1e-6) << u << ", " << v;
+        ++floor_pixels;
+        continue;
+      }
+      // One of the cube's outward face normals: the camera sees the outside of a convex body.
+      double best = 1.0;
+      for (int axis = 0; axis < 3; ++axis) {
+        for (const double sign : {-1.0, 1.0}) best = std::min(best, (n - sign * R.col(axis)).norm());
+      }
+      ASSERT_LT(best, 1e-5) << u << ", " << v;
+      // The shading used the same normal.
+      const double gain = params.ambient + (1.0 - params.ambient) * -n.dot(ray(cam, u, v)) / ray(cam, u, v).norm();
+      ASSERT_NEAR(frame.color.at(u, v, 0), RenderObject::kDefaultColor[0] * gain, 0.501) << u << ", " << v;
+      ++cube_pixels;
+    }
+  }
+  EXPECT_GT(cube_pixels, 300u);
+  EXPECT_GT(floor_pixels, 300u);
+  EXPECT_GT(background, 100u);
+
+  // Off by default: the normal image is not touched, and the rest is the same.
+  RenderParams without = params;
+  without.normals = false;
+  EXPECT_FALSE(RenderParams().normals);
+  RenderedFrame plain;
+  Renderer(without).render(cam, {object_of(cube, T)}, floor, plain);
+  EXPECT_TRUE(plain.normal.empty());
+  EXPECT_EQ(plain.color.data, frame.color.data);
+}
+
 // A frame reused for a smaller scene and a different camera holds exactly what a fresh frame would.
 TEST(RendererBuffers, ReusedFrameEqualsAFreshOne) {
   const CameraIntrinsics big = make_camera(64, 48, 60.0, 32.0, 24.0);

@@ -20,7 +20,14 @@
 //   overflow. Nothing nearer than near_m or farther than far_m is drawn.
 // - Colour: per-vertex colours interpolated perspective-correctly (or a flat colour per object),
 //   times Lambert shading with the light at the camera centre: ambient + (1 - ambient) |cos a|, a
-//   the angle between the surface normal and the ray to the camera (both sides lit alike).
+//   the angle between the surface normal and the ray to the camera (both sides lit alike); each
+//   channel is round(colour x gain), at most 255. Shading is deferred: the z-test keeps the face
+//   nearest at each pixel and only that face is shaded, once, at the point where the pixel's ray
+//   meets it (barycentric weights of that 3D point, clamped to the face). A hidden surface never
+//   contributes to a pixel's colour.
+// - Normals (RenderParams::normals): the unit normal of the surface each pixel sees, in the camera
+//   frame, turned towards the camera (n . r <= 0 for the pixel's ray r): a face's geometric normal
+//   (flat per face, not interpolated), the plane's normal.
 #include <Eigen/Geometry>
 #include <array>
 #include <cstdint>
@@ -63,12 +70,17 @@ struct RenderParams {
   bool cull_back_faces = false;  // true: skip faces whose counter-clockwise side faces away
   bool shade = true;             // false: leave RenderedFrame::color untouched (depth and ids only)
   double ambient = 0.3;          // share of the light that does not depend on the angle, in [0, 1]
+  bool normals = false;          // true: fill RenderedFrame::normal (render() only, not render_depth)
 };
 
 struct RenderedFrame {
   Image<float> depth;   // z in metres, 0 = nothing drawn
   LabelImage instance;  // 0 = background, k + 1 = objects[k], kPlaneInstanceId = the plane
   ColorImage color;     // RGB, black background; only written when RenderParams::shade
+  // Unit surface normals (x, y, z: 3 channels, camera frame, facing the camera), 0 0 0 where nothing
+  // was drawn; only written when RenderParams::normals. For a sensor model's grazing-angle effects:
+  // the cosine of the incidence angle at pixel (u, v) is -n . r / |r|, r = ((u - cx)/fx, (v - cy)/fy, 1).
+  Image<float> normal;
 };
 
 // Holds the per-frame scratch memory, so rendering frame after frame allocates nothing once the
