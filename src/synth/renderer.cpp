@@ -161,14 +161,17 @@ void rasterise_samples(const ScreenVertex& a, const ScreenVertex& b, const Scree
   // area everywhere, so the third is the area less the other two, and its steps minus theirs.
   const std::int64_t px = std::int64_t{box.u_min} * kSubpixel;
   const std::int64_t py = std::int64_t{box.v_min} * kSubpixel;
-  const auto bias = [](const ScreenVertex& from, const ScreenVertex& to) {
-    return 1 - ((to.y < from.y) | ((to.y == from.y) & (to.x > from.x)));  // bitwise: no branches
-  };
+  // from -> to is a top or left edge when to.y < from.y, or to.y == from.y and to.x > from.x: when
+  // key(to) < key(from) for key = y 2^32 - x (|x| < 2^24). The bias is 1 on the other edges.
+  const auto key = [](const ScreenVertex& p) { return std::int64_t{p.y} * (std::int64_t{1} << 32) - p.x; };
+  const std::int64_t key0 = key(v0);
+  const std::int64_t key1 = key(v1);
+  const std::int64_t key2 = key(v2);
   const std::int64_t f0 = edge_function(v1, v2, px, py);  // weight of v0, unbiased
   const std::int64_t f1 = edge_function(v2, v0, px, py);  // weight of v1
-  std::int64_t row0 = f0 - bias(v1, v2);
-  std::int64_t row1 = f1 - bias(v2, v0);
-  std::int64_t row2 = area - f0 - f1 - bias(v0, v1);  // weight of v2
+  std::int64_t row0 = f0 - (key2 >= key1);
+  std::int64_t row1 = f1 - (key0 >= key2);
+  std::int64_t row2 = area - f0 - f1 - (key1 >= key0);  // weight of v2
   const std::int64_t step0_u = -std::int64_t{v2.y - v1.y} * kSubpixel;
   const std::int64_t step1_u = -std::int64_t{v0.y - v2.y} * kSubpixel;
   const std::int64_t step2_u = -step0_u - step1_u;
@@ -482,6 +485,7 @@ struct Renderer::Scratch {
     Eigen::Vector3f flat_color = Eigen::Vector3f::Zero();
   };
   std::vector<ObjectShading> shading;
+  std::array<std::vector<int>, 2> object_columns;  // shade(): where a row's object pixels are
 
   // Colours the pixels that render() drew, once each, from the face ids the z-test left behind
   // (deferred shading: hidden fragments cost nothing here).
@@ -513,36 +517,46 @@ struct Renderer::Scratch {
 
     // An object pixel reads its face's corner indices, then the corners' camera-frame positions and
     // colours: two dependent loads from a few MB of mesh data, which wait for memory more than the
-    // arithmetic takes. So each row first asks for the next row's faces and for its own corners
-    // (whose faces were asked for a row earlier), and the loads are under way together. (The loops
-    // are written out here: GCC deletes calls to a function that only prefetches.)
+    // arithmetic takes. So each row first asks for the next row's face records (and notes where its
+    // object pixels are) and for its own corners (whose face records were asked for a row earlier),
+    // and the loads are under way together. (Written out in the loop: GCC deletes calls to a
+    // function that only prefetches.)
     const std::uint16_t* const all_ids = frame.instance.data.data();
     const std::uint32_t* const all_faces = face_ids.data();
+    object_columns[0].clear();
+    object_columns[1].clear();
     for (int v = -1; v < h; ++v) {  // v = -1: only the first row's faces
       if (v + 1 < h) {
         const std::size_t next = static_cast<std::size_t>(v + 1) * w;
-        for (int u = 0; u < w; ++u) {
-          const unsigned object = all_ids[next + u] - 1u;  // plane and background: >= kPlaneInstanceId - 1
-          if (object < kPlaneInstanceId - 1u) POSE6D_PREFETCH(shading[object].faces + all_faces[next + u]);
-        }
-      }
-      if (v < 0) continue;
-      {
-        const std::size_t row = static_cast<std::size_t>(v) * w;
-        for (int u = 0; u < w; ++u) {
-          const unsigned object = all_ids[row + u] - 1u;
-          if (object < kPlaneInstanceId - 1u) {
-            const ObjectShading& o = shading[object];
-            const auto& face = o.faces[all_faces[row + u]];
-            POSE6D_PREFETCH(o.vertices + face[0]);
-            POSE6D_PREFETCH(o.vertices + face[1]);
-            POSE6D_PREFETCH(o.vertices + face[2]);
-            if (o.vertex_colors != nullptr) POSE6D_PREFETCH(o.vertex_colors + face[0]);
+        std::vector<int>& columns = object_columns[static_cast<std::size_t>(v + 1) & 1u];
+        columns.clear();
+        for (int u = 0; u < w; u += 4) {
+          const int end = std::min(u + 4, w);
+          if (end - u == 4) {  // four plane or four background pixels are skipped at once
+            std::uint64_t four_ids;
+            std::memcpy(&four_ids, all_ids + next + u, sizeof four_ids);
+            if (four_ids == 0 || four_ids == ~std::uint64_t{0}) continue;
+          }
+          for (int k = u; k < end; ++k) {
+            const unsigned object = all_ids[next + k] - 1u;  // plane and background: >= kPlaneInstanceId - 1
+            if (object < kPlaneInstanceId - 1u) {
+              POSE6D_PREFETCH(shading[object].faces + all_faces[next + k]);
+              columns.push_back(k);
+            }
           }
         }
       }
-      const float ry = rays.y[static_cast<std::size_t>(v)];
+      if (v < 0) continue;
       const std::size_t row = static_cast<std::size_t>(v) * w;
+      for (const int u : object_columns[static_cast<std::size_t>(v) & 1u]) {
+        const ObjectShading& o = shading[all_ids[row + u] - 1u];
+        const auto& face = o.faces[all_faces[row + u]];
+        POSE6D_PREFETCH(o.vertices + face[0]);
+        POSE6D_PREFETCH(o.vertices + face[1]);
+        POSE6D_PREFETCH(o.vertices + face[2]);
+        if (o.vertex_colors != nullptr) POSE6D_PREFETCH(o.vertex_colors + face[0]);
+      }
+      const float ry = rays.y[static_cast<std::size_t>(v)];
       const std::uint16_t* ids = frame.instance.data.data() + row;
       const std::uint32_t* faces = face_ids.data() + row;
       const float* inverse_length = rays.inverse_length.data() + row;
