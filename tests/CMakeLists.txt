@@ -2,10 +2,12 @@ find_package(GTest REQUIRED)
 include(GoogleTest)
 
 # One test program per stage folder (tests/<stage>/*.cpp), each test case registered with CTest.
+# tests/support is their shared helper code; tests/fuzz holds the libFuzzer targets, built by
+# tests/fuzz/CMakeLists.txt only with POSE6D_FUZZ=ON and clang.
 # Tests reach the real data through POSE6D_SHARED_DATA and the CLI through POSE6D_CLI.
 file(GLOB test_stages LIST_DIRECTORIES true RELATIVE "${CMAKE_CURRENT_SOURCE_DIR}" "${CMAKE_CURRENT_SOURCE_DIR}/*")
 foreach(stage IN LISTS test_stages)
-  if(NOT IS_DIRECTORY "${CMAKE_CURRENT_SOURCE_DIR}/${stage}" OR stage STREQUAL "support")
+  if(NOT IS_DIRECTORY "${CMAKE_CURRENT_SOURCE_DIR}/${stage}" OR stage STREQUAL "support" OR stage STREQUAL "fuzz")
     continue()
   endif()
   file(GLOB sources CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/${stage}/*.cpp")
