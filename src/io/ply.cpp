@@ -44,7 +44,10 @@ bool next_line(std::string_view text, std::size_t& pos, std::string_view& line) 
   if (end == std::string_view::npos) end = text.size();
   line = text.substr(pos, end - pos);
   if (!line.empty() && line.back() == '\r') line.remove_suffix(1);
-  pos = end + 1;
+  // A last line without its line end leaves pos at the end of the text, not past it: the body
+  // offset of a file that ends in "end_header" was one past the end (std::out_of_range from
+  // substr, found by fuzz_ply, issue 6).
+  pos = end == text.size() ? end : end + 1;
   return true;
 }
 

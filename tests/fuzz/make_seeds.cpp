@@ -121,9 +121,10 @@ void pcd_seeds(const fs::path& tmp) {
       const std::string bytes = slurp(out);
       put("fuzz_pcd", stem(path) + "_" + name + ".pcd", bytes);
       if (encoding == io::PcdEncoding::binary_compressed) {
-        // The LZF stream alone, behind its 4-byte expected size, for fuzz_lzf.
+        // The LZF stream alone, behind its expected size in 2 bytes, for fuzz_lzf (the 16 x 12 crops
+        // expand to less than 64 KiB).
         const std::size_t data = bytes.find("DATA binary_compressed\n") + 23;
-        put("fuzz_lzf", stem(path) + ".lzf", bytes.substr(data + 4, 4) + bytes.substr(data + 8));
+        put("fuzz_lzf", stem(path) + ".lzf", bytes.substr(data + 4, 2) + bytes.substr(data + 8));
       }
     }
   }

@@ -77,5 +77,22 @@ TEST(FuzzRegressions, PlyFaceIndexBeyondThirtyTwoBitsBeforeTheVertices) {
                             {"faces.ply: face 0: vertex index 5000000000 out of range"});
 }
 
+// fuzz_ply, after 450,000 executions: a header whose end_header line is the last of the file, with
+// no line end, put the body one byte past the end and substr threw std::out_of_range.
+TEST(FuzzRegressions, PlyEndHeaderWithoutALineEndAtTheEndOfTheFile) {
+  const std::string found(
+      "ply\nformat binary_little_endian 1.0\ncomment written by pose5d\nelement vertex 00\nproperty float x\n"
+      "property float y\nproperty float z\nelement fac\\ 31\nproperty list uchar int veptex_iintndices\n"
+      "end_header\r\xedplyfo2 0.9985\x00\x00",
+      216);
+  expect_error<FormatError>([&] { read_ply_mesh_from_memory(found, "found.ply"); },
+                            {"found.ply: element fac\\ claims 31 records of at least 1 bytes, but only 0 bytes of data remain"});
+  // The smallest such file: no vertices, and nothing after end_header.
+  const std::string empty = "ply\nformat ascii 1.0\nelement vertex 0\nproperty float x\nproperty float y\n"
+                            "property float z\nend_header";
+  EXPECT_TRUE(read_ply_mesh_from_memory(empty, "empty.ply").vertices.empty());
+  EXPECT_EQ(read_ply_cloud_from_memory(empty, "empty.ply").size(), 0u);
+}
+
 }  // namespace
 }  // namespace pose6d::io
