@@ -57,9 +57,10 @@ SensorKind sensor_of(std::int64_t arg) {
   return arg == 0 ? SensorKind::none : arg == 1 ? SensorKind::d435 : SensorKind::kinect;
 }
 
-void run_frames(benchmark::State& state, const std::vector<ObjectModel>& models, bool gt_info) {
+void run_frames(benchmark::State& state, const std::vector<ObjectModel>& models, bool gt_info, bool normals = false) {
   SynthParams params;
   params.render.shade = state.range(0) != 0;
+  params.render.normals = normals;
   params.sensor.kind = sensor_of(state.range(1));
   params.tabletop.objects = 5;
   params.seed = 7;
@@ -95,6 +96,18 @@ BENCHMARK(BM_TabletopLmo)
     ->Args({0, 0})
     ->Args({1, 1})
     ->Unit(benchmark::kMillisecond);
+
+// The RGB-D frame with the renderer's optional normal image as well (what a sensor model with
+// grazing-angle effects would need).
+void BM_TabletopLmoWithNormals(benchmark::State& state) {
+  const auto* models = lmo_models();
+  if (models == nullptr) {
+    state.SkipWithError("LM-O models not found (set POSE6D_SHARED_DATA)");
+    return;
+  }
+  run_frames(state, *models, false, true);
+}
+BENCHMARK(BM_TabletopLmoWithNormals)->ArgNames({"shade", "sensor"})->Args({1, 1})->Unit(benchmark::kMillisecond);
 
 void BM_TabletopLmoWithGtInfo(benchmark::State& state) {
   const auto* models = lmo_models();

@@ -485,16 +485,10 @@ struct Renderer::Scratch {
     Eigen::Vector3f flat_color = Eigen::Vector3f::Zero();
   };
   std::vector<ObjectShading> shading;
-  std::array<std::vector<int>, 2> object_columns;  // shade(): where a row's object pixels are
+  std::array<std::vector<int>, 2> object_columns;  // prefetch_rows(): where a row's object pixels are
 
-  // Colours the pixels that render() drew, once each, from the face ids the z-test left behind
-  // (deferred shading: hidden fragments cost nothing here).
-  void shade(const CameraIntrinsics& camera, const std::vector<RenderObject>& objects,
-             const std::optional<SupportPlane>& plane, double ambient, RenderedFrame& frame) {
-    const int w = camera.width;
-    const int h = camera.height;
-    reshape(frame.color, w, h, 3);
-    rays.update(camera);
+  // Fills `shading` for the objects prepare() has moved into the camera frame.
+  void set_up_shading(const std::vector<RenderObject>& objects) {
     shading.resize(objects.size());
     for (std::size_t k = 0; k < objects.size(); ++k) {
       const RenderObject& o = objects[k];
@@ -505,6 +499,60 @@ struct Renderer::Scratch {
       s.vertex_colors = flat ? nullptr : o.mesh->colors.data();
       s.flat_color = flat ? rgb_vector(o.color ? *o.color : RenderObject::kDefaultColor) : Eigen::Vector3f::Zero();
     }
+  }
+
+  // An object pixel reads its face's corner indices, then the corners' camera-frame positions and
+  // colours: two dependent loads from a few MB of mesh data, which wait for memory more than the
+  // arithmetic takes. So before a pass works on row v, this asks for row v + 1's face records (and
+  // notes where its object pixels are) and for row v's corners (whose face records were asked for a
+  // row earlier): the loads are under way together. v = -1 starts a pass (row 0's face records).
+  // Needs set_up_shading(). (Not a function that only prefetches: GCC deletes calls to those.)
+  void prefetch_rows(const LabelImage& instance, int v) {
+    const int w = instance.width;
+    const int h = instance.height;
+    const std::uint16_t* const all_ids = instance.data.data();
+    const std::uint32_t* const all_faces = face_ids.data();
+    if (v + 1 < h) {
+      const std::size_t next = static_cast<std::size_t>(v + 1) * w;
+      std::vector<int>& columns = object_columns[static_cast<std::size_t>(v + 1) & 1u];
+      columns.clear();
+      for (int u = 0; u < w; u += 4) {
+        const int end = std::min(u + 4, w);
+        if (end - u == 4) {  // four plane or four background pixels are skipped at once
+          std::uint64_t four_ids;
+          std::memcpy(&four_ids, all_ids + next + u, sizeof four_ids);
+          if (four_ids == 0 || four_ids == ~std::uint64_t{0}) continue;
+        }
+        for (int k = u; k < end; ++k) {
+          const unsigned object = all_ids[next + k] - 1u;  // plane and background: >= kPlaneInstanceId - 1
+          if (object < kPlaneInstanceId - 1u) {
+            POSE6D_PREFETCH(shading[object].faces + all_faces[next + k]);
+            columns.push_back(k);
+          }
+        }
+      }
+    }
+    if (v < 0) return;
+    const std::size_t row = static_cast<std::size_t>(v) * w;
+    for (const int u : object_columns[static_cast<std::size_t>(v) & 1u]) {
+      const ObjectShading& o = shading[all_ids[row + u] - 1u];
+      const auto& face = o.faces[all_faces[row + u]];
+      POSE6D_PREFETCH(o.vertices + face[0]);
+      POSE6D_PREFETCH(o.vertices + face[1]);
+      POSE6D_PREFETCH(o.vertices + face[2]);
+      if (o.vertex_colors != nullptr) POSE6D_PREFETCH(o.vertex_colors + face[0]);
+    }
+  }
+
+  // Colours the pixels that render() drew, once each, from the face ids the z-test left behind
+  // (deferred shading: hidden fragments cost nothing here).
+  void shade(const CameraIntrinsics& camera, const std::vector<RenderObject>& objects,
+             const std::optional<SupportPlane>& plane, double ambient, RenderedFrame& frame) {
+    const int w = camera.width;
+    const int h = camera.height;
+    reshape(frame.color, w, h, 3);
+    rays.update(camera);
+    set_up_shading(objects);
     Eigen::Vector3f plane_normal = Eigen::Vector3f::Zero();
     Eigen::Vector3f plane_color = Eigen::Vector3f::Zero();
     if (plane) {
@@ -515,47 +563,10 @@ struct Renderer::Scratch {
     const float diffuse = static_cast<float>(1.0 - ambient);
     const float* ray_x = rays.x.data();
 
-    // An object pixel reads its face's corner indices, then the corners' camera-frame positions and
-    // colours: two dependent loads from a few MB of mesh data, which wait for memory more than the
-    // arithmetic takes. So each row first asks for the next row's face records (and notes where its
-    // object pixels are) and for its own corners (whose face records were asked for a row earlier),
-    // and the loads are under way together. (Written out in the loop: GCC deletes calls to a
-    // function that only prefetches.)
-    const std::uint16_t* const all_ids = frame.instance.data.data();
-    const std::uint32_t* const all_faces = face_ids.data();
-    object_columns[0].clear();
-    object_columns[1].clear();
-    for (int v = -1; v < h; ++v) {  // v = -1: only the first row's faces
-      if (v + 1 < h) {
-        const std::size_t next = static_cast<std::size_t>(v + 1) * w;
-        std::vector<int>& columns = object_columns[static_cast<std::size_t>(v + 1) & 1u];
-        columns.clear();
-        for (int u = 0; u < w; u += 4) {
-          const int end = std::min(u + 4, w);
-          if (end - u == 4) {  // four plane or four background pixels are skipped at once
-            std::uint64_t four_ids;
-            std::memcpy(&four_ids, all_ids + next + u, sizeof four_ids);
-            if (four_ids == 0 || four_ids == ~std::uint64_t{0}) continue;
-          }
-          for (int k = u; k < end; ++k) {
-            const unsigned object = all_ids[next + k] - 1u;  // plane and background: >= kPlaneInstanceId - 1
-            if (object < kPlaneInstanceId - 1u) {
-              POSE6D_PREFETCH(shading[object].faces + all_faces[next + k]);
-              columns.push_back(k);
-            }
-          }
-        }
-      }
-      if (v < 0) continue;
+    prefetch_rows(frame.instance, -1);
+    for (int v = 0; v < h; ++v) {
+      prefetch_rows(frame.instance, v);
       const std::size_t row = static_cast<std::size_t>(v) * w;
-      for (const int u : object_columns[static_cast<std::size_t>(v) & 1u]) {
-        const ObjectShading& o = shading[all_ids[row + u] - 1u];
-        const auto& face = o.faces[all_faces[row + u]];
-        POSE6D_PREFETCH(o.vertices + face[0]);
-        POSE6D_PREFETCH(o.vertices + face[1]);
-        POSE6D_PREFETCH(o.vertices + face[2]);
-        if (o.vertex_colors != nullptr) POSE6D_PREFETCH(o.vertex_colors + face[0]);
-      }
       const float ry = rays.y[static_cast<std::size_t>(v)];
       const std::uint16_t* ids = frame.instance.data.data() + row;
       const std::uint32_t* faces = face_ids.data() + row;
@@ -630,33 +641,46 @@ struct Renderer::Scratch {
   }
 
   // RenderedFrame::normal for the pixels render() drew: each face's geometric normal, the plane's,
-  // turned towards the camera.
+  // turned towards the camera (n . r <= 0). The plane's side is the same at every pixel: on it
+  // n . r = n . p / z = -offset / z.
   void compute_normals(const CameraIntrinsics& camera, const std::vector<RenderObject>& objects,
                        const std::optional<SupportPlane>& plane, RenderedFrame& frame) {
     const int w = camera.width;
     const int h = camera.height;
     reshape(frame.normal, w, h, 3);
     rays.update(camera);
-    const Eigen::Vector3d plane_normal = plane ? plane->normal.normalized() : Eigen::Vector3d::Zero();
+    set_up_shading(objects);
+    Eigen::Vector3f plane_normal = Eigen::Vector3f::Zero();
+    if (plane) {
+      const Eigen::Vector3d n = plane->normal.normalized();
+      plane_normal = (plane->offset_m < 0.0 ? -n : n).cast<float>();
+    }
+    prefetch_rows(frame.instance, -1);
     for (int v = 0; v < h; ++v) {
-      for (int u = 0; u < w; ++u) {
-        const std::size_t i = static_cast<std::size_t>(v) * w + u;
-        const std::uint16_t id = frame.instance.data[i];
-        Eigen::Vector3d n = Eigen::Vector3d::Zero();
-        if (id == kPlaneInstanceId) {
-          n = plane_normal;
-        } else if (id != 0) {
-          const std::size_t k = id - 1u;
-          const auto& face = objects[k].mesh->faces[face_ids[i]];
-          const std::vector<Eigen::Vector3d>& cam = camera_vertices[k];
-          n = (cam[face[1]] - cam[face[0]]).cross(cam[face[2]] - cam[face[0]]);
-          const double length = n.norm();
-          n = length > 0.0 ? Eigen::Vector3d(n / length) : Eigen::Vector3d::Zero();  // degenerate: none
+      prefetch_rows(frame.instance, v);
+      const std::size_t row = static_cast<std::size_t>(v) * w;
+      const std::uint16_t* ids = frame.instance.data.data() + row;
+      const std::uint32_t* faces = face_ids.data() + row;
+      float* out = frame.normal.data.data() + 3 * row;
+      const double ry = rays.y[static_cast<std::size_t>(v)];
+      for (int u = 0; u < w; ++u, out += 3) {
+        const std::uint16_t id = ids[u];
+        if (id == kPlaneInstanceId || id == 0) {
+          const Eigen::Vector3f n = id == 0 ? Eigen::Vector3f::Zero() : plane_normal;
+          out[0] = n.x();
+          out[1] = n.y();
+          out[2] = n.z();
+          continue;
         }
-        const Eigen::Vector3d ray(rays.x[static_cast<std::size_t>(u)], rays.y[static_cast<std::size_t>(v)], 1.0);
-        if (n.dot(ray) > 0.0) n = -n;
-        float* out = frame.normal.data.data() + 3 * i;
-        for (int ch = 0; ch < 3; ++ch) out[ch] = static_cast<float>(n[ch]);
+        const ObjectShading& o = shading[id - 1u];
+        const auto& face = o.faces[faces[u]];
+        const Eigen::Vector3d& p0 = o.vertices[face[0]];
+        const Eigen::Vector3d n = (o.vertices[face[1]] - p0).cross(o.vertices[face[2]] - p0);
+        const double length = n.norm();
+        const double n_dot_r = n.x() * rays.x[static_cast<std::size_t>(u)] + n.y() * ry + n.z();
+        // Unit length, towards the camera; a degenerate face has none.
+        const double scale = length > 0.0 ? (n_dot_r > 0.0 ? -1.0 : 1.0) / length : 0.0;
+        for (int ch = 0; ch < 3; ++ch) out[ch] = static_cast<float>(n[ch] * scale);
       }
     }
   }

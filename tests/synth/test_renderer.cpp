@@ -886,6 +886,14 @@ TEST(RendererNormals, UnitNormalsOfTheVisibleSurfaceFacingTheCamera) {
   EXPECT_GT(floor_pixels, 300u);
   EXPECT_GT(background, 100u);
 
+  // The same plane written with the other sign: the same normals.
+  SupportPlane flipped = floor;
+  flipped.normal = -floor.normal;
+  flipped.offset_m = -floor.offset_m;
+  RenderedFrame again;
+  renderer.render(cam, {object_of(cube, T)}, flipped, again);
+  EXPECT_EQ(again.normal.data, frame.normal.data);
+
   // Off by default: the normal image is not touched, and the rest is the same.
   RenderParams without = params;
   without.normals = false;
