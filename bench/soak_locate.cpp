@@ -68,11 +68,18 @@ struct Signature {
 Signature signature_of(const LocateResult& r) {
   Signature s;
   s.reason = static_cast<int>(r.reason);
-  s.values.insert(s.values.end(), {r.plane.normal.x(), r.plane.normal.y(), r.plane.normal.z(), r.plane.d,
-                                   static_cast<double>(r.objects.size()), static_cast<double>(r.plane_indices.size())});
+  // push_back, not insert of an initializer list: GCC 12 -O3 warns (-Wstringop-overflow, a false
+  // positive) on inserting into the empty vector.
+  s.values.reserve(6 + 20 * r.objects.size());
+  for (double v : {static_cast<double>(r.plane.normal.x()), static_cast<double>(r.plane.normal.y()),
+                   static_cast<double>(r.plane.normal.z()), static_cast<double>(r.plane.d),
+                   static_cast<double>(r.objects.size()), static_cast<double>(r.plane_indices.size())})
+    s.values.push_back(v);
   for (const LocatedObject& o : r.objects) {
-    s.values.insert(s.values.end(), o.T_cam_obj.matrix().data(), o.T_cam_obj.matrix().data() + 16);
-    s.values.insert(s.values.end(), {o.length, o.width, o.height, static_cast<double>(o.points)});
+    for (int k = 0; k < 16; ++k) s.values.push_back(o.T_cam_obj.matrix().data()[k]);
+    for (double v : {static_cast<double>(o.length), static_cast<double>(o.width), static_cast<double>(o.height),
+                     static_cast<double>(o.points)})
+      s.values.push_back(v);
   }
   return s;
 }
