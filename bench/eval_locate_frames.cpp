@@ -17,17 +17,14 @@
 #include <string>
 #include <vector>
 
+#include "bench_stats.hpp"
 #include "pose6d/estimate/plane_locator.hpp"
 #include "pose6d/io/camera_json.hpp"
 #include "pose6d/io/image_io.hpp"
 
 namespace {
 
-double median(std::vector<double> v) {
-  std::sort(v.begin(), v.end());
-  const std::size_t n = v.size();
-  return n % 2 == 1 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
-}
+using pose6d::bench::median;
 
 int usage() {
   std::fprintf(stderr,

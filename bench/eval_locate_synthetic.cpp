@@ -28,6 +28,7 @@
 #include <string>
 #include <vector>
 
+#include "bench_stats.hpp"
 #include "pose6d/estimate/plane_locator.hpp"
 #include "pose6d/evaluate/box_error.hpp"
 #include "pose6d/synth/dataset.hpp"
@@ -38,25 +39,15 @@ using namespace pose6d;
 
 namespace {
 
+using pose6d::bench::median;
+using pose6d::bench::quantile;
+
 constexpr double kDeg = 180.0 / M_PI;
 
 struct Errors {
   std::vector<double> centre_mm, vertical_mm, planar_mm, yaw_deg, normal_deg, time_ms;
   int misses = 0;
 };
-
-double median(std::vector<double> v) {
-  if (v.empty()) return std::nan("");
-  std::sort(v.begin(), v.end());
-  const std::size_t n = v.size();
-  return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
-}
-
-double quantile(std::vector<double> v, double q) {
-  if (v.empty()) return std::nan("");
-  std::sort(v.begin(), v.end());
-  return v[std::min(v.size() - 1, static_cast<std::size_t>(q * static_cast<double>(v.size())))];
-}
 
 struct Method {
   const char* name;

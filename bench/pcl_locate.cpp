@@ -36,12 +36,15 @@
 #include <string>
 #include <vector>
 
+#include "bench_stats.hpp"
 #include "pose6d/core/camera.hpp"
 #include "pose6d/core/image.hpp"
 #include "pose6d/io/camera_json.hpp"
 #include "pose6d/io/image_io.hpp"
 
 namespace {
+
+using pose6d::bench::median;
 
 using Cloud = pcl::PointCloud<pcl::PointXYZ>;
 
@@ -114,12 +117,6 @@ Located locate(const pose6d::DepthImage& depth, const pose6d::CameraIntrinsics& 
   out.found = true;
   for (int k = 0; k < 3; ++k) out.centroid[k] = centroid[k];
   return out;
-}
-
-double median(std::vector<double> v) {
-  std::sort(v.begin(), v.end());
-  const std::size_t n = v.size();
-  return n % 2 == 1 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
 }
 
 int usage() {
