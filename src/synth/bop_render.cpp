@@ -54,13 +54,18 @@ GroundTruthRender render_bop_ground_truth(const std::string& root, const std::st
   out.gt = poses->second;
 
   std::map<int, TriangleMesh> meshes;
+  std::map<int, bool> closed;
   std::vector<RenderObject> objects;
   for (const io::GtPose& g : out.gt) {
-    if (meshes.count(g.obj_id) == 0) meshes[g.obj_id] = io::read_ply_mesh(dataset.model_path(g.obj_id, eval_models), 0.001);
+    if (meshes.count(g.obj_id) == 0) {
+      meshes[g.obj_id] = io::read_ply_mesh(dataset.model_path(g.obj_id, eval_models), 0.001);
+      closed[g.obj_id] = is_closed_outward(meshes[g.obj_id]);
+    }
   }
   for (const io::GtPose& g : out.gt) {
     RenderObject o;
     o.mesh = &meshes.at(g.obj_id);
+    o.closed = closed.at(g.obj_id);
     o.T_cam_obj = g.T_cam_obj;
     objects.push_back(o);
   }

@@ -82,6 +82,7 @@ void FrameGenerator::make(int scene_id, int im_id, SynthFrame& frame, bool with_
     RenderObject o;
     o.mesh = &model.mesh;
     o.T_cam_obj = T_cam_obj;
+    o.closed = model.closed;
     // Meshes without colours get a colour per object id, so that the rgb images tell them apart.
     if (!model.mesh.has_colors()) o.color = kPrimitiveColors[static_cast<std::size_t>(model.obj_id - 1) % kPrimitiveColors.size()];
     objects_.push_back(o);

@@ -105,6 +105,7 @@ ObjectModel make_object_model(int obj_id, std::string name, TriangleMesh mesh, c
   } catch (const InvalidArgument& e) {
     throw InvalidArgument(where + ": " + e.what());
   }
+  model.closed = is_closed_outward(mesh);
   model.mesh = std::move(mesh);
   return model;
 }

@@ -341,6 +341,7 @@ struct Renderer::Scratch {
   // Per object, reused across frames: its vertices in the camera frame and projected.
   std::vector<std::vector<Eigen::Vector3d>> camera_vertices;
   std::vector<std::vector<ProjectedVertex>> projected;
+  std::vector<char> near_cut;  // per object: some vertex is nearer than near_m (RenderObject::closed)
   std::vector<std::uint32_t> face_ids;  // per pixel: the face that won the z-test
 
   // The ray (x[u], y[v], 1) through each pixel and its inverse length, kept while the camera stays
@@ -416,6 +417,7 @@ struct Renderer::Scratch {
     if (camera_vertices.size() <= slot) {
       camera_vertices.resize(slot + 1);
       projected.resize(slot + 1);
+      near_cut.resize(slot + 1);
     }
     std::vector<Eigen::Vector3d>& cam = camera_vertices[slot];
     std::vector<ProjectedVertex>& proj = projected[slot];
@@ -429,6 +431,7 @@ struct Renderer::Scratch {
     const double right_x = clip_planes[2].x(), right_z = clip_planes[2].z();
     const double top_y = clip_planes[3].y(), top_z = clip_planes[3].z();
     const double bottom_y = clip_planes[4].y(), bottom_z = clip_planes[4].z();
+    std::uint32_t any_outside = 0;
     for (std::size_t i = 0; i < n; ++i) {
       const Eigen::Vector3f& q = mesh.vertices[i];
       // Three floats cannot overflow a double: the sum is finite exactly when all three are.
@@ -443,8 +446,15 @@ struct Renderer::Scratch {
                                     static_cast<std::uint32_t>(top_y * p.y() + top_z * p.z() < 0.0) << 3 |
                                     static_cast<std::uint32_t>(bottom_y * p.y() + bottom_z * p.z() < 0.0) << 4;
       proj[i].outside = outside;
+      any_outside |= outside;
       if (outside == 0) proj[i].screen = to_screen(camera, p);
     }
+    near_cut[slot] = (any_outside & 1u) != 0;
+  }
+
+  // Whether object `slot` (after prepare) may skip its back faces.
+  bool cull(std::size_t slot, const RenderObject& object, const RenderParams& params) const {
+    return params.cull_back_faces || (object.closed && !near_cut[slot]);
   }
 
   void draw(std::size_t slot, const TriangleMesh& mesh, const CameraIntrinsics& camera, const Target& target) const {
@@ -817,9 +827,9 @@ void Renderer::render(const CameraIntrinsics& camera, const std::vector<RenderOb
   target.inverse_depth = frame.depth.data.data();
   target.instance = frame.instance.data.data();
   target.face = s.face_ids.data();
-  target.cull_back_faces = params_.cull_back_faces;
   for (std::size_t k = 0; k < objects.size(); ++k) {
     target.id = static_cast<std::uint16_t>(k + 1);
+    target.cull_back_faces = s.cull(k, objects[k], params_);
     s.draw(k, *objects[k].mesh, camera, target);
   }
   inverse_to_depth(frame.depth.data, iz_far);
@@ -838,7 +848,7 @@ void Renderer::render_depth(const CameraIntrinsics& camera, const RenderObject& 
   target.width = camera.width;
   target.height = camera.height;
   target.inverse_depth = depth.data.data();
-  target.cull_back_faces = params_.cull_back_faces;
+  target.cull_back_faces = s.cull(0, object, params_);
   s.draw(0, *object.mesh, camera, target);
   inverse_to_depth(depth.data, iz_far);
 }

@@ -632,6 +632,59 @@ TEST(RendererFaces, BothSidesByDefaultBackFacesCulledOnRequest) {
   EXPECT_EQ(depth.data, culled.data);
 }
 
+// RenderObject::closed skips the back faces of a closed mesh: the same picture as drawing both
+// sides, on a real scan (the LM-O duck, closed, 15.8k faces) at poses all round it. Only where a
+// front and a back face meet at the silhouette may the other one of the two take a sample; there
+// the depths agree to float rounding. When the near plane cuts the object the camera may look into
+// it, so nothing is skipped: exactly the two-sided image.
+TEST(RendererFaces, ClosedMeshSkipsBackFacesWithTheSameImage) {
+  POSE6D_REQUIRE_DATA();
+  const TriangleMesh duck = io::read_ply_mesh(shared_data("lmo/models/obj_000009.ply"), 0.001);
+  ASSERT_TRUE(is_closed_outward(duck));
+  const CameraIntrinsics cam = make_camera(320, 240, 300.0, 160.0, 120.0);
+  RenderParams params;
+  params.shade = false;
+  Renderer renderer(params);
+  std::mt19937 rng(3);
+  std::uniform_real_distribution<double> angle(-3.14159, 3.14159);
+  std::size_t pixels = 0, differing = 0;
+  for (int k = 0; k < 12; ++k) {
+    Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+    T.linear() = rotation_from_euler_xyz({angle(rng), angle(rng), angle(rng)});
+    T.translation() = Eigen::Vector3d(0.0, 0.0, 0.3);
+    RenderObject both = object_of(duck, T);
+    RenderObject front = both;
+    front.closed = true;
+    RenderedFrame a, b;
+    renderer.render(cam, {both}, std::nullopt, a);
+    renderer.render(cam, {front}, std::nullopt, b);
+    EXPECT_EQ(a.instance.data, b.instance.data) << "pose " << k;
+    for (std::size_t i = 0; i < a.depth.data.size(); ++i) {
+      if (a.depth.data[i] == 0.0f) continue;
+      ++pixels;
+      if (a.depth.data[i] != b.depth.data[i]) {
+        ++differing;
+        EXPECT_NEAR(a.depth.data[i], b.depth.data[i], 1e-5f) << "pose " << k << " pixel " << i;
+      }
+    }
+  }
+  EXPECT_GT(pixels, 12u * 2000u);
+  EXPECT_LT(differing, pixels / 200) << "a silhouette effect, not a different picture";
+
+  // The near plane through the middle of the duck (its origin, 0.3 m away): its inside shows.
+  RenderParams near = params;
+  near.near_m = 0.3;
+  Renderer cut(near);
+  RenderObject both = object_of(duck, Eigen::Isometry3d(Eigen::Translation3d(0.0, 0.0, 0.3)));
+  RenderObject front = both;
+  front.closed = true;
+  RenderedFrame a, b;
+  cut.render(cam, {both}, std::nullopt, a);
+  cut.render(cam, {front}, std::nullopt, b);
+  EXPECT_GT(covered(a.depth), 1000u);
+  EXPECT_EQ(a.depth.data, b.depth.data);
+}
+
 // Lambert with the light at the camera: a fronto-parallel face at pixel (u, v) has
 // cos = 1 / |r|, r = ((u - cx)/f, (v - cy)/f, 1), so the channel is round(c (a + (1 - a) / |r|)).
 TEST(RendererColour, FlatColourLambertShading) {

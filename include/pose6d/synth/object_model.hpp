@@ -21,6 +21,7 @@ struct ObjectModel {
   std::vector<StablePose> stable_poses;    // how it can rest on a table (tabletop layout)
   std::vector<Eigen::Vector3d> hull;       // corners of its convex hull: its outline from above
   std::optional<PrimitiveShape> primitive; // set for seed 001's primitives
+  bool closed = false;                     // is_closed_outward(mesh): the renderer skips back faces
 };
 
 // The BOP toolkit's diameter (bop_toolkit_lib/misc.py calc_pts_diameter, used by

@@ -14,7 +14,11 @@
 //   and the top-left fill rule: a sample exactly on an edge belongs to the triangle whose top or left
 //   edge it is. Triangles sharing an edge therefore cover every sample along it exactly once.
 // - Both sides of a triangle are drawn unless RenderParams::cull_back_faces: BOP models are not
-//   always closed, so a back face can be the only surface there is.
+//   always closed, so a back face can be the only surface there is. An object marked
+//   RenderObject::closed (is_closed_outward) has its back faces skipped whenever no part of it is
+//   nearer than near_m: the camera is then outside it and every back face lies behind a front face,
+//   so the image is the same (up to which of two faces meeting at a silhouette takes a sample there)
+//   for half the rasterising.
 // - Triangles are clipped exactly against the near plane z = near_m (the new vertices lie on the
 //   plane), and against a guard band far outside the image so that the integer arithmetic cannot
 //   overflow. Nothing nearer than near_m or farther than far_m is drawn.
@@ -52,6 +56,9 @@ struct RenderObject {
   Eigen::Isometry3d T_cam_obj = Eigen::Isometry3d::Identity();
   // Flat colour for the whole object; unset = the mesh's vertex colours, or kDefaultColor without.
   std::optional<Rgb> color;
+  // The mesh is closed with its fronts outwards (is_closed_outward(*mesh)): its back faces may be
+  // skipped. The caller computes it once per mesh; wrongly set, the object shows holes.
+  bool closed = false;
   static constexpr Rgb kDefaultColor{180, 180, 180};
 };
 
