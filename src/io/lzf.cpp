@@ -20,15 +20,25 @@ constexpr std::size_t kMaxMatch = 264;      // 7 + 255 length steps, plus two
 // expansion, which lets the decoder reject an absurd expected size before allocating it.
 constexpr std::size_t kMaxExpansion = kMaxMatch / 3;
 
-constexpr int kHashBits = 14;
+// The hash table has 2^14 slots (128 KB) for inputs of 16 KB and more, fewer for shorter ones (a
+// slot per input byte, at least 2^8): a table larger than the input only costs its filling, which
+// for short inputs was most of the time.
+constexpr int kMaxHashBits = 14;
+constexpr int kMinHashBits = 8;
 constexpr std::size_t kNotSeen = std::numeric_limits<std::size_t>::max();
 
 std::uint32_t prefix3(const unsigned char* p) {
   return (std::uint32_t{p[0]} << 16) | (std::uint32_t{p[1]} << 8) | std::uint32_t{p[2]};
 }
 
-// Fibonacci hashing of the 3-byte prefix into kHashBits bits.
-std::size_t hash3(std::uint32_t prefix) { return (prefix * 2654435761u) >> (32 - kHashBits); }
+int hash_bits(std::size_t n) {
+  int bits = kMinHashBits;
+  while (bits < kMaxHashBits && (std::size_t{1} << bits) < n) ++bits;
+  return bits;
+}
+
+// Fibonacci hashing of the 3-byte prefix into `bits` bits.
+std::size_t hash3(std::uint32_t prefix, int bits) { return (prefix * 2654435761u) >> (32 - bits); }
 
 void emit_literals(std::string_view input, std::size_t begin, std::size_t end, std::string& out) {
   while (begin < end) {
@@ -61,11 +71,12 @@ std::string lzf_compress(std::string_view input) {
   out.reserve(n + n / kMaxLiteralRun + 1);
 
   // last_seen[hash] = the latest position whose 3-byte prefix had that hash.
-  std::vector<std::size_t> last_seen(std::size_t{1} << kHashBits, kNotSeen);
+  const int bits = hash_bits(n);
+  std::vector<std::size_t> last_seen(std::size_t{1} << bits, kNotSeen);
   std::size_t literal_begin = 0;
   std::size_t i = 0;
   while (i + kMinMatch <= n) {
-    const std::size_t slot = hash3(prefix3(bytes + i));
+    const std::size_t slot = hash3(prefix3(bytes + i), bits);
     const std::size_t candidate = last_seen[slot];
     last_seen[slot] = i;
     const bool usable = candidate != kNotSeen && i - candidate <= kMaxDistance &&
@@ -83,7 +94,7 @@ std::string lzf_compress(std::string_view input) {
     emit_literals(input, literal_begin, i, out);
     emit_back_reference(length, i - candidate, out);
     // Index the positions inside the match as well, so that later repeats of them are found.
-    for (std::size_t k = i + 1; k < i + length && k + kMinMatch <= n; ++k) last_seen[hash3(prefix3(bytes + k))] = k;
+    for (std::size_t k = i + 1; k < i + length && k + kMinMatch <= n; ++k) last_seen[hash3(prefix3(bytes + k), bits)] = k;
     i += length;
     literal_begin = i;
   }

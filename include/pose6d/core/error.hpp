@@ -4,13 +4,20 @@
 // expected to test for ("no plane found", "too few points") are never exceptions.
 #include <stdexcept>
 #include <string>
+#include <string_view>
 
 namespace pose6d {
 
-// Base of every pose6d exception; catch this to handle any of them.
+// `text` safe to print to a terminal or a log: valid UTF-8, newlines and tabs as they are; every
+// other control byte and every byte that is not part of a valid UTF-8 sequence as \xNN. Messages
+// quote what they found in a file (a PNG's magic bytes read as a PCD keyword), which must not
+// reach a terminal raw.
+std::string printable_text(std::string_view text);
+
+// Base of every pose6d exception; catch this to handle any of them. The message is printable_text.
 class Error : public std::runtime_error {
  public:
-  using std::runtime_error::runtime_error;
+  explicit Error(const std::string& what) : std::runtime_error(printable_text(what)) {}
 };
 
 // A file or folder is missing, unreadable or unwritable.

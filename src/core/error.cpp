@@ -1,0 +1,61 @@
+#include "pose6d/core/error.hpp"
+
+#include <cstdint>
+#include <cstdio>
+
+namespace pose6d {
+
+namespace {
+
+// The length of the valid UTF-8 sequence starting at text[i], or 0 if there is none there
+// (overlong forms, surrogates and code points beyond U+10FFFF are not valid).
+std::size_t utf8_length(std::string_view text, std::size_t i) {
+  const auto byte = [&text](std::size_t k) { return static_cast<std::uint8_t>(text[k]); };
+  const std::uint8_t b = byte(i);
+  std::size_t n = 0;
+  std::uint32_t code = 0;
+  if (b >= 0xC2 && b <= 0xDF) {
+    n = 2, code = b & 0x1Fu;
+  } else if (b >= 0xE0 && b <= 0xEF) {
+    n = 3, code = b & 0x0Fu;
+  } else if (b >= 0xF0 && b <= 0xF4) {
+    n = 4, code = b & 0x07u;
+  } else {
+    return 0;
+  }
+  if (i + n > text.size()) return 0;
+  for (std::size_t k = 1; k < n; ++k) {
+    if ((byte(i + k) & 0xC0u) != 0x80u) return 0;
+    code = (code << 6) | (byte(i + k) & 0x3Fu);
+  }
+  const bool overlong = (n == 3 && code < 0x800) || (n == 4 && code < 0x10000);
+  const bool surrogate = code >= 0xD800 && code <= 0xDFFF;
+  return overlong || surrogate || code > 0x10FFFF ? 0 : n;
+}
+
+}  // namespace
+
+std::string printable_text(std::string_view text) {
+  std::string out;
+  out.reserve(text.size());
+  for (std::size_t i = 0; i < text.size();) {
+    const auto b = static_cast<std::uint8_t>(text[i]);
+    if ((b >= 0x20 && b < 0x7F) || b == '\n' || b == '\t') {
+      out.push_back(static_cast<char>(b));
+      ++i;
+      continue;
+    }
+    if (const std::size_t n = b >= 0x80 ? utf8_length(text, i) : 0; n > 0) {
+      out.append(text.substr(i, n));
+      i += n;
+      continue;
+    }
+    char escaped[5];
+    std::snprintf(escaped, sizeof escaped, "\\x%02X", static_cast<unsigned>(b));
+    out += escaped;
+    ++i;
+  }
+  return out;
+}
+
+}  // namespace pose6d

@@ -1,0 +1,34 @@
+// Error messages are printable: bytes quoted from a binary file are escaped, UTF-8 is kept.
+#include <gtest/gtest.h>
+
+#include <string>
+
+#include "pose6d/core/error.hpp"
+#include "pose6d/io/pcd.hpp"
+#include "test_support.hpp"
+
+using namespace pose6d;
+
+TEST(ErrorText, BinaryBytesAreEscapedUtf8AndNewlinesKept) {
+  EXPECT_EQ(printable_text("plain text"), "plain text");
+  EXPECT_EQ(printable_text("two\nlines\tand a tab"), "two\nlines\tand a tab");
+  EXPECT_EQ(printable_text("\x89PNG\r\n\x1a\n"), "\\x89PNG\\x0D\n\\x1A\n");
+  EXPECT_EQ(printable_text(std::string("nul \0 byte", 10)), "nul \\x00 byte");
+  EXPECT_EQ(printable_text("bell \x07 del \x7f"), "bell \\x07 del \\x7F");
+  EXPECT_EQ(printable_text("caf\xC3\xA9 \xE2\x82\xAC \xF0\x9F\x93\xB7"), "caf\xC3\xA9 \xE2\x82\xAC \xF0\x9F\x93\xB7");
+  // Broken sequences: a lone continuation byte, a cut sequence, an overlong '/', a surrogate.
+  EXPECT_EQ(printable_text("\x80"), "\\x80");
+  EXPECT_EQ(printable_text("\xE2\x82"), "\\xE2\\x82");
+  EXPECT_EQ(printable_text("\xC0\xAF"), "\\xC0\\xAF");
+  EXPECT_EQ(printable_text("\xED\xA0\x80"), "\\xED\\xA0\\x80");
+  EXPECT_EQ(std::string(FormatError("f.pcd", "bad \x89").what()), "f.pcd: bad \\x89");
+  EXPECT_EQ(std::string(InvalidArgument("x \x01").what()), "x \\x01");
+}
+
+// A PNG read as a PCD: its magic bytes are quoted in the error, escaped.
+TEST(ErrorText, PngReadAsPcdQuotesItsMagicEscaped) {
+  const std::string png("\x89PNG\r\n\x1a\n\0\0\0\rIHDR", 16);
+  const std::string message = test::message_of<FormatError>([&] { io::read_pcd_from_memory(png, "depth.pcd"); });
+  test::expect_contains(message, "depth.pcd: line 1: unknown header keyword '\\x89PNG' (before any DATA line)");
+  for (const char c : message) EXPECT_TRUE(c == '\n' || (c >= 0x20 && c < 0x7F)) << message;
+}
