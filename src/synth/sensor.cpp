@@ -4,6 +4,7 @@
 #include <array>
 #include <cmath>
 #include <string>
+#include <type_traits>
 #include <vector>
 
 #include <Eigen/Core>
@@ -174,27 +175,43 @@ void SensorSimulator::simulate(const Image<float>& depth_m, const CameraIntrinsi
   const double baseline = d435 ? (dp.occlusion_holes ? dp.baseline_m : 0.0) : kp.projector_offset_m;
   if (baseline != 0.0) {
     const float shift = static_cast<float>(camera.fx * std::abs(baseline));
-    const bool from_right = baseline > 0.0;
-    for (int v = 0; v < H; ++v) {
-      const std::size_t row = static_cast<std::size_t>(v) * stride;
-      if (from_right) {
-        float extreme = INFINITY;
+    // The running extreme is a chain of dependent min/max operations along each row, which would
+    // make the scan wait on each one in turn: kRows rows are scanned side by side (independent
+    // chains the processor overlaps), each exactly as alone. Branch-free: an empty pixel leaves
+    // the extreme as it is and is not flagged.
+    constexpr int kRows = 4;
+    const auto scan = [&](int v0, auto rows) {
+      constexpr int n = decltype(rows)::value;
+      std::size_t base[n];
+      float extreme[n];
+      for (int r = 0; r < n; ++r) base[r] = static_cast<std::size_t>(v0 + r) * stride;
+      if (baseline > 0.0) {  // the right imager: scan from the right
+        for (int r = 0; r < n; ++r) extreme[r] = INFINITY;
         for (int u = W - 1; u >= 0; --u) {
-          if (!(z[row + static_cast<std::size_t>(u)] > 0.0f)) continue;
-          const float seen_at = static_cast<float>(u) - shift * inv[row + static_cast<std::size_t>(u)];
-          if (seen_at >= extreme) flags[row + static_cast<std::size_t>(u)] = kOccluded;
-          extreme = std::min(extreme, seen_at);
+          for (int r = 0; r < n; ++r) {
+            const std::size_t i = base[r] + static_cast<std::size_t>(u);
+            const bool valid = z[i] > 0.0f;
+            const float seen_at = static_cast<float>(u) - shift * inv[i];
+            flags[i] = static_cast<std::uint8_t>(valid & (seen_at >= extreme[r])) * kOccluded;
+            extreme[r] = valid ? std::min(extreme[r], seen_at) : extreme[r];
+          }
         }
       } else {
-        float extreme = -INFINITY;
+        for (int r = 0; r < n; ++r) extreme[r] = -INFINITY;
         for (int u = 0; u < W; ++u) {
-          if (!(z[row + static_cast<std::size_t>(u)] > 0.0f)) continue;
-          const float seen_at = static_cast<float>(u) + shift * inv[row + static_cast<std::size_t>(u)];
-          if (seen_at <= extreme) flags[row + static_cast<std::size_t>(u)] = kOccluded;
-          extreme = std::max(extreme, seen_at);
+          for (int r = 0; r < n; ++r) {
+            const std::size_t i = base[r] + static_cast<std::size_t>(u);
+            const bool valid = z[i] > 0.0f;
+            const float seen_at = static_cast<float>(u) + shift * inv[i];
+            flags[i] = static_cast<std::uint8_t>(valid & (seen_at <= extreme[r])) * kOccluded;
+            extreme[r] = valid ? std::max(extreme[r], seen_at) : extreme[r];
+          }
         }
       }
-    }
+    };
+    int v = 0;
+    for (; v + kRows <= H; v += kRows) scan(v, std::integral_constant<int, kRows>{});
+    for (; v < H; ++v) scan(v, std::integral_constant<int, 1>{});
   }
 
   // Pass 1b: depth edges (both sensors: the lateral noise acts there) and, for the D435, the
