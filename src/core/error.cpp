@@ -2,6 +2,7 @@
 
 #include <cstdint>
 #include <cstdio>
+#include <string>
 
 namespace pose6d {
 
@@ -56,6 +57,11 @@ std::string printable_text(std::string_view text) {
     ++i;
   }
   return out;
+}
+
+std::string quoted_excerpt(std::string_view value, std::size_t max_chars) {
+  if (value.size() <= max_chars) return "'" + std::string(value) + "'";
+  return "'" + std::string(value.substr(0, max_chars)) + "...' (" + std::to_string(value.size()) + " bytes)";
 }
 
 }  // namespace pose6d

@@ -81,7 +81,7 @@ int parse_int(std::string_view text, std::string_view name, const Line& line) {
   const char* end = text.data() + text.size();
   const auto [stop, error] = std::from_chars(text.data(), end, value);
   if (text.empty() || error != std::errc() || stop != end) {
-    line.fail(std::string(name) + " '" + std::string(text) + "' is not an integer");
+    line.fail(std::string(name) + " " + quoted_excerpt(text) + " is not an integer");
   }
   return value;
 }
@@ -91,11 +91,11 @@ double parse_double(std::string_view text, std::string_view name, const Line& li
   const char* end = text.data() + text.size();
   const auto [stop, error] = std::from_chars(text.data(), end, value);
   if (text.empty() || stop != end || (error != std::errc() && error != std::errc::result_out_of_range)) {
-    line.fail(std::string(name) + " '" + std::string(text) + "' is not a number");
+    line.fail(std::string(name) + " " + quoted_excerpt(text) + " is not a number");
   }
   // from_chars reads "nan" and "inf", and reports overflow as out of range.
   if (error == std::errc::result_out_of_range || !std::isfinite(value)) {
-    line.fail(std::string(name) + " '" + std::string(text) + "' is not a finite number");
+    line.fail(std::string(name) + " " + quoted_excerpt(text) + " is not a finite number");
   }
   return value;
 }
@@ -137,7 +137,7 @@ bool is_header(std::string_view text, const Line& line) {
   if (std::isalpha(static_cast<unsigned char>(text.front())) == 0) return false;
   const std::vector<std::string_view> names = split(text, ',');
   if (!std::equal(names.begin(), names.end(), kColumns.begin(), kColumns.end())) {
-    line.fail("header '" + std::string(text) + "' is not '" + std::string(kHeader) + "'");
+    line.fail("header " + quoted_excerpt(text) + " is not '" + std::string(kHeader) + "'");
   }
   return true;
 }

@@ -35,7 +35,6 @@ std::vector<std::string_view> split(std::string_view line) {
   }
 }
 
-std::string quoted(std::string_view s) { return "'" + std::string(s) + "'"; }
 
 // True when the whole token is the number (std::from_chars alone accepts a numeric prefix).
 template <class T>
@@ -69,7 +68,7 @@ class ObjParser {
     } else if (keyword == "f") {
       parse_face(tokens);
     } else if (!is_ignored_statement(keyword)) {
-      fail("unknown statement " + quoted(keyword));
+      fail("unknown statement " + quoted_excerpt(keyword));
     }
   }
 
@@ -95,7 +94,7 @@ class ObjParser {
 
   double number(std::string_view token, std::string_view keyword) const {
     double value = 0.0;
-    if (!parse_whole(token, value)) fail("bad number " + quoted(token) + " in '" + std::string(keyword) + "' statement");
+    if (!parse_whole(token, value)) fail("bad number " + quoted_excerpt(token) + " in '" + std::string(keyword) + "' statement");
     return value;
   }
 
@@ -132,7 +131,7 @@ class ObjParser {
   // Returns the 0-based index.
   std::size_t resolve(std::string_view token, std::size_t defined, const char* what) const {
     std::int64_t index = 0;
-    if (!parse_whole(token, index)) fail(std::string("bad ") + what + " index " + quoted(token));
+    if (!parse_whole(token, index)) fail(std::string("bad ") + what + " index " + quoted_excerpt(token));
     if (index == 0) fail(std::string(what) + " index 0 is invalid (OBJ indices start at 1)");
     const auto count = static_cast<std::int64_t>(defined);
     const std::int64_t resolved = index > 0 ? index - 1 : count + index;
@@ -148,7 +147,7 @@ class ObjParser {
     std::array<std::string_view, 3> parts{};
     std::size_t part = 0;
     for (std::size_t start = 0;; ++part) {
-      if (part == parts.size()) fail("bad face corner " + quoted(corner) + " (expected v, v/vt, v//vn or v/vt/vn)");
+      if (part == parts.size()) fail("bad face corner " + quoted_excerpt(corner) + " (expected v, v/vt, v//vn or v/vt/vn)");
       const std::size_t slash = corner.find('/', start);
       parts[part] = corner.substr(start, slash == std::string_view::npos ? std::string_view::npos : slash - start);
       if (slash == std::string_view::npos) break;
@@ -158,7 +157,7 @@ class ObjParser {
     // The texture coordinate is ignored, but must still be a number.
     std::int64_t unused = 0;
     if (!parts[1].empty() && !parse_whole(parts[1], unused)) {
-      fail("bad texture index " + quoted(parts[1]));
+      fail("bad texture index " + quoted_excerpt(parts[1]));
     }
     if (!parts[2].empty()) {
       const std::size_t normal = resolve(parts[2], normals_.size(), "normal");

@@ -43,7 +43,6 @@ bool parse_number(std::string_view token, T& value) {
   return result.ec == std::errc() && result.ptr == end;
 }
 
-std::string in_quotes(std::string_view token) { return "'" + std::string(token) + "'"; }
 
 std::string line_prefix(std::size_t line_number) { return "line " + std::to_string(line_number) + ": "; }
 
@@ -131,7 +130,7 @@ RawHeader read_raw_header(const std::string& path, std::string_view file) {
     if (tokens.empty() || tokens[0].front() == '#') continue;
     HeaderLine* slot = header_slot(raw, tokens[0]);
     if (slot == nullptr) {
-      throw FormatError(path, line_prefix(number) + "unknown header keyword " + in_quotes(tokens[0].substr(0, 40)) +
+      throw FormatError(path, line_prefix(number) + "unknown header keyword " + quoted_excerpt(tokens[0].substr(0, 40)) +
                                   " (before any DATA line)");
     }
     if (slot->number != 0) {
@@ -187,7 +186,7 @@ PcdEncoding parse_encoding(const std::string& path, const HeaderLine& line) {
     if (value == "binary") return PcdEncoding::binary;
     if (value == "binary_compressed") return PcdEncoding::binary_compressed;
   }
-  throw FormatError(path, line_prefix(line.number) + "unknown DATA encoding " + in_quotes(value.substr(0, 40)) +
+  throw FormatError(path, line_prefix(line.number) + "unknown DATA encoding " + quoted_excerpt(value.substr(0, 40)) +
                               " (expected ascii, binary or binary_compressed)");
 }
 
@@ -213,20 +212,20 @@ std::vector<Field> parse_fields(const std::string& path, const RawHeader& raw) {
   for (std::size_t i = 0; i < n; ++i) {
     Field& f = fields[i];
     f.name = std::string(raw.fields.values[i]);
-    const std::string which = " of field " + in_quotes(f.name);
+    const std::string which = " of field " + quoted_excerpt(f.name);
     if (!f.is_padding()) {
       for (std::size_t j = 0; j < i; ++j) {
         if (fields[j].name == f.name)
-          throw FormatError(path, line_prefix(raw.fields.number) + "field " + in_quotes(f.name) + " appears twice");
+          throw FormatError(path, line_prefix(raw.fields.number) + "field " + quoted_excerpt(f.name) + " appears twice");
       }
     }
     if (!parse_number(raw.size.values[i], f.size) || (f.size != 1 && f.size != 2 && f.size != 4 && f.size != 8)) {
-      throw FormatError(path, line_prefix(raw.size.number) + "SIZE " + in_quotes(raw.size.values[i]) + which +
+      throw FormatError(path, line_prefix(raw.size.number) + "SIZE " + quoted_excerpt(raw.size.values[i]) + which +
                                   " is not 1, 2, 4 or 8");
     }
     const std::string_view type = raw.type.values[i];
     if (type != "F" && type != "U" && type != "I") {
-      throw FormatError(path, line_prefix(raw.type.number) + "TYPE " + in_quotes(type) + which + " is not F, U or I");
+      throw FormatError(path, line_prefix(raw.type.number) + "TYPE " + quoted_excerpt(type) + which + " is not F, U or I");
     }
     f.type = type[0];
     if (f.type == 'F' && f.size != 4 && f.size != 8) {
@@ -236,7 +235,7 @@ std::vector<Field> parse_fields(const std::string& path, const RawHeader& raw) {
     if (raw.count.number != 0) {
       std::uint32_t count = 0;  // 32 bits keep size * count and their sum far from overflow
       if (!parse_number(raw.count.values[i], count) || count == 0) {
-        throw FormatError(path, line_prefix(raw.count.number) + "COUNT " + in_quotes(raw.count.values[i]) + which +
+        throw FormatError(path, line_prefix(raw.count.number) + "COUNT " + quoted_excerpt(raw.count.values[i]) + which +
                                     " is not a positive integer");
       }
       f.count = count;
@@ -315,7 +314,7 @@ const Field* float_field(const std::string& path, const std::vector<Field>& fiel
     throw FormatError(path, std::string("FIELDS has no '") + name + "' field (found: " + names + ")");
   }
   if (f->type != 'F' || f->count != 1) {
-    throw FormatError(path, "field " + in_quotes(f->name) + " must be TYPE F COUNT 1, found " + field_description(*f));
+    throw FormatError(path, "field " + quoted_excerpt(f->name) + " must be TYPE F COUNT 1, found " + field_description(*f));
   }
   return f;
 }
@@ -338,7 +337,7 @@ Selection select_fields(const std::string& path, const std::vector<Field>& field
     s.color_is_rgb = s.color != nullptr;
   }
   if (s.color != nullptr && (s.color->size != 4 || s.color->count != 1)) {
-    throw FormatError(path, "field " + in_quotes(s.color->name) + " must be SIZE 4 COUNT 1 (packed colour), found " +
+    throw FormatError(path, "field " + quoted_excerpt(s.color->name) + " must be SIZE 4 COUNT 1 (packed colour), found " +
                                 field_description(*s.color));
   }
   s.label = find_field(fields, "label");
@@ -471,8 +470,8 @@ PointCloud read_compressed_body(const std::string& path, std::string_view body, 
 float parse_float_token(const std::string& path, std::size_t line, std::string_view token, const Field& f) {
   float value = 0.0f;
   if (!parse_number(token, value)) {
-    throw FormatError(path, line_prefix(line) + in_quotes(token.substr(0, 40)) + " is not a number (field " +
-                                in_quotes(f.name) + ")");
+    throw FormatError(path, line_prefix(line) + quoted_excerpt(token.substr(0, 40)) + " is not a number (field " +
+                                quoted_excerpt(f.name) + ")");
   }
   return value;
 }
@@ -481,8 +480,8 @@ std::uint32_t parse_integer_token(const std::string& path, std::size_t line, std
   std::int64_t value = 0;
   if (!parse_number(token, value) || value < std::numeric_limits<std::int32_t>::min() ||
       value > std::numeric_limits<std::uint32_t>::max()) {
-    throw FormatError(path, line_prefix(line) + in_quotes(token.substr(0, 40)) + " is not a 32-bit integer (field " +
-                                in_quotes(f.name) + ")");
+    throw FormatError(path, line_prefix(line) + quoted_excerpt(token.substr(0, 40)) + " is not a 32-bit integer (field " +
+                                quoted_excerpt(f.name) + ")");
   }
   return static_cast<std::uint32_t>(value);
 }

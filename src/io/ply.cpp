@@ -70,7 +70,6 @@ std::vector<std::string_view> split(std::string_view line) {
   return tokens;
 }
 
-std::string quoted(std::string_view s) { return "'" + std::string(s) + "'"; }
 
 std::string read_whole_file(const std::string& path) {
   std::error_code ec;
@@ -174,11 +173,11 @@ struct Header {
 
 Format parse_format(const std::vector<std::string_view>& tokens, const std::string& where) {
   if (tokens.size() != 3) throw std::invalid_argument(where + "expected 'format TYPE 1.0'");
-  if (tokens[2] != "1.0") throw std::invalid_argument(where + "unsupported version " + quoted(tokens[2]) + ", expected 1.0");
+  if (tokens[2] != "1.0") throw std::invalid_argument(where + "unsupported version " + quoted_excerpt(tokens[2]) + ", expected 1.0");
   if (tokens[1] == "ascii") return Format::ascii;
   if (tokens[1] == "binary_little_endian") return Format::binary_little_endian;
   if (tokens[1] == "binary_big_endian") return Format::binary_big_endian;
-  throw std::invalid_argument(where + "unknown format " + quoted(tokens[1]) +
+  throw std::invalid_argument(where + "unknown format " + quoted_excerpt(tokens[1]) +
                               ", expected ascii, binary_little_endian or binary_big_endian");
 }
 
@@ -189,14 +188,14 @@ Element parse_element(const std::vector<std::string_view>& tokens, const std::st
   const std::string_view count = tokens[2];
   const auto [end, ec] = std::from_chars(count.data(), count.data() + count.size(), element.count);
   if (ec != std::errc() || end != count.data() + count.size()) {
-    throw std::invalid_argument(where + "bad count " + quoted(count) + " for element " + element.name);
+    throw std::invalid_argument(where + "bad count " + quoted_excerpt(count) + " for element " + element.name);
   }
   return element;
 }
 
 ScalarType parse_type(std::string_view name, const std::string& where) {
   const std::optional<ScalarType> type = parse_scalar_type(name);
-  if (!type) throw std::invalid_argument(where + "unknown property type " + quoted(name));
+  if (!type) throw std::invalid_argument(where + "unknown property type " + quoted_excerpt(name));
   return *type;
 }
 
@@ -206,7 +205,7 @@ Property parse_property(const std::vector<std::string_view>& tokens, const std::
     if (tokens.size() != 5) throw std::invalid_argument(where + "expected 'property list COUNTTYPE ITEMTYPE NAME'");
     const ScalarType count_type = parse_type(tokens[2], where);
     if (is_floating(count_type)) {
-      throw std::invalid_argument(where + "a list count must have an integer type, found " + quoted(tokens[2]));
+      throw std::invalid_argument(where + "a list count must have an integer type, found " + quoted_excerpt(tokens[2]));
     }
     property.list_count_type = count_type;
     property.type = parse_type(tokens[3], where);
@@ -248,7 +247,7 @@ Header parse_header(const std::string& path, std::string_view text) {
         if (header.elements.empty()) throw std::invalid_argument(where + "property before any element");
         header.elements.back().properties.push_back(parse_property(tokens, where));
       } else {
-        throw std::invalid_argument(where + "unknown keyword " + quoted(tokens[0]));
+        throw std::invalid_argument(where + "unknown keyword " + quoted_excerpt(tokens[0]));
       }
     } catch (const std::invalid_argument& e) {
       throw FormatError(path, e.what());
@@ -377,7 +376,7 @@ class AsciiBody {
     if (token.empty()) throw FormatError(path_, where() + ": too few values, none for property " + property.name);
     const std::optional<double> value = is_floating(type) ? parse_floating(token) : parse_integer(token, type);
     if (!value) {
-      throw FormatError(path_, where() + ": bad value " + quoted(token) + " for property " + property.name + " (" +
+      throw FormatError(path_, where() + ": bad value " + quoted_excerpt(token) + " for property " + property.name + " (" +
                                    type_name(type) + ")");
     }
     return *value;

@@ -4,7 +4,9 @@
 #include <string>
 
 #include "pose6d/core/error.hpp"
+#include "pose6d/io/obj.hpp"
 #include "pose6d/io/pcd.hpp"
+#include "pose6d/io/ply.hpp"
 #include "test_support.hpp"
 
 using namespace pose6d;
@@ -31,4 +33,24 @@ TEST(ErrorText, PngReadAsPcdQuotesItsMagicEscaped) {
   const std::string message = test::message_of<FormatError>([&] { io::read_pcd_from_memory(png, "depth.pcd"); });
   test::expect_contains(message, "depth.pcd: line 1: unknown header keyword '\\x89PNG' (before any DATA line)");
   for (const char c : message) EXPECT_TRUE(c == '\n' || (c >= 0x20 && c < 0x7F)) << message;
+}
+
+TEST(ErrorText, LongValuesAreQuotedInPart) {
+  EXPECT_EQ(quoted_excerpt("abc"), "'abc'");
+  EXPECT_EQ(quoted_excerpt(std::string(64, 'x')), "'" + std::string(64, 'x') + "'");
+  EXPECT_EQ(quoted_excerpt(std::string(100000, 'x'), 4), "'xxxx...' (100000 bytes)");
+  // A 100 kB token in a PLY, an OBJ or a PCD gets a message of a line, not of 100 kB.
+  const std::string big(100000, '3');
+  const std::string ply = "ply\nformat ascii 1.0\nelement vertex 1\nproperty float x\nproperty float y\n"
+                          "property float z\nend_header\n1 2 " + big + "x\n";
+  const std::string obj = "v 1 2 " + big + "x\n";
+  const std::string pcd = big + "3 x\n";
+  for (const std::string& message : {test::message_of<FormatError>([&] { io::read_ply_mesh_from_memory(ply, "big.ply"); }),
+                                      test::message_of<FormatError>([&] { io::read_obj_from_memory(obj, "big.obj"); })}) {
+    EXPECT_LT(message.size(), 300u) << message.substr(0, 400);
+    test::expect_contains(message, "3333...' (100001 bytes)");
+  }
+  // The PCD header reader cuts an unknown keyword to its first 40 characters.
+  const std::string message = test::message_of<FormatError>([&] { io::read_pcd_from_memory(pcd, "big.pcd"); });
+  EXPECT_LT(message.size(), 300u) << message.substr(0, 400);
 }

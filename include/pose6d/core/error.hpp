@@ -14,6 +14,11 @@ namespace pose6d {
 // reach a terminal raw.
 std::string printable_text(std::string_view text);
 
+// A value found in a file, for a message: 'value' in single quotes, or its first `max_chars`
+// characters and the size when it is longer ('3333...' (100000 bytes)), so that a megabyte token
+// does not become a megabyte message.
+std::string quoted_excerpt(std::string_view value, std::size_t max_chars = 64);
+
 // Base of every pose6d exception; catch this to handle any of them. The message is printable_text.
 class Error : public std::runtime_error {
  public:
