@@ -9,12 +9,12 @@ namespace pose6d {
 namespace {
 
 // The length of the valid UTF-8 sequence starting at text[i], or 0 if there is none there
-// (overlong forms, surrogates and code points beyond U+10FFFF are not valid).
-std::size_t utf8_length(std::string_view text, std::size_t i) {
+// (overlong forms, surrogates and code points beyond U+10FFFF are not valid); its code point in
+// `code`.
+std::size_t utf8_length(std::string_view text, std::size_t i, std::uint32_t& code) {
   const auto byte = [&text](std::size_t k) { return static_cast<std::uint8_t>(text[k]); };
   const std::uint8_t b = byte(i);
   std::size_t n = 0;
-  std::uint32_t code = 0;
   if (b >= 0xC2 && b <= 0xDF) {
     n = 2, code = b & 0x1Fu;
   } else if (b >= 0xE0 && b <= 0xEF) {
@@ -34,6 +34,14 @@ std::size_t utf8_length(std::string_view text, std::size_t i) {
   return overlong || surrogate || code > 0x10FFFF ? 0 : n;
 }
 
+// Code points a terminal may act on rather than show: the C1 controls (U+0080-U+009F, CSI among
+// them), the line and paragraph separators and the bidirectional overrides and isolates (which
+// reorder the text around them).
+bool acts_on_terminal(std::uint32_t code) {
+  return code < 0xA0 || code == 0x2028 || code == 0x2029 || (code >= 0x202A && code <= 0x202E) ||
+         (code >= 0x2066 && code <= 0x2069);
+}
+
 }  // namespace
 
 std::string printable_text(std::string_view text) {
@@ -46,11 +54,14 @@ std::string printable_text(std::string_view text) {
       ++i;
       continue;
     }
-    if (const std::size_t n = b >= 0x80 ? utf8_length(text, i) : 0; n > 0) {
+    std::uint32_t code = 0;
+    if (const std::size_t n = b >= 0x80 ? utf8_length(text, i, code) : 0; n > 0 && !acts_on_terminal(code)) {
       out.append(text.substr(i, n));
       i += n;
       continue;
     }
+    // One byte at a time, also for a whole sequence refused above: its continuation bytes are
+    // not valid on their own and are escaped in turn.
     char escaped[5];
     std::snprintf(escaped, sizeof escaped, "\\x%02X", static_cast<unsigned>(b));
     out += escaped;
@@ -59,9 +70,12 @@ std::string printable_text(std::string_view text) {
   return out;
 }
 
-std::string quoted_excerpt(std::string_view value, std::size_t max_chars) {
-  if (value.size() <= max_chars) return "'" + std::string(value) + "'";
-  return "'" + std::string(value.substr(0, max_chars)) + "...' (" + std::to_string(value.size()) + " bytes)";
+std::string quoted_excerpt(std::string_view value, std::size_t max_bytes) {
+  if (value.size() <= max_bytes) return "'" + std::string(value) + "'";
+  // Not in the middle of a UTF-8 sequence: back to the start of the character at the cut.
+  std::size_t cut = max_bytes;
+  while (cut > 0 && (static_cast<std::uint8_t>(value[cut]) & 0xC0u) == 0x80u) --cut;
+  return "'" + std::string(value.substr(0, cut)) + "...' (" + std::to_string(value.size()) + " bytes)";
 }
 
 }  // namespace pose6d

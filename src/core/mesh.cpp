@@ -11,7 +11,7 @@ namespace pose6d {
 
 namespace {
 
-// Union-find over vertex indices: the connected parts of the mesh.
+// Union-find over face indices: the connected parts of the mesh.
 struct Parts {
   std::vector<std::uint32_t> parent;
   explicit Parts(std::size_t n) : parent(n) { std::iota(parent.begin(), parent.end(), 0u); }
@@ -44,45 +44,49 @@ std::vector<std::uint32_t> welded_indices(const std::vector<Eigen::Vector3f>& ve
 
 // The test of is_closed_outward with vertex i standing for corner[i] (< vertices.size()).
 bool closed_outward(const TriangleMesh& mesh, const std::vector<std::uint32_t>& corner) {
-  const std::size_t n = mesh.vertices.size();
+  const std::size_t faces = mesh.faces.size();
   // Every directed edge (a, b) once, and its reverse (b, a) once: sorted, each directed edge must be
-  // unique and find its twin.
-  std::vector<std::pair<std::uint32_t, std::uint32_t>> edges;
-  edges.reserve(3 * mesh.faces.size());
-  for (const auto& f : mesh.faces) {
+  // unique and find its twin. The face that walks it comes along, to join the two faces of a twin.
+  struct Edge {
+    std::uint32_t a, b, face;
+    bool operator<(const Edge& o) const { return a != o.a ? a < o.a : b < o.b; }
+  };
+  std::vector<Edge> edges;
+  edges.reserve(3 * faces);
+  for (std::size_t f = 0; f < faces; ++f) {
     for (std::size_t k = 0; k < 3; ++k) {
-      const std::uint32_t a = corner[f[k]];
-      const std::uint32_t b = corner[f[(k + 1) % 3]];
+      const std::uint32_t a = corner[mesh.faces[f][k]];
+      const std::uint32_t b = corner[mesh.faces[f][(k + 1) % 3]];
       if (a == b) return false;
-      edges.emplace_back(a, b);
+      edges.push_back({a, b, static_cast<std::uint32_t>(f)});
     }
   }
   std::sort(edges.begin(), edges.end());
-  if (std::adjacent_find(edges.begin(), edges.end()) != edges.end()) return false;
-  for (const auto& [a, b] : edges) {
-    if (!std::binary_search(edges.begin(), edges.end(), std::make_pair(b, a))) return false;
+  const auto same = [](const Edge& x, const Edge& y) { return x.a == y.a && x.b == y.b; };
+  if (std::adjacent_find(edges.begin(), edges.end(), same) != edges.end()) return false;
+  // Parts are faces joined across their shared edges (not at shared corners: two shells touching
+  // at a vertex are two parts, and each must enclose volume on its own).
+  Parts parts(faces);
+  for (const Edge& e : edges) {
+    const auto twin = std::lower_bound(edges.begin(), edges.end(), Edge{e.b, e.a, 0});
+    if (twin == edges.end() || twin->a != e.b || twin->b != e.a) return false;
+    parts.join(e.face, twin->face);
   }
-  // Signed volume per connected part: the sum over its faces of p0 . (p1 x p2) / 6 (divergence
-  // theorem), > 0 when the fronts face outwards. The volume of a closed surface does not depend on
-  // the origin; one of its corners as the origin keeps the products small for a model far from 0.
-  Parts parts(n);
-  for (const auto& f : mesh.faces) {
-    parts.join(corner[f[0]], corner[f[1]]);
-    parts.join(corner[f[1]], corner[f[2]]);
-  }
+  // Signed volume per part: the sum over its faces of p0 . (p1 x p2) / 6 (divergence theorem), > 0
+  // when the fronts (counter-clockwise sides) face outwards. The volume of a closed surface does
+  // not depend on the origin; one of its corners as the origin keeps the products small for a
+  // model far from 0.
   const Eigen::Vector3d origin = mesh.vertices[mesh.faces.front()[0]].cast<double>();
-  std::vector<double> volume(n, 0.0);
-  std::vector<char> has_faces(n, 0);
-  for (const auto& f : mesh.faces) {
-    const Eigen::Vector3d p0 = mesh.vertices[f[0]].cast<double>() - origin;
-    const Eigen::Vector3d p1 = mesh.vertices[f[1]].cast<double>() - origin;
-    const Eigen::Vector3d p2 = mesh.vertices[f[2]].cast<double>() - origin;
-    const std::uint32_t part = parts.root(corner[f[0]]);
-    volume[part] += p0.dot(p1.cross(p2));
-    has_faces[part] = 1;
+  std::vector<double> volume(faces, 0.0);
+  for (std::size_t f = 0; f < faces; ++f) {
+    const auto& face = mesh.faces[f];
+    const Eigen::Vector3d p0 = mesh.vertices[face[0]].cast<double>() - origin;
+    const Eigen::Vector3d p1 = mesh.vertices[face[1]].cast<double>() - origin;
+    const Eigen::Vector3d p2 = mesh.vertices[face[2]].cast<double>() - origin;
+    volume[parts.root(static_cast<std::uint32_t>(f))] += p0.dot(p1.cross(p2));
   }
-  for (std::size_t i = 0; i < n; ++i) {
-    if (has_faces[i] && !(volume[i] > 0.0)) return false;  // inside out, flat, or not finite
+  for (std::size_t f = 0; f < faces; ++f) {
+    if (parts.root(static_cast<std::uint32_t>(f)) == f && !(volume[f] > 0.0)) return false;  // inside out, flat, or not finite
   }
   return true;
 }

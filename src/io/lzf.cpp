@@ -20,9 +20,9 @@ constexpr std::size_t kMaxMatch = 264;      // 7 + 255 length steps, plus two
 // expansion, which lets the decoder reject an absurd expected size before allocating it.
 constexpr std::size_t kMaxExpansion = kMaxMatch / 3;
 
-// The hash table has 2^14 slots (128 KB) for inputs of 16 KB and more, fewer for shorter ones (a
-// slot per input byte, at least 2^8): a table larger than the input only costs its filling, which
-// for short inputs was most of the time.
+// The hash table has the fewest slots, from 2^8 up to 2^14 (128 KB), that give one per input byte:
+// 2^14 for inputs over 8 KB. A table larger than the input only costs its filling, which for short
+// inputs was most of the time.
 constexpr int kMaxHashBits = 14;
 constexpr int kMinHashBits = 8;
 constexpr std::size_t kNotSeen = std::numeric_limits<std::size_t>::max();

@@ -130,7 +130,7 @@ RawHeader read_raw_header(const std::string& path, std::string_view file) {
     if (tokens.empty() || tokens[0].front() == '#') continue;
     HeaderLine* slot = header_slot(raw, tokens[0]);
     if (slot == nullptr) {
-      throw FormatError(path, line_prefix(number) + "unknown header keyword " + quoted_excerpt(tokens[0].substr(0, 40)) +
+      throw FormatError(path, line_prefix(number) + "unknown header keyword " + quoted_excerpt(tokens[0], 40) +
                                   " (before any DATA line)");
     }
     if (slot->number != 0) {
@@ -186,7 +186,7 @@ PcdEncoding parse_encoding(const std::string& path, const HeaderLine& line) {
     if (value == "binary") return PcdEncoding::binary;
     if (value == "binary_compressed") return PcdEncoding::binary_compressed;
   }
-  throw FormatError(path, line_prefix(line.number) + "unknown DATA encoding " + quoted_excerpt(value.substr(0, 40)) +
+  throw FormatError(path, line_prefix(line.number) + "unknown DATA encoding " + quoted_excerpt(value, 40) +
                               " (expected ascii, binary or binary_compressed)");
 }
 
@@ -470,7 +470,7 @@ PointCloud read_compressed_body(const std::string& path, std::string_view body, 
 float parse_float_token(const std::string& path, std::size_t line, std::string_view token, const Field& f) {
   float value = 0.0f;
   if (!parse_number(token, value)) {
-    throw FormatError(path, line_prefix(line) + quoted_excerpt(token.substr(0, 40)) + " is not a number (field " +
+    throw FormatError(path, line_prefix(line) + quoted_excerpt(token, 40) + " is not a number (field " +
                                 quoted_excerpt(f.name) + ")");
   }
   return value;
@@ -480,7 +480,7 @@ std::uint32_t parse_integer_token(const std::string& path, std::size_t line, std
   std::int64_t value = 0;
   if (!parse_number(token, value) || value < std::numeric_limits<std::int32_t>::min() ||
       value > std::numeric_limits<std::uint32_t>::max()) {
-    throw FormatError(path, line_prefix(line) + quoted_excerpt(token.substr(0, 40)) + " is not a 32-bit integer (field " +
+    throw FormatError(path, line_prefix(line) + quoted_excerpt(token, 40) + " is not a 32-bit integer (field " +
                                 quoted_excerpt(f.name) + ")");
   }
   return static_cast<std::uint32_t>(value);

@@ -23,6 +23,12 @@ TEST(ErrorText, BinaryBytesAreEscapedUtf8AndNewlinesKept) {
   EXPECT_EQ(printable_text("\xE2\x82"), "\\xE2\\x82");
   EXPECT_EQ(printable_text("\xC0\xAF"), "\\xC0\\xAF");
   EXPECT_EQ(printable_text("\xED\xA0\x80"), "\\xED\\xA0\\x80");
+  // Valid UTF-8 that a terminal would act on: C1 controls (CSI, NEL), bidi overrides, separators.
+  EXPECT_EQ(printable_text("\xC2\x9B" "31m"), "\\xC2\\x9B31m");
+  EXPECT_EQ(printable_text("\xC2\x85"), "\\xC2\\x85");
+  EXPECT_EQ(printable_text("a\xE2\x80\xAE" "b"), "a\\xE2\\x80\\xAEb");
+  EXPECT_EQ(printable_text("\xE2\x81\xA6\xE2\x80\xA8"), "\\xE2\\x81\\xA6\\xE2\\x80\\xA8");
+  EXPECT_EQ(printable_text("\xC2\xA0\xC2\xB0"), "\xC2\xA0\xC2\xB0");  // no-break space, degree sign
   EXPECT_EQ(std::string(FormatError("f.pcd", "bad \x89").what()), "f.pcd: bad \\x89");
   EXPECT_EQ(std::string(InvalidArgument("x \x01").what()), "x \\x01");
 }
@@ -39,6 +45,8 @@ TEST(ErrorText, LongValuesAreQuotedInPart) {
   EXPECT_EQ(quoted_excerpt("abc"), "'abc'");
   EXPECT_EQ(quoted_excerpt(std::string(64, 'x')), "'" + std::string(64, 'x') + "'");
   EXPECT_EQ(quoted_excerpt(std::string(100000, 'x'), 4), "'xxxx...' (100000 bytes)");
+  // Not through a character: "é" is two bytes, the cut at byte 4 falls inside the second one.
+  EXPECT_EQ(quoted_excerpt("abc\xC3\xA9\xC3\xA9", 4), "'abc...' (7 bytes)");
   // A 100 kB token in a PLY, an OBJ or a PCD gets a message of a line, not of 100 kB.
   const std::string big(100000, '3');
   const std::string ply = "ply\nformat ascii 1.0\nelement vertex 1\nproperty float x\nproperty float y\n"
@@ -50,7 +58,8 @@ TEST(ErrorText, LongValuesAreQuotedInPart) {
     EXPECT_LT(message.size(), 300u) << message.substr(0, 400);
     test::expect_contains(message, "3333...' (100001 bytes)");
   }
-  // The PCD header reader cuts an unknown keyword to its first 40 characters.
+  // The PCD header reader quotes an unknown keyword's first 40 bytes.
   const std::string message = test::message_of<FormatError>([&] { io::read_pcd_from_memory(pcd, "big.pcd"); });
   EXPECT_LT(message.size(), 300u) << message.substr(0, 400);
+  test::expect_contains(message, "unknown header keyword '" + std::string(40, '3') + "...' (100001 bytes)");
 }

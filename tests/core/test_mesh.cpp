@@ -43,6 +43,9 @@ TEST(MeshClosed, ClosedOutwardSolidsPass) {
   // Two parts, apart or overlapping: each is closed and outward.
   EXPECT_TRUE(is_closed_outward(joined(cube(), cube(0.02), Eigen::Vector3f(0.2f, 0.0f, 0.0f))));
   EXPECT_TRUE(is_closed_outward(joined(cube(), cube(0.02), Eigen::Vector3f(0.01f, 0.0f, 0.0f))));
+  // Two shells touching at a corner (welded: the primitives copy corners) are two parts.
+  const Eigen::Vector3f touch(0.035f, 0.035f, 0.035f);  // the small cube's corner on the big one's
+  EXPECT_TRUE(is_closed_outward(joined(cube(), cube(0.02), touch)));
   // Far from the origin (the volume is summed about a corner of the mesh).
   TriangleMesh far = cube(0.001);
   for (Eigen::Vector3f& v : far.vertices) v += Eigen::Vector3f(1000.0f, -2000.0f, 500.0f);
@@ -67,6 +70,8 @@ TEST(MeshClosed, OpenInsideOutOrBrokenMeshesFail) {
   EXPECT_FALSE(is_closed_outward(inside_out(cube())));
   // One part inside out beside a good one.
   EXPECT_FALSE(is_closed_outward(joined(cube(), inside_out(cube(0.02)), Eigen::Vector3f(0.2f, 0.0f, 0.0f))));
+  // ... also when it touches the good one at a corner: its volume must not hide in the other's.
+  EXPECT_FALSE(is_closed_outward(joined(cube(), inside_out(cube(0.02)), Eigen::Vector3f(0.035f, 0.035f, 0.035f))));
   TriangleMesh open = cube();
   open.faces.pop_back();  // a hole
   EXPECT_FALSE(is_closed_outward(open));

@@ -540,6 +540,19 @@ TEST(PcdLzf, CompressorRoundTripsAndIsBounded) {
   }
   EXPECT_LT(lzf_compress(std::string(100000, '\0')).size(), 1200u);  // 3 bytes per 264-byte run
   EXPECT_LT(lzf_compress(text).size(), text.size() / 3);
+  // Every hash-table size (2^8 slots up to 2^14, chosen from the input's size), around each step.
+  for (std::size_t n = 128; n <= 32768; n *= 2) {
+    for (const std::size_t size : {n - 1, n, n + 1}) {
+      const std::string input = text.substr(0, size);
+      const std::string stream = lzf_compress(input);
+      // The text repeats itself within a few lines: from 1 KB on, half the size at most (it is a
+      // quarter to a third from 2 KB on; the first 128 bytes hardly repeat).
+      if (size >= 1024) {
+        EXPECT_LT(stream.size(), input.size() / 2) << size;
+      }
+      EXPECT_EQ(lzf_decompress(stream, input.size(), "t"), input) << "input of " << size << " bytes";
+    }
+  }
 }
 
 std::string lzf_error(const std::string& stream, std::size_t expected_size) {

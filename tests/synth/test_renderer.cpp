@@ -632,6 +632,34 @@ TEST(RendererFaces, BothSidesByDefaultBackFacesCulledOnRequest) {
   EXPECT_EQ(depth.data, culled.data);
 }
 
+// RenderObject::closed takes effect: a triangle seen from behind and marked closed (wrongly: it is
+// open) is skipped; once the near plane cuts it, nothing is skipped and it is drawn.
+TEST(RendererFaces, ClosedFlagSkipsBackFacesUnlessTheNearPlaneCuts) {
+  const CameraIntrinsics cam = make_camera(48, 40, 100.0, 20.0, 20.0);
+  // Seen from its back (see BothSidesByDefaultBackFacesCulledOnRequest), tilted so that its corners
+  // lie at depths 1, 2 and 3.
+  const TriangleMesh back = make_mesh(
+      {at_pixel(cam, 10.5, 10.5, 1), at_pixel(cam, 30.5, 10.5, 2), at_pixel(cam, 10.5, 30.5, 3)}, {{0, 1, 2}});
+  RenderObject object = object_of(back);
+  object.closed = true;
+  Image<float> depth;
+  Renderer far_near;  // near_m 0.01: the whole triangle is beyond it
+  far_near.render_depth(cam, object, depth);
+  EXPECT_EQ(covered(depth), 0u);
+  object.closed = false;
+  far_near.render_depth(cam, object, depth);
+  EXPECT_EQ(covered(depth), 190u);
+  RenderParams cutting;
+  cutting.near_m = 1.5;  // the corner at depth 1 is nearer
+  Renderer cut(cutting);
+  object.closed = true;
+  cut.render_depth(cam, object, depth);
+  EXPECT_GT(covered(depth), 50u);
+  RenderedFrame frame;
+  cut.render(cam, {object}, std::nullopt, frame);
+  EXPECT_EQ(frame.depth.data, depth.data);
+}
+
 // RenderObject::closed skips the back faces of a closed mesh: the same picture as drawing both
 // sides, on a real scan (the LM-O duck, closed, 15.8k faces) at poses all round it. Only where a
 // front and a back face meet at the silhouette may the other one of the two take a sample; there

@@ -9,15 +9,17 @@
 namespace pose6d {
 
 // `text` safe to print to a terminal or a log: valid UTF-8, newlines and tabs as they are; every
-// other control byte and every byte that is not part of a valid UTF-8 sequence as \xNN. Messages
+// other control character (C0 and C1), the bidirectional overrides and isolates and the line and
+// paragraph separators, and every byte that is not part of a valid UTF-8 sequence as \xNN (one per
+// byte). A backslash stays as it is. Messages
 // quote what they found in a file (a PNG's magic bytes read as a PCD keyword), which must not
 // reach a terminal raw.
 std::string printable_text(std::string_view text);
 
-// A value found in a file, for a message: 'value' in single quotes, or its first `max_chars`
-// characters and the size when it is longer ('3333...' (100000 bytes)), so that a megabyte token
-// does not become a megabyte message.
-std::string quoted_excerpt(std::string_view value, std::size_t max_chars = 64);
+// A value found in a file, for a message: 'value' in single quotes, or its first `max_bytes` bytes
+// (less, so as not to cut a UTF-8 character) and its size when it is longer ('3333...' (100000
+// bytes)), so that a megabyte token does not become a megabyte message.
+std::string quoted_excerpt(std::string_view value, std::size_t max_bytes = 64);
 
 // Base of every pose6d exception; catch this to handle any of them. The message is printable_text.
 class Error : public std::runtime_error {
