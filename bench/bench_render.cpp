@@ -20,6 +20,7 @@
 #include <string>
 #include <vector>
 
+#include "pose6d/core/mesh.hpp"
 #include "pose6d/io/bop.hpp"
 #include "pose6d/io/camera_json.hpp"
 #include "pose6d/io/ply.hpp"
@@ -54,6 +55,7 @@ struct LmoScene {
       RenderObject o;
       o.mesh = &models.at(g.obj_id);
       o.T_cam_obj = g.T_cam_obj;
+      o.closed = is_closed_outward(*o.mesh);  // as render_bop_frame and the dataset writer do
       objects.push_back(o);
       up += g.T_cam_obj.linear().col(2);
     }
