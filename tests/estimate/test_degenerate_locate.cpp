@@ -16,6 +16,7 @@
 #include "test_support.hpp"
 
 using namespace pose6d;
+using pose6d::test::cloud_of;
 using pose6d::test::expect_contains;
 using pose6d::test::expect_error;
 
@@ -23,17 +24,6 @@ namespace {
 
 constexpr float kInf = std::numeric_limits<float>::infinity();
 constexpr float kNaN = std::numeric_limits<float>::quiet_NaN();
-
-PointCloud cloud_of(const std::vector<Eigen::Vector3f>& points) {
-  PointCloud c;
-  for (const Eigen::Vector3f& p : points) {
-    c.x.push_back(p.x());
-    c.y.push_back(p.y());
-    c.z.push_back(p.z());
-  }
-  c.width = static_cast<std::uint32_t>(c.x.size());
-  return c;
-}
 
 void expect_finite_objects(const LocateResult& r, const PointCloud& cloud) {
   for (const LocatedObject& o : r.objects) {

@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "pose6d/core/point_cloud.hpp"
+#include "pose6d/segment/plane.hpp"
 
 namespace pose6d::test {
 
@@ -111,6 +112,25 @@ inline Scene render(const std::vector<SceneBox>& boxes, const SceneParams& p = {
     s.floor_d = -s.floor_d;
   }
   return s;
+}
+
+// The points of the scene above its floor: remove_plane's `rest` with the known floor plane.
+inline std::vector<std::uint32_t> above_floor(const Scene& s) {
+  segment::Plane floor;
+  floor.normal = s.floor_normal_cam.cast<float>();
+  floor.d = static_cast<float>(s.floor_d);
+  return segment::remove_plane(s.cloud, floor, segment::PlaneRemovalParams{}).rest;
+}
+
+// The occlusion merge's case: a long flat box (1 cm above the floor removal threshold) and a tall
+// narrow box standing in front of its middle, so that DBSCAN sees the flat box as two parts.
+inline Scene occluded_flat_box_scene() {
+  SceneParams sp;
+  sp.noise_m = 0.001;
+  sp.pitch_rad = 0.5;
+  return render({{Eigen::Vector3d(0, 0.08, 0.03), Eigen::Vector3d(0.4, 0.16, 0.06), 0.0},
+                 {Eigen::Vector3d(0, -0.12, 0.15), Eigen::Vector3d(0.06, 0.06, 0.3), 0.0}},
+                sp);
 }
 
 // The cloud without its invalid points (what a PCD writer that drops NaNs produces), and for each

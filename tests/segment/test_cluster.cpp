@@ -120,13 +120,6 @@ std::map<int, Indices> truth_sets(const test::Scene& s) {
 }
 
 // What stands on the floor of a scene: the points more than 1 cm above the true floor.
-Indices above_floor(const test::Scene& s) {
-  Plane floor;
-  floor.normal = s.floor_normal_cam.cast<float>();
-  floor.d = static_cast<float>(s.floor_d);
-  return remove_plane(s.cloud, floor, PlaneRemovalParams{}).rest;
-}
-
 double best_iou(const Clusters& cl, const Indices& truth) {
   double best = 0;
   for (const Indices& c : cl.clusters) best = std::max(best, test::iou(c, truth));
@@ -409,14 +402,8 @@ TEST(SurfaceBreaks, Errors) {
 // ---- occlusion merge ----------------------------------------------------------------------------
 
 TEST(OcclusionMerge, JoinsAFlatBoxSeenOnBothSidesOfAnOccluder) {
-  // A long flat box (1 cm above the floor removal threshold) and a tall narrow box standing in
-  // front of its middle: DBSCAN sees the flat box as two parts (left and right of the tall box).
-  test::SceneParams sp;
-  sp.noise_m = 0.001;
-  sp.pitch_rad = 0.5;
-  const test::Scene s = test::render({{Eigen::Vector3d(0, 0.08, 0.03), Eigen::Vector3d(0.4, 0.16, 0.06), 0.0},
-                                      {Eigen::Vector3d(0, -0.12, 0.15), Eigen::Vector3d(0.06, 0.06, 0.3), 0.0}},
-                                     sp);
+  // DBSCAN sees the long flat box as two parts, left and right of the tall box in front of it.
+  const test::Scene s = test::occluded_flat_box_scene();
   const Clusters db = dbscan(s.cloud, above_floor(s), DbscanParams{});
   const Clusters split = split_surface_breaks(s.cloud, db);
   const auto truth = truth_sets(s);

@@ -15,23 +15,13 @@
 
 using namespace pose6d;
 using namespace pose6d::segment;
+using pose6d::test::cloud_of;
 using pose6d::test::expect_contains;
 
 namespace {
 
 constexpr float kNaN = std::numeric_limits<float>::quiet_NaN();
 constexpr float kInf = std::numeric_limits<float>::infinity();
-
-PointCloud cloud_of(const std::vector<Eigen::Vector3f>& points) {
-  PointCloud c;
-  for (const Eigen::Vector3f& p : points) {
-    c.x.push_back(p.x());
-    c.y.push_back(p.y());
-    c.z.push_back(p.z());
-  }
-  c.width = static_cast<std::uint32_t>(c.x.size());
-  return c;
-}
 
 Indices all_of(const PointCloud& c) {
   Indices idx(c.size());

@@ -85,16 +85,6 @@ const test::Scene& boxes_scene() {
   return s;
 }
 
-// The points of the scene above its floor (by the known floor plane), as the plane removal gives them.
-Indices above_floor(const test::Scene& s) {
-  Indices idx;
-  for (std::size_t i = 0; i < s.cloud.size(); ++i) {
-    if (!s.cloud.valid(i)) continue;
-    const double h = s.floor_normal_cam.dot(Eigen::Vector3d(s.cloud.x[i], s.cloud.y[i], s.cloud.z[i])) + s.floor_d;
-    if (h > 0.01) idx.push_back(static_cast<std::uint32_t>(i));
-  }
-  return idx;
-}
 
 }  // namespace
 
@@ -235,12 +225,7 @@ TEST(Determinism, OcclusionMergeSameSeedSameResult) {
   // The occlusion test of test_cluster.cpp: a flat box cut in two by a tall one in front of it.
   // merge_occluded_parts takes a seed (each cluster's RANSAC plane) but no threads: the same seed
   // gives the same result, run after run and after other work on the thread (scratch buffers).
-  test::SceneParams sp;
-  sp.noise_m = 0.001;
-  sp.pitch_rad = 0.5;
-  const test::Scene s = test::render({{Eigen::Vector3d(0, 0.08, 0.03), Eigen::Vector3d(0.4, 0.16, 0.06), 0.0},
-                                      {Eigen::Vector3d(0, -0.12, 0.15), Eigen::Vector3d(0.06, 0.06, 0.3), 0.0}},
-                                     sp);
+  const test::Scene s = test::occluded_flat_box_scene();
   const Clusters split = split_surface_breaks(s.cloud, dbscan(s.cloud, above_floor(s), DbscanParams{}));
   OcclusionMergeParams p;
   p.seed = 99;

@@ -56,4 +56,15 @@ CliResult run_cli(const std::string& args) {
   return result;
 }
 
+PointCloud cloud_of(const std::vector<Eigen::Vector3f>& points) {
+  PointCloud c;
+  for (const Eigen::Vector3f& p : points) {
+    c.x.push_back(p.x());
+    c.y.push_back(p.y());
+    c.z.push_back(p.z());
+  }
+  c.width = static_cast<std::uint32_t>(c.x.size());
+  return c;
+}
+
 }  // namespace pose6d::test

@@ -7,6 +7,10 @@
 #include <string>
 #include <vector>
 
+#include <Eigen/Core>
+
+#include "pose6d/core/point_cloud.hpp"
+
 namespace pose6d::test {
 
 // Path of a file under ../shared/data. When that folder is absent the calling test is skipped
@@ -27,6 +31,9 @@ class TempDir {
  private:
   std::filesystem::path path_;
 };
+
+// An unorganised cloud (height 1) of the given points, NaN and infinite ones included as they are.
+PointCloud cloud_of(const std::vector<Eigen::Vector3f>& points);
 
 // Writes text to a file (for malformed-input tests).
 void write_text(const std::string& path, const std::string& text);
