@@ -21,12 +21,12 @@ namespace {
 
 struct StageSums {
   double deproject = 0, plane = 0, removal = 0, cluster = 0, pose = 0;
-  void add(const pose6d::LocateTimings& t) {
+  void add(const pose6d::estimate::LocateTimings& t) {
     deproject += t.deproject_ms, plane += t.plane_ms, removal += t.removal_ms, cluster += t.cluster_ms, pose += t.pose_ms;
   }
 };
 
-void report(benchmark::State& state, const StageSums& s, const pose6d::LocateResult& r) {
+void report(benchmark::State& state, const StageSums& s, const pose6d::estimate::LocateResult& r) {
   const auto avg = benchmark::Counter::kAvgIterations;
   state.counters["deproject_ms"] = benchmark::Counter(s.deproject, avg);
   state.counters["plane_ms"] = benchmark::Counter(s.plane, avg);
@@ -36,8 +36,8 @@ void report(benchmark::State& state, const StageSums& s, const pose6d::LocateRes
   state.counters["objects"] = static_cast<double>(r.objects.size());
 }
 
-pose6d::LocateParams preset(std::int64_t k) {
-  return k == 0 ? pose6d::LocateParams::fast() : k == 2 ? pose6d::LocateParams::accurate() : pose6d::LocateParams::standard();
+pose6d::estimate::LocateParams preset(std::int64_t k) {
+  return k == 0 ? pose6d::estimate::LocateParams::fast() : k == 2 ? pose6d::estimate::LocateParams::accurate() : pose6d::estimate::LocateParams::standard();
 }
 
 // A D435 frame of one cuboid on a table, 0.8-1.2 m away.
@@ -65,8 +65,8 @@ const pose6d::synth::SynthFrame& d435_frame() {
 // Arg 0: preset (0 fast, 1 standard, 2 accurate).
 void BM_LocateD435Box(benchmark::State& state) {
   const pose6d::synth::SynthFrame& frame = d435_frame();
-  pose6d::PlaneLocator locator(preset(state.range(0)));
-  pose6d::LocateResult r;
+  pose6d::estimate::PlaneLocator locator(preset(state.range(0)));
+  pose6d::estimate::LocateResult r;
   StageSums sums;
   for (auto _ : state) {
     locator.locate(frame.depth, pose6d::CameraIntrinsics{}, frame.T_world_cam, {}, r);
@@ -80,10 +80,10 @@ BENCHMARK(BM_LocateD435Box)->Arg(0)->Arg(1)->Arg(2)->ArgName("preset")->Unit(ben
 void BM_LocateDemoBox(benchmark::State& state) {
   const pose6d::synth::BoxSceneParams p;
   const pose6d::synth::BoxScene scene = pose6d::synth::make_box_scene(p);
-  pose6d::LocateParams params;
+  pose6d::estimate::LocateParams params;
   if (state.range(0) != 0) params.size_m = Eigen::Vector2f(0.20f, 0.12f);
-  pose6d::PlaneLocator locator(params);
-  pose6d::LocateResult r;
+  pose6d::estimate::PlaneLocator locator(params);
+  pose6d::estimate::LocateResult r;
   StageSums sums;
   for (auto _ : state) {
     locator.locate(scene.depth, p.camera, scene.T_world_cam, {}, r);
@@ -101,8 +101,8 @@ void BM_LocateMosdTest0(benchmark::State& state) {
     return;
   }
   const pose6d::PointCloud cloud = pose6d::io::read_pcd(path);
-  pose6d::PlaneLocator locator;
-  pose6d::LocateResult r;
+  pose6d::estimate::PlaneLocator locator;
+  pose6d::estimate::LocateResult r;
   StageSums sums;
   for (auto _ : state) {
     locator.locate(cloud, std::nullopt, {}, r);

@@ -64,11 +64,11 @@ int main(int argc, char** argv) {
     return usage();
   }
   try {
-    const pose6d::LocateParams params = preset == "fast"       ? pose6d::LocateParams::fast()
-                                        : preset == "accurate" ? pose6d::LocateParams::accurate()
-                                                               : pose6d::LocateParams::standard();
-    pose6d::PlaneLocator locator(params);
-    pose6d::LocateResult result;
+    const pose6d::estimate::LocateParams params = preset == "fast"       ? pose6d::estimate::LocateParams::fast()
+                                        : preset == "accurate" ? pose6d::estimate::LocateParams::accurate()
+                                                               : pose6d::estimate::LocateParams::standard();
+    pose6d::estimate::PlaneLocator locator(params);
+    pose6d::estimate::LocateResult result;
     nlohmann::json frames = nlohmann::json::array();
     for (std::size_t f = 0; f < paths.size(); f += 2) {
       const pose6d::DepthImage depth = pose6d::io::read_depth(paths[f]);
@@ -80,7 +80,7 @@ int main(int argc, char** argv) {
         const auto t1 = std::chrono::steady_clock::now();
         if (r >= warmup) times.push_back(std::chrono::duration<double, std::milli>(t1 - t0).count());
       }
-      const pose6d::LocateTimings& t = result.timings;
+      const pose6d::estimate::LocateTimings& t = result.timings;
       nlohmann::json frame = {{"depth", paths[f]},
                               {"camera", paths[f + 1]},
                               {"median_ms", median(times)},

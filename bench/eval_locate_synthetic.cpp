@@ -36,6 +36,8 @@
 #include "pose6d/synth/primitives.hpp"
 
 using namespace pose6d;
+using namespace pose6d::estimate;
+using namespace pose6d::evaluate;
 
 namespace {
 

@@ -35,6 +35,10 @@
 #include "pose6d/synth/object_model.hpp"
 
 using namespace pose6d;
+using pose6d::estimate::LocatedObject;
+using pose6d::estimate::LocateParams;
+using pose6d::estimate::LocateResult;
+using pose6d::estimate::PlaneLocator;
 
 namespace {
 
@@ -78,7 +82,7 @@ Signature signature_of(const LocateResult& r) {
   for (const LocatedObject& o : r.objects) {
     for (int k = 0; k < 16; ++k) s.values.push_back(o.T_cam_obj.matrix().data()[k]);
     for (double v : {static_cast<double>(o.length), static_cast<double>(o.width), static_cast<double>(o.height),
-                     static_cast<double>(o.points)})
+                     static_cast<double>(o.point_count)})
       s.values.push_back(v);
   }
   return s;

@@ -17,6 +17,8 @@
 #include "commands.hpp"
 #include "pose6d/core/rotation.hpp"
 #include "pose6d/core/transform.hpp"
+#include "pose6d/estimate/labels.hpp"
+#include "pose6d/estimate/locate_method.hpp"
 #include "pose6d/estimate/plane_locator.hpp"
 #include "pose6d/geometry/cloud_stats.hpp"
 #include "pose6d/geometry/depth_projection.hpp"
@@ -77,24 +79,24 @@ void run_box_demo(const std::string& out_dir) {
   // The fast path (seed 000): find the floor, cut the box out, fit its footprint; with and without
   // the approximate size the seed's sweep takes.
   for (bool with_size : {false, true}) {
-    LocateParams lp;
+    estimate::LocateParams lp;
     if (with_size) lp.size_m = Eigen::Vector2f(static_cast<float>(params.length_m), static_cast<float>(params.width_m));
-    PlaneLocator locator(lp);
+    estimate::PlaneLocator locator(lp);
     // A frame loop reuses the locator's buffers: time the third frame, not the first allocation.
-    LocateResult r;
+    estimate::LocateResult r;
     for (int frame = 0; frame < 3; ++frame) r = locator.locate(scene.depth, params.camera, scene.T_world_cam);
     std::printf("locate (%s): ", with_size ? "approximate size given, yaw sweep" : "no size, minimum-area rectangle");
     if (!r.ok()) {
       std::printf("%s\n", r.message.c_str());
       continue;
     }
-    const LocatedObject& o = r.objects.front();
+    const estimate::LocatedObject& o = r.objects.front();
     Eigen::Isometry3d gt_centre = scene.T_world_box;
     gt_centre.translation() += gt_centre.linear() * Eigen::Vector3d(0, 0, params.height_m / 2);
     // A box is the same after a half turn about its vertical axis: compare yaw modulo pi.
     const double c = std::abs(o.T_world_obj->linear().col(0).dot(gt_centre.linear().col(0)));
     std::printf("%zu object(s) in %.2f ms (warm); largest: %zu points, %.0f x %.0f x %.0f mm\n", r.objects.size(),
-                r.timings.total_ms, o.points, o.length * 1e3, o.width * 1e3, o.height * 1e3);
+                r.timings.total_ms, o.point_count, o.length * 1e3, o.width * 1e3, o.height * 1e3);
     print_pose("estimate", *o.T_world_obj);
     std::printf("  error vs ground truth: centre %.2f mm, yaw %.3f deg\n",
                 translation_distance(*o.T_world_obj, gt_centre) * 1e3, std::acos(std::min(1.0, c)) * 180 / M_PI);
@@ -119,7 +121,7 @@ std::vector<synth::ObjectModel> demo_boxes(std::uint64_t seed) {
 }
 
 double yaw_on_table_deg(const Eigen::Isometry3d& T_world_obj, const Eigen::Vector3d& size) {
-  const RestingFootprint f = resting_footprint(T_world_obj, size, Eigen::Vector3d::UnitZ());
+  const evaluate::RestingFootprint f = evaluate::resting_footprint(T_world_obj, size, Eigen::Vector3d::UnitZ());
   double yaw = std::atan2(f.length_axis.y(), f.length_axis.x()) * 180 / M_PI;
   if (yaw < 0) yaw += 180;
   return yaw >= 180 ? yaw - 180 : yaw;
@@ -162,7 +164,7 @@ void run_tabletop_demo(const std::string& out_dir, std::uint64_t seed) {
     const Eigen::Isometry3d T_world_obj = frame.T_world_cam * frame.gt[k].T_cam_obj;
     const Eigen::Vector3d t = T_world_obj.translation(), size = m.info.size;
     const double visib = k < frame.info.size() ? frame.info[k].visib_fract : 0.0;
-    const RestingFootprint f = resting_footprint(T_world_obj, size, Eigen::Vector3d::UnitZ());
+    const evaluate::RestingFootprint f = evaluate::resting_footprint(T_world_obj, size, Eigen::Vector3d::UnitZ());
     std::printf("  #%zu %-6s %3.0f x %3.0f x %3.0f mm (length x width on the table x height)  at (%+.3f, %+.3f, %+.3f) m"
                 "  yaw %5.1f deg  %3.0f %% visible\n",
                 k + 1, m.name.c_str(), f.length * 1e3, f.width * 1e3, f.height * 1e3, t.x(), t.y(), t.z(),
@@ -173,41 +175,43 @@ void run_tabletop_demo(const std::string& out_dir, std::uint64_t seed) {
                        {"T_world_obj", T}, {"visib_fract", visib}});
   }
 
-  // The fast path (seed 000 + seed 001's preprocessing), without the sizes: the frame five times
-  // through one locator, as a frame loop would (buffers warm after the first), and the fastest
-  // run's timings (a busy machine preempts some runs; the result is the same every time).
-  PlaneLocator locator;
-  LocateResult r;
-  LocateTimings tm;
+  // The fast path ([PlaneIso] + [PointNetGrasp]'s preprocessing), without the sizes: the frame five
+  // times through one estimator, as a frame loop would (buffers warm after the first), and the
+  // fastest run's timings (a busy machine preempts some runs; the result is the same every time).
+  estimate::LocateEstimator locator;
+  estimate::Frame input;
+  input.name = "the demo frame";
+  input.depth = frame.depth;
+  input.camera = camera;
+  input.T_world_cam = frame.T_world_cam;
+  estimate::EstimateResult r;
+  estimate::Timings tm;
   for (int i = 0; i < 5; ++i) {
-    locator.locate(frame.depth, camera, frame.T_world_cam, {}, r);
+    r = locator.estimate(input);
     if (i == 0 || r.timings.total_ms < tm.total_ms) tm = r.timings;
   }
-  std::printf("locate (standard preset, no sizes given; fastest of 5 runs): %.2f ms = deproject %.2f + plane %.2f + "
-              "removal %.2f + cluster %.2f + pose %.2f\n",
-              tm.total_ms, tm.deproject_ms, tm.plane_ms, tm.removal_ms, tm.cluster_ms, tm.pose_ms);
+  std::printf("locate (standard preset, no sizes given; fastest of 5 runs): %.2f ms =", tm.total_ms);
+  for (std::size_t k = 0; k < tm.stages.size(); ++k)
+    std::printf("%s %s %.2f", k == 0 ? "" : " +", tm.stages[k].first.c_str(), tm.stages[k].second);
+  std::printf("\n");
   std::vector<io::OverlayBox> boxes;
   if (!r.ok()) {
     std::printf("  %s\n", r.message.c_str());
   } else {
-    const double normal_error = std::acos(std::min(1.0, std::abs(r.plane.normal.cast<double>().dot(up_cam)))) * 180 / M_PI;
-    std::printf("  table plane: %zu points, normal error %.4f deg\n", r.plane_indices.size(), normal_error);
-    for (std::size_t k = 0; k < r.objects.size(); ++k) {
-      const LocatedObject& o = r.objects[k];
-      boxes.push_back({o.T_cam_obj, Eigen::Vector3d(o.length, o.width, o.height)});
-      // The ground-truth box nearest the estimate's centre.
-      std::size_t best = 0;
-      double best_d = 1e30;
-      for (std::size_t g = 0; g < frame.gt.size(); ++g) {
-        const double d = (frame.gt[g].T_cam_obj.translation() - o.T_cam_obj.translation()).norm();
-        if (d < best_d) best_d = d, best = g;
-      }
-      const synth::ObjectModel& m = models[static_cast<std::size_t>(frame.gt[best].obj_id - 1)];
-      const RestingFootprint truth = resting_footprint(frame.gt[best].T_cam_obj, m.info.size, up_cam);
+    std::printf("  table plane: %zu points, normal error %.4f deg\n", r.plane->pixels.size(),
+                evaluate::plane_normal_error_deg(r.plane->normal.cast<double>(), up_cam));
+    std::vector<evaluate::TruthBox> truth;
+    for (const auto& g : frame.gt) truth.push_back({g.T_cam_obj, models[static_cast<std::size_t>(g.obj_id - 1)].info.size});
+    std::vector<Eigen::Isometry3d> located;
+    for (const estimate::Detection& o : r.detections) located.push_back(o.T_cam_obj);
+    const std::vector<evaluate::BoxMatch> matches = evaluate::match_boxes(located, truth, up_cam);
+    for (std::size_t k = 0; k < r.detections.size(); ++k) {
+      const estimate::Detection& o = r.detections[k];
+      boxes.push_back({o.T_cam_obj, o.extents_m});
       std::printf("  object %zu: %5zu points, %3.0f x %3.0f x %3.0f mm -> ground truth #%zu: centre error %.1f mm, "
                   "yaw error %.2f deg\n",
-                  k + 1, o.points, o.length * 1e3, o.width * 1e3, o.height * 1e3, best + 1, best_d * 1e3,
-                  footprint_yaw_error_deg(o.T_cam_obj.linear().col(0), truth, up_cam));
+                  k + 1, o.point_count, o.extents_m.x() * 1e3, o.extents_m.y() * 1e3, o.extents_m.z() * 1e3,
+                  matches[k].truth + 1, matches[k].centre_error_m * 1e3, matches[k].yaw_error_deg);
     }
   }
 
@@ -222,10 +226,7 @@ void run_tabletop_demo(const std::string& out_dir, std::uint64_t seed) {
   ColorImage overlay = frame.render.color;
   io::draw_boxes(overlay, camera, boxes);
   io::write_color(out_dir + "/overlay.png", overlay);
-  std::vector<std::uint16_t> labels(cloud.size(), 0);
-  for (std::uint32_t i : r.plane_indices) labels[i] = 1;
-  for (std::size_t k = 0; k < r.objects.size(); ++k)
-    for (std::uint32_t i : r.objects[k].indices) labels[i] = static_cast<std::uint16_t>(k + 2);
+  const std::vector<std::uint16_t> labels = estimate::point_labels(r, cloud.size());
   io::CloudViewParams view;
   view.T_view_cam = frame.T_world_cam;
   io::write_color(out_dir + "/side.png", io::render_cloud_view(cloud, labels, boxes, io::CloudView::side, view));

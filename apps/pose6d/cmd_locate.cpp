@@ -1,12 +1,14 @@
 // pose6d locate: objects standing on a plane, from one depth frame or cloud (the fast path), or
 // from every depth frame of a folder with the moving-average pose filter (seed 002).
 #include <algorithm>
+#include <cctype>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <memory>
 #include <nlohmann/json.hpp>
 #include <optional>
+#include <set>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -15,12 +17,16 @@
 #include "progress.hpp"
 #include "pose6d/core/error.hpp"
 #include "pose6d/core/rotation.hpp"
-#include "pose6d/estimate/plane_locator.hpp"
+#include "pose6d/estimate/estimator.hpp"
+#include "pose6d/estimate/labels.hpp"
+#include "pose6d/estimate/locate_method.hpp"
 #include "pose6d/geometry/depth_projection.hpp"
+#include "pose6d/io/bop_frames.hpp"
 #include "pose6d/io/camera_json.hpp"
 #include "pose6d/io/cloud_io.hpp"
 #include "pose6d/io/image_io.hpp"
 #include "pose6d/io/overlay.hpp"
+#include "pose6d/io/pcd.hpp"
 #include "pose6d/io/pose_json.hpp"
 #include "pose6d/refine/pose_filter.hpp"
 
@@ -49,55 +55,34 @@ std::vector<double> parse_numbers(const std::string& text, std::size_t n, const 
   return values;
 }
 
-void add_locator_options(CLI::App* cmd, LocatorOptions& o) {
-  cmd->add_option("--preset", o.preset,
-                  "speed/accuracy trade-off (docs/benchmarks.md): fast (every 4th pixel, small RANSAC), standard,\n"
-                  "accurate (every pixel, more hypotheses, refit on all inliers)")
-      ->check(CLI::IsMember({"fast", "standard", "accurate"}))
-      ->capture_default_str();
-  cmd->add_option("--size", o.size, "approximate length,width of the object in metres: use seed 000's yaw sweep");
-  cmd->add_option("--plane-threshold", o.plane_threshold, "RANSAC inlier distance and plane band, metres [preset: 0.01]")
-      ->check(CLI::PositiveNumber);
-  cmd->add_option("--iterations", o.iterations, "RANSAC hypotheses at most; adaptive stopping may use fewer [preset: 1000, fast 200]")
-      ->check(CLI::PositiveNumber);
-  cmd->add_option("--eps", o.eps, "DBSCAN neighbourhood radius, metres [preset: 0.02]")->check(CLI::PositiveNumber);
-  cmd->add_option("--min-points", o.min_points, "smallest cluster reported as an object, full-resolution points [preset: 50]")
-      ->check(CLI::PositiveNumber);
-  cmd->add_option("--decimation", o.decimation,
-                  "segment every N-th pixel of each row and column; poses use every pixel [preset: 2, fast 4, accurate 1]")
-      ->check(CLI::Range(1, 16));
-  cmd->add_option("--threads", o.threads, "threads for the segment stages (the answer is the same for any count)")
-      ->capture_default_str()
-      ->check(CLI::Range(1, 256));
-  cmd->add_option("--seed", o.seed, "RANSAC seed (same seed and input, same answer)")->capture_default_str();
+void add_method_options(CLI::App* cmd, const std::vector<estimate::MethodInfo>& methods, estimate::ParamValues& values) {
+  std::set<std::string> added;
+  for (const estimate::MethodInfo& m : methods) {
+    for (const estimate::ParamSpec& p : m.params) {
+      if (!added.insert(p.name).second) continue;
+      std::string option = "--" + p.name;
+      std::replace(option.begin(), option.end(), '_', '-');
+      std::string help = p.help;
+      if (methods.size() > 1) help = "[" + m.name + "] " + help;
+      if (!p.default_value.empty()) help += " (default " + p.default_value + ")";
+      CLI::Option* o = cmd->add_option(option, values[p.name], help);
+      if (!p.choices.empty()) o->check(CLI::IsMember(p.choices));
+    }
+  }
 }
 
-LocateParams locator_params(const LocatorOptions& o) {
-  LocateParams params = o.preset == "fast"       ? LocateParams::fast()
-                        : o.preset == "accurate" ? LocateParams::accurate()
-                                                 : LocateParams::standard();
-  if (o.plane_threshold) {
-    params.plane.distance_threshold_m = *o.plane_threshold;
-    params.removal.distance_m = *o.plane_threshold;
-  }
-  if (o.iterations) params.plane.max_iterations = *o.iterations;
-  if (o.eps) params.cluster.eps_m = *o.eps;
-  if (o.min_points) params.min_object_points = static_cast<std::size_t>(*o.min_points);
-  if (o.decimation) params.decimation = *o.decimation;
-  params.threads = o.threads;
-  params.plane.seed = o.seed;
-  if (!o.size.empty()) {
-    const auto s = parse_numbers(o.size, 2, "--size");
-    params.size_m = Eigen::Vector2f(static_cast<float>(s[0]), static_cast<float>(s[1]));
-  }
-  return params;
+estimate::ParamValues given_values(const estimate::ParamValues& values) {
+  estimate::ParamValues given;
+  for (const auto& [name, value] : values)
+    if (!value.empty()) given.emplace(name, value);
+  return given;
 }
 
 namespace {
 
 struct LocateOptions {
-  std::string depth, cloud, camera = "d435", world_from_camera, roi, mask, labels, rgb, overlay, views;
-  LocatorOptions locator;
+  std::string depth, cloud, camera = "d435", world_from_camera, roi, mask, segments, labels, rgb, overlay, views;
+  estimate::ParamValues params;  // the locate method's parameters by name
   int im_id = -1;
   int filter_window = 15;
   bool json = false, quiet = false;
@@ -118,87 +103,77 @@ std::string describe_pose(const Eigen::Isometry3d& T) {
   return text;
 }
 
-void print_human(const LocateResult& r) {
-  std::printf("plane: n = (%+.4f, %+.4f, %+.4f), d = %.4f m, %zu points\n", r.plane.normal.x(), r.plane.normal.y(),
-              r.plane.normal.z(), r.plane.d, r.plane_indices.size());
-  for (std::size_t k = 0; k < r.objects.size(); ++k) {
-    const LocatedObject& o = r.objects[k];
-    std::printf("object %zu: %zu points, %.1f x %.1f x %.1f mm\n", k + 1, o.points, o.length * 1e3, o.width * 1e3,
-                o.height * 1e3);
+void print_human(const estimate::EstimateResult& r) {
+  if (r.plane) {
+    std::printf("plane: n = (%+.4f, %+.4f, %+.4f), d = %.4f m, %zu points\n", r.plane->normal.x(), r.plane->normal.y(),
+                r.plane->normal.z(), r.plane->d, r.plane->pixels.size());
+  }
+  for (std::size_t k = 0; k < r.detections.size(); ++k) {
+    const estimate::Detection& o = r.detections[k];
+    std::printf("object %zu: %zu points, %.1f x %.1f x %.1f mm\n", k + 1, o.point_count, o.extents_m.x() * 1e3,
+                o.extents_m.y() * 1e3, o.extents_m.z() * 1e3);
     std::printf("  camera: %s\n", describe_pose(o.T_cam_obj).c_str());
     if (o.T_world_obj) std::printf("  world:  %s\n", describe_pose(*o.T_world_obj).c_str());
   }
-  const LocateTimings& t = r.timings;
-  std::printf("timings (ms): deproject %.2f, plane %.2f, removal %.2f, cluster %.2f, pose %.2f, total %.2f\n",
-              t.deproject_ms, t.plane_ms, t.removal_ms, t.cluster_ms, t.pose_ms, t.total_ms);
+  std::printf("timings (ms):");
+  for (const auto& [stage, ms] : r.timings.stages) std::printf(" %s %.2f,", stage.c_str(), ms);
+  std::printf(" total %.2f\n", r.timings.total_ms);
 }
 
-nlohmann::json to_json(const LocateResult& r) {
+nlohmann::json to_json(const estimate::EstimateResult& r) {
   nlohmann::json objects = nlohmann::json::array();
-  for (const LocatedObject& o : r.objects) {
-    nlohmann::json j = {{"points", o.points},
-                        {"length_m", o.length},
-                        {"width_m", o.width},
-                        {"height_m", o.height},
+  for (const estimate::Detection& o : r.detections) {
+    nlohmann::json j = {{"obj_id", o.obj_id},
+                        {"score", o.score},
+                        {"points", o.point_count},
+                        {"length_m", static_cast<float>(o.extents_m.x())},
+                        {"width_m", static_cast<float>(o.extents_m.y())},
+                        {"height_m", static_cast<float>(o.extents_m.z())},
                         {"T_cam_obj", matrix_json(o.T_cam_obj)}};
     if (o.T_world_obj) j["T_world_obj"] = matrix_json(*o.T_world_obj);
     objects.push_back(j);
   }
-  const LocateTimings& t = r.timings;
+  nlohmann::json timings = nlohmann::json::object();
+  for (const auto& [stage, ms] : r.timings.stages) timings[stage] = ms;
+  timings["total"] = r.timings.total_ms;
+  nlohmann::json plane = nullptr;
+  if (r.plane) {
+    plane = {{"normal", {r.plane->normal.x(), r.plane->normal.y(), r.plane->normal.z()}},
+             {"d_m", r.plane->d},
+             {"points", r.plane->pixels.size()}};
+  }
   return {{"status", r.ok() ? "ok" : segment::to_string(r.reason)},
           {"message", r.message},
-          {"plane", {{"normal", {r.plane.normal.x(), r.plane.normal.y(), r.plane.normal.z()}}, {"d_m", r.plane.d},
-                     {"points", r.plane_indices.size()}}},
+          {"plane", plane},
           {"objects", objects},
-          {"timings_ms", {{"deproject", t.deproject_ms}, {"plane", t.plane_ms}, {"removal", t.removal_ms},
-                          {"cluster", t.cluster_ms}, {"pose", t.pose_ms}, {"total", t.total_ms}}}};
+          {"timings_ms", timings}};
 }
 
-// 0 = nothing, 1 = plane, k + 1 = object k in the reported order (issue 4's --labels).
-std::vector<std::uint16_t> point_labels(const LocateResult& r, std::size_t points) {
-  std::vector<std::uint16_t> labels(points, 0);
-  for (std::uint32_t i : r.plane_indices) labels[i] = 1;
-  for (std::size_t k = 0; k < r.objects.size(); ++k)
-    for (std::uint32_t i : r.objects[k].indices) labels[i] = static_cast<std::uint16_t>(std::min<std::size_t>(k + 2, 65535));
-  return labels;
-}
-
-std::vector<io::OverlayBox> boxes_of(const LocateResult& r) {
+std::vector<io::OverlayBox> boxes_of(const estimate::EstimateResult& r) {
   std::vector<io::OverlayBox> boxes;
-  for (const LocatedObject& o : r.objects) boxes.push_back({o.T_cam_obj, Eigen::Vector3d(o.length, o.width, o.height)});
+  for (const estimate::Detection& o : r.detections) boxes.push_back({o.T_cam_obj, o.extents_m});
   return boxes;
 }
-
-// One frame's input, as read from files.
-struct Frame {
-  std::string name;           // the input file
-  DepthImage depth;           // depth input
-  PointCloud cloud;           // --cloud input
-  std::optional<ColorImage> rgb;
-  bool is_depth() const { return !depth.empty(); }
-  int width() const { return is_depth() ? depth.width : static_cast<int>(cloud.width); }
-  int height() const { return is_depth() ? depth.height : static_cast<int>(cloud.height); }
-};
 
 // Where one frame's pictures and labels go (empty: not written).
 struct FrameOutputs {
   std::string labels, overlay, views_prefix;
 };
 
-void require_organised(const Frame& f, const char* option) {
-  if (f.height() <= 1) {
+void require_organised(const estimate::Frame& f, const char* option) {
+  if (!f.is_organised()) {
     throw InvalidArgument(std::string(option) + " needs an organised input (a depth frame or an organised PCD); " + f.name +
                           " is an unorganised cloud of " + std::to_string(f.cloud.size()) + " points");
   }
 }
 
 // --overlay: the boxes and axes on the colour image, or on the depth in grey.
-void write_overlay(const std::string& path, const Frame& f, const CameraIntrinsics& camera, const LocateResult& r) {
+void write_overlay(const std::string& path, const estimate::Frame& f, const estimate::EstimateResult& r) {
   require_organised(f, "--overlay");
   ColorImage image;
-  if (f.rgb) {
-    image = *f.rgb;
-  } else if (f.is_depth()) {
+  if (f.color) {
+    image = *f.color;
+  } else if (f.has_depth()) {
     image = io::depth_to_grey(f.depth);
   } else {  // an organised cloud: its z as millimetres
     DepthImage z(f.width(), f.height(), 1, 0);
@@ -207,7 +182,7 @@ void write_overlay(const std::string& path, const Frame& f, const CameraIntrinsi
     }
     image = io::depth_to_grey(z);
   }
-  CameraIntrinsics cam = camera;
+  CameraIntrinsics cam = f.camera;
   if (cam.width == 0 || cam.height == 0) cam.width = image.width, cam.height = image.height;
   if (cam.width != image.width || cam.height != image.height) {
     throw InvalidArgument("--overlay: " + f.name + " is " + std::to_string(image.width) + "x" +
@@ -219,31 +194,47 @@ void write_overlay(const std::string& path, const Frame& f, const CameraIntrinsi
 }
 
 // --views: PREFIX_side.png and PREFIX_top.png, in the frame of the found plane.
-void write_views(const std::string& prefix, const PointCloud& cloud, const LocateResult& r) {
+void write_views(const std::string& prefix, const PointCloud& cloud, const estimate::EstimateResult& r) {
   io::CloudViewParams params;
-  if (!r.plane_indices.empty()) {
-    params.T_view_cam = io::view_frame_from_plane(r.plane.normal.cast<double>(), r.plane.d);
+  if (r.plane && !r.plane->pixels.empty()) {
+    params.T_view_cam = io::view_frame_from_plane(r.plane->normal.cast<double>(), r.plane->d);
   } else {  // no plane: level with the camera, z = up = -y_cam
     params.T_view_cam.linear() << 1, 0, 0, 0, 0, 1, 0, -1, 0;
   }
-  const std::vector<std::uint16_t> labels = point_labels(r, cloud.size());
+  const std::vector<std::uint16_t> labels = estimate::point_labels(r, cloud.size());
   const auto boxes = boxes_of(r);
   io::write_color(prefix + "_side.png", io::render_cloud_view(cloud, labels, boxes, io::CloudView::side, params));
   io::write_color(prefix + "_top.png", io::render_cloud_view(cloud, labels, boxes, io::CloudView::top, params));
 }
 
-void write_outputs(const FrameOutputs& out, const Frame& f, const CameraIntrinsics& camera, const LocateParams& params,
-                   const LocateResult& r) {
-  if (!out.labels.empty()) {
-    require_organised(f, "--labels");
-    LabelImage labels(f.width(), f.height(), 1, 0);
-    labels.data = point_labels(r, labels.data.size());
-    io::write_png16(out.labels, labels);
+// --labels: a 16-bit PNG for organised frames; for an unorganised cloud, the cloud itself as PCD
+// with a `label` field (one label per point, in the input's order).
+void write_labels(const std::string& path, const estimate::Frame& f, const estimate::EstimateResult& r) {
+  if (f.is_organised()) {
+    io::write_png16(path, estimate::label_image(r, f.width(), f.height()));
+    return;
   }
-  if (!out.overlay.empty()) write_overlay(out.overlay, f, camera, r);
+  std::string ext = std::filesystem::path(path).extension().string();
+  std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
+  if (ext != ".pcd") {
+    throw InvalidArgument("--labels " + path + ": " + f.name +
+                          " is an unorganised cloud, so its labels are written per point as a PCD with a label field: "
+                          "give a .pcd path");
+  }
+  PointCloud labelled = f.cloud;
+  labelled.label.resize(labelled.size());
+  const std::vector<std::uint16_t> labels = estimate::point_labels(r, labelled.size());
+  std::copy(labels.begin(), labels.end(), labelled.label.begin());
+  io::write_pcd(path, labelled, io::PcdEncoding::binary);
+}
+
+void write_outputs(const FrameOutputs& out, const estimate::Frame& f, const DeprojectParams& range,
+                   const estimate::EstimateResult& r) {
+  if (!out.labels.empty()) write_labels(out.labels, f, r);
+  if (!out.overlay.empty()) write_overlay(out.overlay, f, r);
   if (!out.views_prefix.empty()) {
-    if (f.is_depth()) {
-      write_views(out.views_prefix, depth_to_cloud(f.depth, camera, params.depth), r);
+    if (f.has_depth()) {
+      write_views(out.views_prefix, depth_to_cloud(f.depth, f.camera, range), r);
     } else {
       write_views(out.views_prefix, f.cloud, r);
     }
@@ -255,7 +246,7 @@ CameraIntrinsics read_camera_option(const LocateOptions& o) {
                             : io::read_camera(o.camera, o.im_id >= 0 ? std::optional<int>(o.im_id) : std::nullopt);
 }
 
-std::optional<ColorImage> read_rgb(const std::string& path, const Frame& f) {
+std::optional<ColorImage> read_rgb(const std::string& path, const estimate::Frame& f) {
   if (path.empty()) return std::nullopt;
   ColorImage rgb = io::read_color(path);
   if (rgb.width != f.width() || rgb.height != f.height()) {
@@ -266,46 +257,35 @@ std::optional<ColorImage> read_rgb(const std::string& path, const Frame& f) {
   return rgb;
 }
 
-struct Region {
-  SearchRegion region;
-  DepthImage mask;
-};
-
-void read_region(const LocateOptions& o, Region& r) {
+// The frame's settings that every frame of a run shares: camera, T_world_cam, region.
+estimate::Frame frame_template(const LocateOptions& o) {
+  estimate::Frame f;
+  f.camera = read_camera_option(o);
+  if (!o.world_from_camera.empty()) f.T_world_cam = io::read_pose_json(o.world_from_camera);
   if (!o.roi.empty()) {
     const auto v = parse_numbers(o.roi, 4, "--roi");
-    r.region.roi = Eigen::Vector4i(static_cast<int>(v[0]), static_cast<int>(v[1]), static_cast<int>(v[2]), static_cast<int>(v[3]));
+    f.region.roi = Eigen::Vector4i(static_cast<int>(v[0]), static_cast<int>(v[1]), static_cast<int>(v[2]), static_cast<int>(v[3]));
   }
-  if (!o.mask.empty()) {
-    r.mask = io::read_depth(o.mask);  // any 16-bit single-channel image; non-zero = search here
-    r.region.mask = &r.mask;
-  }
+  if (!o.mask.empty()) f.region.mask = io::read_depth(o.mask);  // any 16-bit single-channel image; non-zero = search
+  if (!o.segments.empty()) f.region.labels = io::read_depth(o.segments);
+  return f;
 }
 
 void locate_one(const LocateOptions& o) {
-  PlaneLocator locator(locator_params(o.locator));
-  std::optional<Eigen::Isometry3d> T_world_cam;
-  if (!o.world_from_camera.empty()) T_world_cam = io::read_pose_json(o.world_from_camera);
-  Region region;
-  read_region(o, region);
-
-  Frame f;
-  CameraIntrinsics camera = read_camera_option(o);
-  LocateResult result;
+  const auto estimator = estimate::make_estimator("locate", given_values(o.params));
+  const estimate::LocateParams params = estimate::locate_params(given_values(o.params));
+  estimate::Frame f = frame_template(o);
   if (!o.depth.empty()) {
     f.name = o.depth;
     f.depth = io::read_depth(o.depth);
-    f.rgb = read_rgb(o.rgb, f);
-    result = locator.locate(f.depth, camera, T_world_cam, region.region);
   } else {
     f.name = o.cloud;
     f.cloud = io::read_point_cloud(o.cloud);
     if (!o.overlay.empty()) require_organised(f, "--overlay");  // before the work
-    if (!o.labels.empty()) require_organised(f, "--labels");
-    f.rgb = read_rgb(o.rgb, f);
-    result = locator.locate(f.cloud, T_world_cam, region.region);
   }
-  write_outputs({o.labels, o.overlay, o.views}, f, camera, locator.params(), result);
+  f.color = read_rgb(o.rgb, f);
+  const estimate::EstimateResult result = estimator->estimate(f);
+  write_outputs({o.labels, o.overlay, o.views}, f, params.depth, result);
   if (o.json) {
     std::printf("%s\n", to_json(result).dump(2).c_str());
   } else if (result.ok()) {
@@ -315,45 +295,16 @@ void locate_one(const LocateOptions& o) {
   }
 }
 
-// The depth images of a folder, sorted by name.
-std::vector<fs::path> depth_files(const std::string& dir) {
-  std::vector<fs::path> files;
-  for (const auto& entry : fs::directory_iterator(dir)) {
-    std::string ext = entry.path().extension().string();
-    std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
-    if (entry.is_regular_file() && (ext == ".png" || ext == ".tif" || ext == ".tiff")) files.push_back(entry.path());
-  }
-  std::sort(files.begin(), files.end());
-  if (files.empty()) throw InvalidArgument("--depth " + dir + ": the folder holds no depth images (.png, .tif, .tiff)");
-  return files;
+double median(std::vector<double> v) {  // TODO(merge): core/statistics.hpp
+  if (v.empty()) return 0.0;
+  std::sort(v.begin(), v.end());
+  const std::size_t m = v.size() / 2;
+  return v.size() % 2 == 1 ? v[m] : 0.5 * (v[m - 1] + v[m]);
 }
 
-// The colour image of a depth frame: the same name in the --rgb folder, or the same stem as .png,
-// .jpg or .jpeg.
-std::string rgb_file(const std::string& rgb_dir, const fs::path& depth) {
-  const fs::path same = fs::path(rgb_dir) / depth.filename();
-  if (fs::is_regular_file(same)) return same.string();
-  for (const char* ext : {".png", ".jpg", ".jpeg"}) {
-    const fs::path p = fs::path(rgb_dir) / (depth.stem().string() + ext);
-    if (fs::is_regular_file(p)) return p.string();
-  }
-  throw IoError(same.string(), "no colour image for depth frame " + depth.string() + " in --rgb " + rgb_dir);
-}
-
-// A box looks the same turned half a turn about its z axis (the locator reports yaw in [0, pi)):
-// of the two equivalent rotations, the one nearer the reference, so that a yaw near 0 / pi does
-// not flip between frames and average to a quarter turn.
-Eigen::Isometry3d nearer_box_symmetry(const Eigen::Isometry3d& pose, const Eigen::Isometry3d& reference) {
-  Eigen::Isometry3d turned = pose;
-  turned.linear() = pose.linear() * Eigen::AngleAxisd(M_PI, Eigen::Vector3d::UnitZ()).toRotationMatrix();
-  return rotation_angle_between(turned.linear(), reference.linear()) < rotation_angle_between(pose.linear(), reference.linear())
-             ? turned
-             : pose;
-}
-
-std::string output_in(const std::string& dir, const fs::path& frame, const std::string& suffix) {
+std::string output_in(const std::string& dir, const std::string& frame, const std::string& suffix) {
   if (dir.empty()) return "";
-  return (fs::path(dir) / (frame.stem().string() + suffix)).string();
+  return (fs::path(dir) / (fs::path(frame).stem().string() + suffix)).string();
 }
 
 void make_folder(const std::string& dir, const char* option) {
@@ -366,66 +317,59 @@ void make_folder(const std::string& dir, const char* option) {
 }
 
 void locate_sequence(const LocateOptions& o) {
-  const std::vector<fs::path> files = depth_files(o.depth);
+  const std::vector<std::string> files = io::list_depth_images(o.depth);
   if (!o.rgb.empty() && !fs::is_directory(o.rgb)) {
     throw InvalidArgument("--rgb " + o.rgb + ": with a folder as --depth, --rgb must be a folder of colour images too");
   }
   make_folder(o.labels, "--labels");
   make_folder(o.overlay, "--overlay");
   make_folder(o.views, "--views");
-  PlaneLocator locator(locator_params(o.locator));
-  std::optional<Eigen::Isometry3d> T_world_cam;
-  if (!o.world_from_camera.empty()) T_world_cam = io::read_pose_json(o.world_from_camera);
-  Region region;
-  read_region(o, region);
-  const CameraIntrinsics camera = read_camera_option(o);
-  PoseFilterParams filter_params;
+  const auto estimator = estimate::make_estimator("locate", given_values(o.params));
+  const estimate::LocateParams params = estimate::locate_params(given_values(o.params));
+  const estimate::Frame shared = frame_template(o);
+  refine::PoseFilterParams filter_params;
   filter_params.window = static_cast<std::size_t>(std::max(o.filter_window, 1));
-  MovingAveragePoseFilter filter(filter_params);
-  std::optional<Eigen::Isometry3d> filtered;  // the latest filtered pose of the first object
+  filter_params.symmetries = refine::box_symmetries();  // the locator reports yaw in [0, pi)
+  refine::MovingAveragePoseFilter filter(filter_params);
 
   const ProgressBar progress("locate", static_cast<int>(files.size()), "frames", !o.quiet);
   nlohmann::json frames = nlohmann::json::array();
   std::vector<double> total_ms;
   int with_object = 0;
   for (std::size_t n = 0; n < files.size(); ++n) {
-    Frame f;
-    f.name = files[n].string();
+    estimate::Frame f = shared;
+    f.name = files[n];
     f.depth = io::read_depth(f.name);
-    if (!o.rgb.empty() && !o.overlay.empty()) f.rgb = read_rgb(rgb_file(o.rgb, files[n]), f);
-    const LocateResult r = locator.locate(f.depth, camera, T_world_cam, region.region);
+    if (!o.rgb.empty() && !o.overlay.empty()) f.color = read_rgb(io::matching_color_image(o.rgb, files[n]), f);
+    const estimate::EstimateResult r = estimator->estimate(f);
     write_outputs({output_in(o.labels, files[n], ".png"), output_in(o.overlay, files[n], ".png"),
                    output_in(o.views, files[n], "")},
-                  f, camera, locator.params(), r);
+                  f, params.depth, r);
     total_ms.push_back(r.timings.total_ms);
 
     // Only frames with an object feed the filter: a frame without a plane neither resets nor moves it.
     std::optional<Eigen::Isometry3d> raw, smoothed;
     progress.clear();  // the frame's line goes where the bar was
-    if (r.ok() && !r.objects.empty()) {
+    if (r.ok() && !r.detections.empty()) {
       ++with_object;
-      raw = r.objects.front().T_cam_obj;
-      if (filter_params.window == 1) {
-        smoothed = raw;  // no filter: the pose as located (not even re-orthonormalised by the quaternion mean)
-      } else {
-        smoothed = filtered = filter.add(filtered ? nearer_box_symmetry(*raw, *filtered) : *raw);
-      }
+      raw = r.detections.front().T_cam_obj;
+      smoothed = filter.add(*raw);
     }
-    const std::string name = files[n].filename().string();
+    const std::string name = fs::path(files[n]).filename().string();
     if (o.json) {
       nlohmann::json j = to_json(r);
       j["frame"] = f.name;
       const auto pose_json = [&](const std::optional<Eigen::Isometry3d>& T) {
         if (!T) return nlohmann::json(nullptr);
         nlohmann::json p = {{"T_cam_obj", matrix_json(*T)}};
-        if (T_world_cam) p["T_world_obj"] = matrix_json(*T_world_cam * *T);
+        if (f.T_world_cam) p["T_world_obj"] = matrix_json(*f.T_world_cam * *T);
         return p;
       };
       j["raw"] = pose_json(raw);
       j["filtered"] = pose_json(smoothed);
       frames.push_back(std::move(j));
     } else if (raw) {
-      std::printf("%s: %zu object(s); first %s; filtered %s; %.2f ms\n", name.c_str(), r.objects.size(),
+      std::printf("%s: %zu object(s); first %s; filtered %s; %.2f ms\n", name.c_str(), r.detections.size(),
                   describe_pose(*raw).c_str(), describe_pose(*smoothed).c_str(), r.timings.total_ms);
     } else {
       std::printf("%s: %s: %s; %.2f ms\n", name.c_str(), segment::to_string(r.reason), r.message.c_str(),
@@ -435,14 +379,10 @@ void locate_sequence(const LocateOptions& o) {
     progress.update(static_cast<int>(n + 1));
   }
 
-  std::vector<double> sorted = total_ms;
-  std::sort(sorted.begin(), sorted.end());
-  const std::size_t mid = sorted.size() / 2;
-  const double median = sorted.size() % 2 == 1 ? sorted[mid] : 0.5 * (sorted[mid - 1] + sorted[mid]);
   char summary[256];
   std::snprintf(summary, sizeof summary,
                 "pose6d locate: %zu frames, %d with an object, median %.2f ms per frame (locate), filter window %zu%s",
-                files.size(), with_object, median, filter_params.window, filter_params.window == 1 ? " (off)" : "");
+                files.size(), with_object, median(total_ms), filter_params.window, filter_params.window == 1 ? " (off)" : "");
   if (o.json) {
     std::printf("%s\n", frames.dump(2).c_str());
     std::fflush(stdout);
@@ -467,12 +407,14 @@ void add_locate_command(CLI::App& app) {
   auto o = std::make_shared<LocateOptions>();
   CLI::App* cmd = app.add_subcommand(
       "locate",
-      "Objects standing on a plane (seed 000's fast path): the support plane by RANSAC, what stands on it by\n"
+      "Objects standing on a plane (the fast path): the support plane by RANSAC, what stands on it by\n"
       "DBSCAN, and per object its box: pose in the camera (and world) frame, length, width, height.\n"
       "Object frame: origin at the box centre, z along the plane normal, x along the length.\n"
       "With a folder as --depth, every depth image in it (sorted by name) is located, the first (largest)\n"
-      "object's pose goes through the moving-average filter (seed 002), and one line per frame and a summary\n"
+      "object's pose goes through the moving-average filter, and one line per frame and a summary\n"
       "are printed; frames without a plane or object are reported and leave the filter as it was.\n"
+      "The same method is 'pose6d estimate --method locate' over a BOP dataset; the options below are\n"
+      "its parameters (the Python module takes them by the same names, with underscores).\n"
       "Example: pose6d locate --depth pose6d_demo/depth.png --camera pose6d_demo/camera.json \\\n"
       "           --world-from-camera pose6d_demo/T_world_cam.json --size 0.2,0.12 --overlay boxes.png --views views\n"
       "Example: pose6d locate --depth synth_ds/test/000000/depth --camera synth_ds/camera.json --filter-window 15");
@@ -489,8 +431,12 @@ void add_locate_command(CLI::App& app) {
       ->check(CLI::ExistingFile);
   cmd->add_option("--roi", o->roi, "x,y,w,h in pixels: look for objects only there (the plane uses the whole frame)");
   cmd->add_option("--mask", o->mask, "16-bit PNG, non-zero where to look for objects")->check(CLI::ExistingFile);
+  cmd->add_option("--segments", o->segments,
+                  "16-bit label PNG of your own segmentation: each non-zero label is one object (instead of DBSCAN)")
+      ->check(CLI::ExistingFile);
   cmd->add_option("--labels", o->labels,
-                  "write a 16-bit label PNG: 0 nothing, 1 plane, k+1 object k (a sequence: a folder, one per frame)");
+                  "write the labels: 0 nothing, 1 plane, k+1 object k; a 16-bit PNG for organised inputs, a PCD with\n"
+                  "a label field per point for an unorganised cloud (a sequence: a folder, one PNG per frame)");
   CLI::Option* overlay =
       cmd->add_option("--overlay", o->overlay,
                       "write a PNG with each object's box (its colour) and axes (x red, y green, z blue) drawn on the\n"
@@ -502,9 +448,9 @@ void add_locate_command(CLI::App& app) {
       ->needs(overlay);
   cmd->add_option("--views", o->views,
                   "write PREFIX_side.png and PREFIX_top.png: the cloud seen from the side and from above the plane\n"
-                  "(plane grey, objects in their colours, the rest dim) with the boxes (seed 000 Figs. 3, 4);\n"
+                  "(plane grey, objects in their colours, the rest dim) with the boxes ([PlaneIso] Figs. 3, 4);\n"
                   "a sequence: a folder, <frame>_side.png and <frame>_top.png");
-  add_locator_options(cmd, o->locator);
+  add_method_options(cmd, {estimate::locate_method()}, o->params);
   cmd->add_option("--filter-window", o->filter_window,
                   "a sequence: frames in the moving average of the first object's pose (0 or 1: no filter)")
       ->capture_default_str()

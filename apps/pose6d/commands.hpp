@@ -7,7 +7,7 @@
 #include <string>
 #include <vector>
 
-#include "pose6d/estimate/plane_locator.hpp"
+#include "pose6d/estimate/estimator.hpp"
 
 namespace pose6d::cli {
 
@@ -23,17 +23,10 @@ void add_estimate_command(CLI::App& app);
 // "a,b,c" -> numbers; n > 0 requires exactly n of them. Throws InvalidArgument naming the option.
 std::vector<double> parse_numbers(const std::string& text, std::size_t n, const char* option);
 
-// The plane locator's options, shared by locate and estimate (cmd_locate.cpp).
-struct LocatorOptions {
-  std::string preset = "standard";  // fast | standard | accurate (LocateParams's presets)
-  std::string size;                 // "L,W" metres
-  // Unset: the preset's value.
-  std::optional<double> plane_threshold, eps;
-  std::optional<int> iterations, min_points, decimation;
-  int threads = 1;
-  std::uint64_t seed = 0;
-};
-void add_locator_options(CLI::App* cmd, LocatorOptions& options);
-LocateParams locator_params(const LocatorOptions& options);
+// An estimator's parameters as options: --name-with-dashes for each ParamSpec of the methods
+// (their union for `estimate --method`), filled into `values` by name (cmd_locate.cpp).
+void add_method_options(CLI::App* cmd, const std::vector<estimate::MethodInfo>& methods, estimate::ParamValues& values);
+// The values given on the command line (the empty ones dropped).
+estimate::ParamValues given_values(const estimate::ParamValues& values);
 
 }  // namespace pose6d::cli

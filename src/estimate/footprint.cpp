@@ -9,7 +9,7 @@
 
 #include "pose6d/core/error.hpp"
 
-namespace pose6d {
+namespace pose6d::estimate {
 
 namespace {
 
@@ -285,4 +285,4 @@ Footprint fit_footprint_min_area(const std::vector<Eigen::Vector2f>& points) {
   return best;
 }
 
-}  // namespace pose6d
+}  // namespace pose6d::estimate

@@ -9,7 +9,7 @@
 #include "pose6d/core/rotation.hpp"
 #include "pose6d/segment/pipeline.hpp"
 
-namespace pose6d {
+namespace pose6d::estimate {
 
 namespace {
 
@@ -106,15 +106,6 @@ class CloudFrame {
   const PointCloud& cloud_;
 };
 
-bool in_region(std::uint32_t u, std::uint32_t v, const SearchRegion& region) {
-  if (region.roi) {
-    const Eigen::Vector4i& r = *region.roi;
-    const auto x = static_cast<int>(u), y = static_cast<int>(v);
-    if (x < r[0] || y < r[1] || x >= r[0] + r[2] || y >= r[1] + r[3]) return false;
-  }
-  return region.mask == nullptr || region.mask->at(static_cast<int>(u), static_cast<int>(v)) != 0;
-}
-
 // Whether a point at signed height h above the plane stands on it (remove_plane's rule).
 bool above_plane(float h, const segment::PlaneRemovalParams& removal) {
   const auto dist = static_cast<float>(removal.distance_m);
@@ -126,13 +117,13 @@ bool above_plane(float h, const segment::PlaneRemovalParams& removal) {
 // points' step x step blocks that stands on the plane, lies in the search region and is within eps
 // of the block's own (decimated) point -- the last keeps the background seen past the object's
 // silhouette out of the cluster.
-template <class Frame>
+template <class Pixels>
 void gather_full_resolution(const PointCloud& coarse, const segment::Indices& cluster, std::uint32_t step,
-                            const Frame& full, const segment::Plane& plane, const LocateParams& params,
-                            const SearchRegion& region, segment::Indices& indices, std::vector<Eigen::Vector3f>& points) {
+                            const Pixels& full, const segment::Plane& plane, const LocateParams& params,
+                            const Region& region, segment::Indices& indices, std::vector<Eigen::Vector3f>& points) {
   indices.clear();
   points.clear();
-  const auto eps2 = static_cast<float>(params.cluster.eps_m * params.cluster.eps_m);
+  const auto eps2 = static_cast<float>(params.segment.dbscan.eps_m * params.segment.dbscan.eps_m);
   const bool restricted = region.roi || region.mask;
   for (std::uint32_t j : cluster) {
     const std::uint32_t u0 = (j % coarse.width) * step, v0 = (j / coarse.width) * step;
@@ -142,11 +133,39 @@ void gather_full_resolution(const PointCloud& coarse, const segment::Indices& cl
         Eigen::Vector3f p;
         if (!full.point(u, v, p)) continue;
         if ((p - centre).squaredNorm() > eps2) continue;
-        if (!above_plane(plane.normal.dot(p) + plane.d, params.removal)) continue;
-        if (restricted && !in_region(u, v, region)) continue;
+        if (!above_plane(plane.normal.dot(p) + plane.d, params.segment.removal)) continue;
+        if (restricted && !region.contains(static_cast<int>(u), static_cast<int>(v))) continue;
         indices.push_back(v * full.width() + u);
         points.push_back(p);
       }
+    }
+  }
+}
+
+// The caller's segmentation (Region::labels): per label, its pixels that stand on the plane and lie
+// in the search region, in label order.
+template <class Pixels>
+void gather_labels(const Pixels& full, const segment::Plane& plane, const LocateParams& params, const Region& region,
+                   std::vector<segment::Indices>& indices, std::vector<std::vector<Eigen::Vector3f>>& points) {
+  const LabelImage& labels = *region.labels;
+  std::vector<std::uint16_t> order;  // the labels present, ascending
+  std::vector<int> slot(65536, -1);
+  for (std::uint32_t v = 0; v < full.height(); ++v) {
+    for (std::uint32_t u = 0; u < full.width(); ++u) {
+      const std::uint16_t l = labels.data[static_cast<std::size_t>(v) * full.width() + u];
+      if (l == 0) continue;
+      Eigen::Vector3f p;
+      if (!full.point(u, v, p)) continue;
+      if (!above_plane(plane.normal.dot(p) + plane.d, params.segment.removal)) continue;
+      if (!region.contains(static_cast<int>(u), static_cast<int>(v))) continue;
+      if (slot[l] < 0) {
+        slot[l] = static_cast<int>(order.size());
+        order.push_back(l);
+        indices.emplace_back();
+        points.emplace_back();
+      }
+      indices[static_cast<std::size_t>(slot[l])].push_back(v * full.width() + u);
+      points[static_cast<std::size_t>(slot[l])].push_back(p);
     }
   }
 }
@@ -155,8 +174,8 @@ void full_resolution_plane_points(const DepthFrame& full, const segment::Plane& 
   full.plane_points(plane, distance_m, out);
 }
 
-template <class Frame>
-void full_resolution_plane_points(const Frame& full, const segment::Plane& plane, double distance_m, segment::Indices& out) {
+template <class Pixels>
+void full_resolution_plane_points(const Pixels& full, const segment::Plane& plane, double distance_m, segment::Indices& out) {
   out.clear();
   out.reserve(static_cast<std::size_t>(full.width()) * full.height());
   const auto dist = static_cast<float>(distance_m);
@@ -168,41 +187,27 @@ void full_resolution_plane_points(const Frame& full, const segment::Plane& plane
   }
 }
 
-void check_params(const LocateParams& p) {
-  if (p.decimation < 1 || p.decimation > 16) {
-    throw InvalidArgument("LocateParams: decimation must be in [1, 16], got " + std::to_string(p.decimation));
-  }
-  if (!(p.height_quantile > 0.0f && p.height_quantile <= 1.0f)) {
-    throw InvalidArgument("LocateParams: height_quantile must be in (0, 1]");
-  }
-  if (!(p.top_window_m > 0.0f)) throw InvalidArgument("LocateParams: top_window_m must be > 0 metres");
-  if (!(p.size_match_tolerance_m >= 0)) throw InvalidArgument("LocateParams: size_match_tolerance_m must be >= 0");
-  if (!(p.refine_yaw_range_rad >= 0)) throw InvalidArgument("LocateParams: refine_yaw_range_rad must be >= 0");
-  if (p.threads < 1) throw InvalidArgument("LocateParams: threads must be >= 1, got " + std::to_string(p.threads));
-  if (p.size_m && !(p.size_m->x() > 0 && p.size_m->y() > 0)) {
-    throw InvalidArgument("LocateParams: size_m (length, width) must be > 0 metres");
-  }
-}
-
-void check_region(const SearchRegion& region, std::uint32_t width, std::uint32_t height) {
-  if (region.mask && (region.mask->width != static_cast<int>(width) || region.mask->height != static_cast<int>(height))) {
-    throw InvalidArgument("locate: the mask is " + std::to_string(region.mask->width) + "x" +
-                          std::to_string(region.mask->height) + " but the frame is " + std::to_string(width) + "x" +
-                          std::to_string(height));
-  }
-}
-
 }  // namespace
+
+segment::PreprocessParams LocateParams::default_segment() {
+  segment::PreprocessParams p;
+  p.use_clip = false;  // the deprojection clips (LocateParams::depth)
+  p.plane.refit_sample_size = 20000;
+  p.use_radius_filter = false;
+  return p;
+}
 
 LocateParams LocateParams::fast() {
   LocateParams p;
   p.decimation = 4;
-  p.plane.sample_size = 500;
-  p.plane.max_iterations = 200;
-  p.plane.refit_sample_size = 5000;
-  p.cluster.neighbourhood.max_window_px = 1;
-  p.cluster.min_points = 5;
-  p.split_surface_breaks = false;
+  p.segment.plane.sample_size = 500;
+  p.segment.plane.max_iterations = 200;
+  p.segment.plane.refit_sample_size = 5000;
+  p.segment.dbscan.neighbourhood.max_window_px = 1;
+  p.segment.dbscan.min_points = 5;
+  p.segment.use_surface_breaks = false;
+  p.segment.use_radius_filter = false;
+  p.segment.use_occlusion_merge = false;
   p.sweep.coarse_step_rad = 2.0f * 0.0174533f;
   p.sweep.max_sweep_points = 2000;
   p.refine_yaw_range_rad = 0;
@@ -212,21 +217,48 @@ LocateParams LocateParams::fast() {
 LocateParams LocateParams::accurate() {
   LocateParams p;
   p.decimation = 1;
-  p.plane.sample_size = 5000;
-  p.plane.confidence = 0.99999;
-  p.plane.min_iterations = 200;
-  p.plane.refit_sample_size = 0;
-  p.plane.refit_rounds = 3;
+  p.segment.plane.sample_size = 5000;
+  p.segment.plane.confidence = 0.99999;
+  p.segment.plane.min_iterations = 200;
+  p.segment.plane.refit_sample_size = 0;
+  p.segment.plane.refit_rounds = 3;
   p.sweep.fine_step_rad = 0.00043633f;  // 0.025 degree
   p.sweep.max_sweep_points = 8000;
   return p;
 }
 
-PlaneLocator::PlaneLocator(const LocateParams& params) : params_(params) {
-  check_params(params_);
-  if (params_.threads > 1) {
-    params_.plane.threads = params_.removal.threads = params_.cluster.threads = params_.breaks.threads = params_.threads;
+LocateParams LocateParams::preset(const std::string& name) {
+  if (name == "fast") return fast();
+  if (name == "standard") return standard();
+  if (name == "accurate") return accurate();
+  throw InvalidArgument("LocateParams: unknown preset '" + name + "'; the presets are fast, standard and accurate");
+}
+
+void LocateParams::validate() const {
+  const auto fail = [](const std::string& what) { throw InvalidArgument("LocateParams." + what); };
+  if (decimation < 1 || decimation > 16) fail("decimation must be in [1, 16], got " + std::to_string(decimation));
+  if (!(depth.min_depth_m >= 0) || !(depth.max_depth_m > depth.min_depth_m)) {
+    fail("depth must have 0 <= min_depth_m < max_depth_m, got [" + std::to_string(depth.min_depth_m) + ", " +
+         std::to_string(depth.max_depth_m) + "]");
   }
+  if (min_object_points < 1) fail("min_object_points must be >= 1, got 0");
+  if (!(height_quantile > 0.0f && height_quantile <= 1.0f)) {
+    fail("height_quantile must be in (0, 1], got " + std::to_string(height_quantile));
+  }
+  if (!(top_window_m > 0.0f)) fail("top_window_m must be > 0 metres, got " + std::to_string(top_window_m));
+  if (!(size_match_tolerance_m >= 0)) fail("size_match_tolerance_m must be >= 0 metres, got " + std::to_string(size_match_tolerance_m));
+  if (!(extent_trim_fraction >= 0 && extent_trim_fraction < 0.5f)) {
+    fail("extent_trim_fraction must be in [0, 0.5), got " + std::to_string(extent_trim_fraction));
+  }
+  if (!(refine_yaw_range_rad >= 0)) fail("refine_yaw_range_rad must be >= 0, got " + std::to_string(refine_yaw_range_rad));
+  if (threads < 1) fail("threads must be >= 1, got " + std::to_string(threads));
+  if (size_m && !(size_m->x() > 0 && size_m->y() > 0)) fail("size_m (length, width) must be > 0 metres");
+  segment.validate();
+}
+
+PlaneLocator::PlaneLocator(const LocateParams& params) : params_(params) {
+  params_.validate();
+  params_.segment.threads = params_.threads;
 }
 
 LocatedObject box_on_plane(const PointCloud& cloud, const segment::Indices& indices, const segment::Plane& plane,
@@ -308,7 +340,7 @@ LocatedObject box_on_plane(const std::vector<Eigen::Vector3f>& points, const seg
   }
 
   LocatedObject object;
-  object.points = heights.size();
+  object.point_count = heights.size();
   if (heights.empty()) return object;
   Footprint f;
   if (params.size_m) {
@@ -381,21 +413,21 @@ void reset(LocateResult& r) {
 }  // namespace
 
 LocateResult PlaneLocator::locate(const DepthImage& depth, const CameraIntrinsics& camera,
-                                  const std::optional<Eigen::Isometry3d>& T_world_cam, const SearchRegion& region) {
+                                  const std::optional<Eigen::Isometry3d>& T_world_cam, const Region& region) {
   LocateResult result;
   locate(depth, camera, T_world_cam, region, result);
   return result;
 }
 
 LocateResult PlaneLocator::locate(const PointCloud& cloud, const std::optional<Eigen::Isometry3d>& T_world_cam,
-                                  const SearchRegion& region) {
+                                  const Region& region) {
   LocateResult result;
   locate(cloud, T_world_cam, region, result);
   return result;
 }
 
 void PlaneLocator::locate(const DepthImage& depth, const CameraIntrinsics& camera,
-                          const std::optional<Eigen::Isometry3d>& T_world_cam, const SearchRegion& region,
+                          const std::optional<Eigen::Isometry3d>& T_world_cam, const Region& region,
                           LocateResult& result) {
   const auto start = Clock::now();
   check_world_from_camera(T_world_cam);
@@ -403,8 +435,9 @@ void PlaneLocator::locate(const DepthImage& depth, const CameraIntrinsics& camer
   if (params_.decimation == 1) {
     depth_to_cloud(depth, camera, params_.depth, cloud_);
     result.timings.deproject_ms = ms_since(start);
-    check_region(region, cloud_.width, cloud_.height);
-    run(cloud_, 1, CloudFrame(cloud_), T_world_cam, region, result);
+    region.validate(static_cast<int>(cloud_.width), static_cast<int>(cloud_.height));
+    const CloudFrame full(cloud_);
+    run(cloud_, 1, &full, T_world_cam, region, result);
   } else {
     // The decimated frame is what a camera with the focal lengths and principal point divided by
     // the step sees of every step-th pixel: deproject exactly that (pipeline.hpp's decimate_organised).
@@ -429,125 +462,129 @@ void PlaneLocator::locate(const DepthImage& depth, const CameraIntrinsics& camer
     }
     depth_to_cloud(coarse_depth_, coarse_camera, params_.depth, cloud_);
     result.timings.deproject_ms = ms_since(start);
-    check_region(region, static_cast<std::uint32_t>(depth.width), static_cast<std::uint32_t>(depth.height));
-    run(cloud_, static_cast<std::uint32_t>(s), DepthFrame(depth, camera, params_.depth), T_world_cam, region, result);
+    region.validate(depth.width, depth.height);
+    const DepthFrame full(depth, camera, params_.depth);
+    run(cloud_, static_cast<std::uint32_t>(s), &full, T_world_cam, region, result);
   }
   result.timings.total_ms = ms_since(start);
 }
 
 void PlaneLocator::locate(const PointCloud& cloud, const std::optional<Eigen::Isometry3d>& T_world_cam,
-                          const SearchRegion& region, LocateResult& result) {
+                          const Region& region, LocateResult& result) {
   const auto start = Clock::now();
   check_world_from_camera(T_world_cam);
   reset(result);
   if (!cloud.is_organised()) {
-    if (region.roi || region.mask) {
-      throw InvalidArgument("locate: a region of interest or mask needs an organised cloud (a depth frame)");
+    if (!region.empty()) {
+      throw InvalidArgument("locate: a region of interest, mask or labels need an organised cloud (a depth frame)");
     }
     run(cloud, 1, static_cast<const CloudFrame*>(nullptr), T_world_cam, region, result);
   } else {
-    check_region(region, cloud.width, cloud.height);
+    region.validate(static_cast<int>(cloud.width), static_cast<int>(cloud.height));
+    const CloudFrame full(cloud);
     if (params_.decimation == 1) {
-      run(cloud, 1, CloudFrame(cloud), T_world_cam, region, result);
+      run(cloud, 1, &full, T_world_cam, region, result);
     } else {
       segment::decimate_organised(cloud, params_.decimation, cloud_);
       result.timings.deproject_ms = ms_since(start);
-      run(cloud_, static_cast<std::uint32_t>(params_.decimation), CloudFrame(cloud), T_world_cam, region, result);
+      run(cloud_, static_cast<std::uint32_t>(params_.decimation), &full, T_world_cam, region, result);
     }
   }
   result.timings.total_ms = ms_since(start);
 }
 
-template <class Frame>
-void PlaneLocator::run(const PointCloud& coarse, std::uint32_t step, const Frame& full,
-                       const std::optional<Eigen::Isometry3d>& T_world_cam, const SearchRegion& region,
+template <class Pixels>
+void PlaneLocator::run(const PointCloud& coarse, std::uint32_t step, const Pixels* full,
+                       const std::optional<Eigen::Isometry3d>& T_world_cam, const Region& region,
                        LocateResult& result) {
-  run(coarse, step, &full, T_world_cam, region, result);
-}
-
-template <class Frame>
-void PlaneLocator::run(const PointCloud& coarse, std::uint32_t step, const Frame* full,
-                       const std::optional<Eigen::Isometry3d>& T_world_cam, const SearchRegion& region,
-                       LocateResult& result) {
-  // 1. The support plane.
-  auto t = Clock::now();
-  const segment::PlaneFitResult fit = segment::fit_plane(coarse, params_.plane);
-  result.timings.plane_ms = ms_since(t);
-  if (!fit.ok()) {
-    result.reason = fit.reason;
-    result.message = fit.message;
-    return;
-  }
-  result.plane = fit.plane;
-
-  // 2. What stands on it (optionally only inside the search region).
-  t = Clock::now();
-  segment::remove_plane(coarse, fit.plane, params_.removal, removal_);
-  segment::Indices& candidates = removal_.rest;
-  if (region.roi || region.mask) {
-    std::size_t kept = 0;
-    for (std::uint32_t i : candidates)
-      if (in_region((i % coarse.width) * step, (i / coarse.width) * step, region)) candidates[kept++] = i;
-    candidates.resize(kept);
-  }
-  if (params_.report_plane_points) {
-    if (full != nullptr && step > 1) {
-      full_resolution_plane_points(*full, fit.plane, params_.removal.distance_m, result.plane_indices);
-    } else {
-      result.plane_indices = removal_.plane;
-    }
-  }
-  result.timings.removal_ms = ms_since(t);
+  // 1-3. The segmentation chain on the (decimated) frame: the support plane, what stands on it
+  // (only inside the search region), clusters split where the surface breaks. Sizes are counted on
+  // the decimated grid, where an object has step^2 fewer points.
   const std::size_t step2 = static_cast<std::size_t>(step) * step;
   const std::size_t min_coarse_points = std::max<std::size_t>(1, params_.min_object_points / step2);
-  if (candidates.size() < min_coarse_points) {
-    result.reason = segment::Reason::nothing_found;
-    result.message = "nothing on the plane: " + std::to_string(candidates.size() * step2) + " points above it" +
-                     (region.roi || region.mask ? " in the search region" : "");
+  segment::PreprocessParams chain = params_.segment;
+  chain.min_object_points = min_coarse_points;
+  chain.breaks.min_piece_points = std::max<std::size_t>(1, chain.breaks.min_piece_points / step2);
+  segment::SearchFilter search;
+  if (region.roi || region.mask) {
+    search = [&](std::uint32_t i) {
+      return region.contains(static_cast<int>((i % coarse.width) * step), static_cast<int>((i / coarse.width) * step));
+    };
+  }
+  segment::preprocess(coarse, chain, chain_, search);
+  const segment::StageTimes& times = chain_.times;
+  result.timings.plane_ms = times.plane_ms;
+  result.timings.removal_ms = times.removal_ms;
+  result.timings.cluster_ms = times.filter_ms + times.dbscan_ms + times.breaks_ms + times.occlusion_ms;
+  if (!chain_.plane.ok()) {  // no plane: the fit's own reason and message
+    result.reason = chain_.plane.reason;
+    result.message = chain_.plane.message;
     return;
   }
-
-  // 3. Clusters, split where the surface breaks (piece sizes counted on the decimated grid).
-  t = Clock::now();
-  segment::dbscan(coarse, candidates, params_.cluster, clusters_);
-  if (params_.split_surface_breaks && clusters_.ok()) {
-    segment::SurfaceBreakParams breaks = params_.breaks;
-    breaks.min_piece_points = std::max<std::size_t>(1, breaks.min_piece_points / step2);
-    segment::split_surface_breaks(coarse, clusters_, breaks, pieces_);
-    std::swap(clusters_, pieces_);
+  if (chain_.reason == segment::Reason::too_few_points) {  // the chain's clip left too few points
+    result.reason = chain_.reason;
+    result.message = chain_.message;
+    return;
   }
-  result.timings.cluster_ms = ms_since(t);
-
-  // 4. A box per cluster, largest first, from its full-resolution points.
-  t = Clock::now();
-  std::vector<const segment::Indices*> order;
-  for (const auto& c : clusters_.clusters)
-    if (c.size() >= min_coarse_points) order.push_back(&c);
-  std::stable_sort(order.begin(), order.end(), [](const auto* a, const auto* b) { return a->size() > b->size(); });
-  segment::Indices indices;
-  std::vector<Eigen::Vector3f> points;
-  for (const segment::Indices* c : order) {
-    if (full != nullptr) {
-      gather_full_resolution(coarse, *c, step, *full, fit.plane, params_, region, indices, points);
+  result.plane = chain_.plane.plane;
+  auto t = Clock::now();
+  if (params_.report_plane_points) {
+    if (full != nullptr && step > 1) {
+      full_resolution_plane_points(*full, result.plane, params_.segment.removal.distance_m, result.plane_indices);
     } else {
-      indices = *c;
-      points.clear();
-      for (std::uint32_t i : indices) points.emplace_back(coarse.x[i], coarse.y[i], coarse.z[i]);
+      result.plane_indices = chain_.removal.plane;
     }
-    if (points.size() < params_.min_object_points) continue;
-    LocatedObject object = box_on_plane(points, result.plane, params_);
-    object.indices = indices;
-    if (T_world_cam) object.T_world_obj = *T_world_cam * object.T_cam_obj;
-    result.objects.push_back(std::move(object));
+  }
+  result.timings.removal_ms += ms_since(t);
+
+  // 4. A box per cluster (or per given label), largest first, from its full-resolution points.
+  t = Clock::now();
+  if (region.labels && full != nullptr) {
+    std::vector<segment::Indices> indices;
+    std::vector<std::vector<Eigen::Vector3f>> points;
+    gather_labels(*full, result.plane, params_, region, indices, points);
+    for (std::size_t k = 0; k < indices.size(); ++k) {
+      if (points[k].size() < params_.min_object_points) continue;
+      LocatedObject object = box_on_plane(points[k], result.plane, params_);
+      object.indices = std::move(indices[k]);
+      if (T_world_cam) object.T_world_obj = *T_world_cam * object.T_cam_obj;
+      result.objects.push_back(std::move(object));
+    }
+  } else {
+    const std::size_t standing = (search ? chain_.searched : chain_.removal.rest).size();
+    if (standing < min_coarse_points) {
+      result.reason = segment::Reason::nothing_found;
+      result.message = "nothing on the plane: " + std::to_string(standing * step2) + " points above it" +
+                       (region.roi || region.mask ? " in the search region" : "");
+      result.timings.pose_ms = ms_since(t);
+      return;
+    }
+    segment::Indices indices;
+    std::vector<Eigen::Vector3f> points;
+    for (const segment::Indices& c : chain_.objects.clusters) {
+      if (full != nullptr) {
+        gather_full_resolution(coarse, c, step, *full, result.plane, params_, region, indices, points);
+      } else {
+        indices = c;
+        points.clear();
+        for (std::uint32_t i : indices) points.emplace_back(coarse.x[i], coarse.y[i], coarse.z[i]);
+      }
+      if (points.size() < params_.min_object_points) continue;
+      LocatedObject object = box_on_plane(points, result.plane, params_);
+      object.indices = indices;
+      if (T_world_cam) object.T_world_obj = *T_world_cam * object.T_cam_obj;
+      result.objects.push_back(std::move(object));
+    }
   }
   // Gathering can reorder two clusters of nearly the same size: keep "largest first" exact.
   std::stable_sort(result.objects.begin(), result.objects.end(),
-                   [](const LocatedObject& a, const LocatedObject& b) { return a.points > b.points; });
+                   [](const LocatedObject& a, const LocatedObject& b) { return a.point_count > b.point_count; });
   result.timings.pose_ms = ms_since(t);
   if (result.objects.empty()) {
     result.reason = segment::Reason::nothing_found;
-    result.message = "nothing on the plane: no cluster of at least " + std::to_string(params_.min_object_points) + " points";
+    result.message = "nothing on the plane: no " + std::string(region.labels ? "label" : "cluster") + " of at least " +
+                     std::to_string(params_.min_object_points) + " points";
   }
 }
 
-}  // namespace pose6d
+}  // namespace pose6d::estimate

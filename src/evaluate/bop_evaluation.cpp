@@ -14,6 +14,7 @@
 
 #include "pose6d/core/error.hpp"
 #include "pose6d/core/rotation.hpp"
+#include "pose6d/io/bop_frames.hpp"
 #include "pose6d/io/camera_json.hpp"
 #include "pose6d/io/image_io.hpp"
 #include "pose6d/io/ply.hpp"
@@ -407,7 +408,8 @@ EvaluationData load_evaluation_data(const std::string& dataset_dir, const Evalua
       image.camera.height = camera.height;
       image.gt = g->second;
       image.info = i->second;
-      image.depth_path = dataset.image_path(params.split, t.scene_id, "depth", t.im_id);
+      // The one rule for which file is an image's depth (bop_frames.hpp); "" = none (VSD is then off).
+      image.depth_path = io::find_depth_image(dataset, params.split, t.scene_id, t.im_id);
       data.images.emplace(ImageKey{t.scene_id, t.im_id}, std::move(image));
     }
   }
@@ -426,8 +428,10 @@ EvaluationData load_evaluation_data(const std::string& dataset_dir, const Evalua
   std::size_t missing = 0;
   std::string first_missing;
   for (const auto& entry : data.images) {
-    if (!fs::exists(entry.second.depth_path)) {
-      if (missing++ == 0) first_missing = entry.second.depth_path;
+    if (entry.second.depth_path.empty()) {
+      if (missing++ == 0) {
+        first_missing = dataset.image_path(params.split, entry.second.scene_id, "depth", entry.second.im_id);
+      }
     }
   }
   data.vsd = params.compute_vsd && missing == 0;

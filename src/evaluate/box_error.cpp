@@ -3,7 +3,9 @@
 #include <algorithm>
 #include <cmath>
 
-namespace pose6d {
+#include "pose6d/core/error.hpp"
+
+namespace pose6d::evaluate {
 
 RestingFootprint resting_footprint(const Eigen::Isometry3d& T_frame_obj, const Eigen::Vector3d& size_m,
                                    const Eigen::Vector3d& up) {
@@ -31,4 +33,29 @@ double footprint_yaw_error_deg(const Eigen::Vector3d& estimated_x, const Resting
   return std::min(folded, period - folded);
 }
 
-}  // namespace pose6d
+double plane_normal_error_deg(const Eigen::Vector3d& estimated_normal, const Eigen::Vector3d& true_normal) {
+  // atan2(|a x b|, |a . b|) rather than acos(|a . b|): acos is ill-conditioned near 1, and a float
+  // unit normal's dot product can exceed 1, which a clamp then reports as exactly 0.
+  const Eigen::Vector3d a = estimated_normal.normalized(), b = true_normal.normalized();
+  return std::atan2(a.cross(b).norm(), std::abs(a.dot(b))) * 180.0 / M_PI;
+}
+
+std::vector<BoxMatch> match_boxes(const std::vector<Eigen::Isometry3d>& located, const std::vector<TruthBox>& truth,
+                                  const Eigen::Vector3d& up_cam) {
+  if (truth.empty()) throw InvalidArgument("match_boxes: no ground-truth box to match against");
+  std::vector<BoxMatch> matches;
+  for (const Eigen::Isometry3d& T : located) {
+    BoxMatch m;
+    m.centre_error_m = 1e300;
+    for (std::size_t g = 0; g < truth.size(); ++g) {
+      const double d = (truth[g].T_cam_obj.translation() - T.translation()).norm();
+      if (d < m.centre_error_m) m.centre_error_m = d, m.truth = g;
+    }
+    const RestingFootprint f = resting_footprint(truth[m.truth].T_cam_obj, truth[m.truth].size_m, up_cam);
+    m.yaw_error_deg = footprint_yaw_error_deg(T.linear().col(0), f, up_cam);
+    matches.push_back(m);
+  }
+  return matches;
+}
+
+}  // namespace pose6d::evaluate

@@ -23,7 +23,7 @@ void stop(PreprocessResult& out, Reason reason, const std::string& message) {
 void validate(const PointCloud& cloud, const PreprocessParams& params) {
   const Indices none;
   ZClipResult clip;
-  clip_z(cloud, none, params.clip, clip);
+  if (params.use_clip) clip_z(cloud, none, params.clip, clip);
   fit_plane(cloud, none, params.plane);
   PlaneRemovalResult removal;
   remove_plane(cloud, none, Plane{}, params.removal, removal);
@@ -62,8 +62,12 @@ PreprocessParams PreprocessParams::accurate() {
   return p;
 }
 
-void preprocess(const PointCloud& cloud, const PreprocessParams& params, PreprocessResult& out) {
-  detail::require_threads(params.threads, "preprocess: threads");
+void PreprocessParams::validate() const {
+  detail::require_threads(threads, "PreprocessParams.threads");
+}
+
+void preprocess(const PointCloud& cloud, const PreprocessParams& params, PreprocessResult& out, const SearchFilter& search) {
+  params.validate();
   validate(cloud, params);
   const auto t_start = Clock::now();
   out.times = StageTimes{};
@@ -71,6 +75,7 @@ void preprocess(const PointCloud& cloud, const PreprocessParams& params, Preproc
   out.message.clear();
   out.removal.plane.clear();
   out.removal.rest.clear();
+  out.searched.clear();
   out.filter.kept.clear();
   out.filter.removed.clear();
   out.dbscan.clusters.clear();
@@ -94,16 +99,20 @@ void preprocess(const PointCloud& cloud, const PreprocessParams& params, Preproc
   occlusion.seed = detail::stream_seed(params.seed, 31, 0);
 
   auto t = Clock::now();
-  clip_z(cloud, params.clip, out.clip);
-  out.times.clip_ms = ms_since(t);
-  if (!out.clip.ok()) {
-    stop(out, Reason::too_few_points, out.clip.message);
-    out.times.total_ms = ms_since(t_start);
-    return;
+  if (params.use_clip) {
+    clip_z(cloud, params.clip, out.clip);
+    out.times.clip_ms = ms_since(t);
+    if (!out.clip.ok()) {
+      stop(out, Reason::too_few_points, out.clip.message);
+      out.times.total_ms = ms_since(t_start);
+      return;
+    }
+  } else {
+    out.clip = ZClipResult{};
   }
 
   t = Clock::now();
-  out.plane = fit_plane(cloud, out.clip.indices, plane);
+  out.plane = params.use_clip ? fit_plane(cloud, out.clip.indices, plane) : fit_plane(cloud, plane);
   out.times.plane_ms = ms_since(t);
   if (!out.plane.ok()) {
     stop(out, out.plane.reason, out.plane.message);
@@ -112,18 +121,28 @@ void preprocess(const PointCloud& cloud, const PreprocessParams& params, Preproc
   }
 
   t = Clock::now();
-  remove_plane(cloud, out.clip.indices, out.plane.plane, removal, out.removal);
+  if (params.use_clip) {
+    remove_plane(cloud, out.clip.indices, out.plane.plane, removal, out.removal);
+  } else {
+    remove_plane(cloud, out.plane.plane, removal, out.removal);
+  }
+  const Indices* standing = &out.removal.rest;
+  if (search) {
+    for (std::uint32_t i : out.removal.rest)
+      if (search(i)) out.searched.push_back(i);
+    standing = &out.searched;
+  }
   out.times.removal_ms = ms_since(t);
-  if (!out.removal.ok()) {
-    stop(out, Reason::nothing_found, out.removal.message);
+  if (!out.removal.ok() || standing->empty()) {
+    stop(out, Reason::nothing_found,
+         out.removal.ok() ? std::string("nothing above the plane in the search region") : out.removal.message);
     out.times.total_ms = ms_since(t_start);
     return;
   }
 
-  const Indices* standing = &out.removal.rest;
   if (params.use_radius_filter) {
     t = Clock::now();
-    radius_filter(cloud, out.removal.rest, filter, out.filter);
+    radius_filter(cloud, *standing, filter, out.filter);
     out.times.filter_ms = ms_since(t);
     if (!out.filter.ok()) {
       stop(out, Reason::nothing_found, out.filter.message);

@@ -243,7 +243,7 @@ TEST(Cli, LocateReportsTheDemoBoxAsJsonAndLabels) {
 
   const auto bad = run_cli("locate " + frame + " --size 0.2");
   EXPECT_NE(bad.exit_code, 0);
-  EXPECT_TRUE(contains(bad.output, "--size")) << bad.output;
+  EXPECT_TRUE(contains(bad.output, "size must be 2 comma-separated numbers, got '0.2'")) << bad.output;
   const auto both = run_cli("locate " + frame + " --cloud " + dir.file("d/cloud.ply"));
   EXPECT_NE(both.exit_code, 0);
 }
@@ -255,7 +255,7 @@ TEST(Cli, LocatePresetsAndThreadsFindTheSameBoxes) {
   const auto standard = run_cli(frame);
   ASSERT_EQ(standard.exit_code, 0) << standard.output;
   const nlohmann::json s = nlohmann::json::parse(standard.output);
-  for (const char* options : {" --preset fast", " --preset accurate", " --threads 2", " --decimation 1 --iterations 500"}) {
+  for (const char* options : {" --preset fast", " --preset accurate", " --threads 2", " --decimation 1 --max-iterations 500"}) {
     const auto r = run_cli(frame + options);
     ASSERT_EQ(r.exit_code, 0) << options << "\n" << r.output;
     const nlohmann::json j = nlohmann::json::parse(r.output);

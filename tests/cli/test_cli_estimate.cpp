@@ -122,7 +122,7 @@ TEST_F(EstimateCli, BadInputsAreNamedErrors) {
   TempDir out;
   const auto method = run_cli("estimate --dataset " + dataset() + " --method icp --out " + out.file("r.csv"));
   EXPECT_EQ(method.exit_code, 1) << method.output;
-  expect_contains(method.output, "--method 'icp'");
+  expect_contains(method.output, "unknown method 'icp'");
   expect_contains(method.output, "locate");
   const auto missing = run_cli("estimate --dataset " + out.file("nowhere") + " --out " + out.file("r.csv"));
   EXPECT_NE(missing.exit_code, 0);

@@ -27,6 +27,7 @@
 #include "test_support.hpp"
 
 using namespace pose6d;
+using namespace pose6d::refine;
 using pose6d::test::expect_error;
 
 namespace {

@@ -16,6 +16,7 @@
 #include "test_support.hpp"
 
 using namespace pose6d;
+using namespace pose6d::estimate;
 using pose6d::test::cloud_of;
 using pose6d::test::expect_contains;
 using pose6d::test::expect_error;

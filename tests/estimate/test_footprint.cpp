@@ -10,6 +10,7 @@
 #include "pose6d/core/error.hpp"
 
 using namespace pose6d;
+using namespace pose6d::estimate;
 
 namespace {
 

@@ -7,14 +7,18 @@
 #include <vector>
 
 #include "pose6d/core/error.hpp"
+#include "pose6d/core/transform.hpp"
 #include "pose6d/evaluate/box_error.hpp"
 #include "pose6d/geometry/depth_projection.hpp"
 #include "pose6d/synth/box_scene.hpp"
 #include "pose6d/synth/dataset.hpp"
 #include "pose6d/synth/object_model.hpp"
 #include "pose6d/synth/primitives.hpp"
+#include "test_support.hpp"
 
 using namespace pose6d;
+using namespace pose6d::estimate;
+using namespace pose6d::evaluate;
 
 namespace {
 
@@ -55,7 +59,7 @@ TEST(PlaneLocator, FindsTheDemoBoxWithAndWithoutItsSize) {
       }
       ASSERT_TRUE(o.T_world_obj.has_value());
       EXPECT_NEAR(o.T_world_obj->translation().z(), p.height_m / 2, 0.004);  // the box centre above the floor
-      EXPECT_EQ(o.points, o.indices.size());
+      EXPECT_EQ(o.point_count, o.indices.size());
     }
   }
 }
@@ -77,16 +81,51 @@ TEST(PlaneLocator, RoiRestrictsTheSearch) {
   synth::BoxSceneParams p;
   const synth::BoxScene scene = synth::make_box_scene(p);
   PlaneLocator locator;
-  SearchRegion corner;
+  Region corner;
   corner.roi = Eigen::Vector4i(0, 0, 50, 50);  // the box is in the image centre
   EXPECT_EQ(locator.locate(scene.depth, p.camera, std::nullopt, corner).reason, segment::Reason::nothing_found);
-  SearchRegion centre;
+  Region centre;
   centre.roi = Eigen::Vector4i(220, 140, 200, 200);
   EXPECT_TRUE(locator.locate(scene.depth, p.camera, std::nullopt, centre).ok());
   LabelImage small(10, 10, 1, 1);
-  SearchRegion bad;
-  bad.mask = &small;
-  EXPECT_THROW(locator.locate(scene.depth, p.camera, std::nullopt, bad), InvalidArgument);
+  Region bad;
+  bad.mask = small;
+  test::expect_error<InvalidArgument>([&] { locator.locate(scene.depth, p.camera, std::nullopt, bad); },
+                                      {"mask", "10x10", "640x480"});
+}
+
+TEST(PlaneLocator, GivenLabelsReplaceTheClustering) {
+  // A caller's segmentation (Region::labels): each label's pixels standing on the plane are one
+  // object. Labelling the pixels DBSCAN found gives the same box; a label holding only floor
+  // pixels stands on nothing and is not reported; a second label splits nothing else off.
+  synth::BoxSceneParams p;
+  const synth::BoxScene scene = synth::make_box_scene(p);
+  PlaneLocator locator;
+  const LocateResult found = locator.locate(scene.depth, p.camera);
+  ASSERT_TRUE(found.ok()) << found.message;
+  ASSERT_EQ(found.objects.size(), 1u);
+  Region given;
+  given.labels = LabelImage(scene.depth.width, scene.depth.height, 1, 0);
+  for (std::uint32_t i : found.objects[0].indices) given.labels->data[i] = 7;
+  for (int u = 0; u < 40; ++u) given.labels->data[static_cast<std::size_t>(5 * scene.depth.width + u)] = 3;  // floor only
+  const LocateResult labelled = locator.locate(scene.depth, p.camera, std::nullopt, given);
+  ASSERT_TRUE(labelled.ok()) << labelled.message;
+  ASSERT_EQ(labelled.objects.size(), 1u);
+  // The same pixels (gathered in pixel order rather than cluster order), so the same box up to the
+  // yaw sweep's point subsampling, which follows the order.
+  segment::Indices a = labelled.objects[0].indices, b = found.objects[0].indices;
+  std::sort(a.begin(), a.end());
+  std::sort(b.begin(), b.end());
+  EXPECT_EQ(a, b);
+  EXPECT_LT(translation_distance(labelled.objects[0].T_cam_obj, found.objects[0].T_cam_obj), 1e-3);
+  EXPECT_LT(rotation_distance(labelled.objects[0].T_cam_obj, found.objects[0].T_cam_obj), 0.2 * M_PI / 180);
+  // Labels on the floor alone: nothing stands on the plane.
+  Region floor;
+  floor.labels = LabelImage(scene.depth.width, scene.depth.height, 1, 0);
+  for (int u = 0; u < 40; ++u) floor.labels->data[static_cast<std::size_t>(5 * scene.depth.width + u)] = 3;
+  const LocateResult none = locator.locate(scene.depth, p.camera, std::nullopt, floor);
+  EXPECT_EQ(none.reason, segment::Reason::nothing_found);
+  test::expect_contains(none.message, "no label of at least 50 points");
 }
 
 TEST(PlaneLocator, DecimationKeepsThePoseAndTheFullResolutionPixels) {
@@ -113,8 +152,8 @@ TEST(PlaneLocator, DecimationKeepsThePoseAndTheFullResolutionPixels) {
     const double scale = step == 2 ? 1.0 : 2.0;
     EXPECT_LT((a.T_cam_obj.translation() - b.T_cam_obj.translation()).norm(), 0.001 * scale) << "step " << step;
     EXPECT_LT(yaw_error_deg(a.T_cam_obj, b.T_cam_obj), 0.1 * scale) << "step " << step;
-    EXPECT_GT(static_cast<double>(a.points), (1.0 - 0.05 * scale) * static_cast<double>(b.points)) << "step " << step;
-    EXPECT_LE(a.points, b.points + b.points / 50) << "step " << step;
+    EXPECT_GT(static_cast<double>(a.point_count), (1.0 - 0.05 * scale) * static_cast<double>(b.point_count)) << "step " << step;
+    EXPECT_LE(a.point_count, b.point_count + b.point_count / 50) << "step " << step;
     EXPECT_EQ(*std::max_element(a.indices.begin(), a.indices.end()) < 640u * 480u, true);
     // The plane's points are reported at full resolution too.
     EXPECT_NEAR(static_cast<double>(r.plane_indices.size()), static_cast<double>(full.plane_indices.size()),
@@ -246,7 +285,7 @@ TEST(PlaneLocator, BoxOnPlaneSkipsInvalidPointsAndRefusesBadIndices) {
   with_nan.push_back(0);
   cloud.x[0] = std::nanf("");
   const LocatedObject skipped = box_on_plane(cloud, with_nan, r.plane, params);
-  EXPECT_EQ(skipped.points, clean.points);
+  EXPECT_EQ(skipped.point_count, clean.point_count);
   EXPECT_TRUE(skipped.T_cam_obj.matrix().allFinite());
   segment::Indices outside = {static_cast<std::uint32_t>(cloud.size())};
   EXPECT_THROW(box_on_plane(cloud, outside, r.plane, params), InvalidArgument);

@@ -8,6 +8,7 @@
 #include "pose6d/core/transform.hpp"
 
 using namespace pose6d;
+using namespace pose6d::refine;
 
 namespace {
 Eigen::Isometry3d pose(double angle, const Eigen::Vector3d& axis, const Eigen::Vector3d& t) {

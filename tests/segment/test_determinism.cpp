@@ -22,6 +22,7 @@
 #include "scenes.hpp"
 
 using namespace pose6d;
+using namespace pose6d::estimate;
 using namespace pose6d::segment;
 
 namespace {
@@ -309,8 +310,8 @@ TEST(Determinism, PlaneLocatorOnASyntheticD435FrameAnyThreads) {
 
   const auto locate_with = [&](int threads, std::uint64_t seed, LocateResult& r) {
     LocateParams params;
-    params.plane.threads = params.removal.threads = params.cluster.threads = params.breaks.threads = threads;
-    params.plane.seed = seed;
+    params.threads = threads;  // every stage of the chain
+    params.segment.seed = seed;
     PlaneLocator locator(params);
     locator.locate(frame.depth, sp.camera, frame.T_world_cam, {}, r);
   };

@@ -15,7 +15,7 @@
 #include <cstddef>
 #include <vector>
 
-namespace pose6d {
+namespace pose6d::estimate {
 
 struct Segment {
   float begin = 0.0f;       // smallest value in the window
@@ -61,4 +61,4 @@ Footprint fit_footprint_with_size(const std::vector<Eigen::Vector2f>& points, fl
 // a degenerate rectangle (zero width and/or length), not an error.
 Footprint fit_footprint_min_area(const std::vector<Eigen::Vector2f>& points);
 
-}  // namespace pose6d
+}  // namespace pose6d::estimate

@@ -1,9 +1,10 @@
 #pragma once
-// The fast path: objects standing on a plane, from one depth frame (seed 000 Algorithm 3,
-// generalised to every object on the plane, with seed 001's preprocessing).
+// The fast path: objects standing on a plane, from one depth frame ([PlaneIso] Alg. 3, generalised
+// to every object on the plane, with [PointNetGrasp]'s preprocessing, section 3.3).
 //
-//   depth -> organised cloud (every decimation-th pixel) -> RANSAC plane (subset) -> drop the
-//   plane's points -> [ROI / mask] -> DBSCAN -> split where the surface breaks -> per cluster: its
+//   depth -> organised cloud (every decimation-th pixel) -> segment::preprocess: RANSAC plane
+//   (subset) -> drop the plane's points -> [ROI / mask] -> [radius filter] -> DBSCAN -> split where
+//   the surface breaks -> [join occluded parts] -> per cluster (or per given label): its
 //   pixels at full resolution, projected onto the plane, footprint rectangle (yaw sweep with the
 //   find-segment algorithm when the size is known, minimum-area rectangle otherwise), height above
 //   the plane -> T_cam_obj (and T_world_obj)
@@ -27,37 +28,35 @@
 #include "pose6d/core/image.hpp"
 #include "pose6d/core/point_cloud.hpp"
 #include "pose6d/estimate/footprint.hpp"
+#include "pose6d/estimate/frame.hpp"
 #include "pose6d/geometry/depth_projection.hpp"
 #include "pose6d/segment/cluster.hpp"
+#include "pose6d/segment/pipeline.hpp"
 #include "pose6d/segment/plane.hpp"
 
-namespace pose6d {
+namespace pose6d::estimate {
 
 struct LocateParams {
   // Organised inputs: the plane and the clusters are found on every decimation-th pixel of each
   // row and column (1 = every pixel); each cluster's pose uses all of its full-resolution pixels.
   // Unorganised clouds are never decimated.
   int decimation = 2;
-  DeprojectParams depth;                 // z-range clip at deprojection (seed 001's z-clip), metres
-  // RANSAC (seed 000 Algorithm 1): 1 cm, <= 1000 iterations, 2000-point subset, adaptive stop;
-  // the least-squares refit on 20,000 of the inliers (its normal is then good to ~0.01 degree).
-  segment::PlaneFitParams plane = [] {
-    segment::PlaneFitParams p;
-    p.refit_sample_size = 20000;
-    return p;
-  }();
-  segment::PlaneRemovalParams removal;   // points within 1 cm of the plane are the plane's
-  segment::DbscanParams cluster;         // eps 2 cm, min_points 10 (seed 001 Algorithm 3)
-  bool split_surface_breaks = true;      // split clusters where normals/convexity break (organised)
-  segment::SurfaceBreakParams breaks;
-  std::size_t min_object_points = 50;    // smaller clusters are not reported
-  // Approximate length and width of the object (metres, length >= width), seed 000's "approximate
+  DeprojectParams depth;            // z-range clip at deprojection ([PointNetGrasp]'s z-clip), metres
+  // The segmentation chain (segment::preprocess) run on the decimated frame: RANSAC plane
+  // ([PlaneIso] Alg. 1: 1 cm, <= 1000 iterations, 2000-point subset, adaptive stop, least-squares
+  // refit on 20,000 of the inliers: its normal is then good to ~0.01 degree), plane removal (1 cm),
+  // the radius outlier filter ([PointNetGrasp] Alg. 2), DBSCAN (eps 2 cm, min_points 10,
+  // [PointNetGrasp] Alg. 3), the split at surface breaks, the join of occluded parts. Its clip is
+  // off (the deprojection clips) and its min_object_points is set from min_object_points below.
+  segment::PreprocessParams segment = default_segment();
+  std::size_t min_object_points = 50;  // smaller objects (full-resolution points) are not reported
+  // Approximate length and width of the object (metres, length >= width), [PlaneIso]'s "approximate
   // length and width". Unset: the minimum-area rectangle, with measured extents.
   std::optional<Eigen::Vector2f> size_m;
   YawSweepParams sweep;
   // With a size: when the points' measured extents at the swept yaw are within this of the given
   // length and width, the footprint is wholly in view and its measured middle is the centre;
-  // otherwise the centre of the sweep's segments (seed 000). 0 = always the segments.
+  // otherwise the centre of the sweep's segments ([PlaneIso]). 0 = always the segments.
   float size_match_tolerance_m = 0.02f;
   // Without a size: the extents (and the centre) are the range of the points along the
   // minimum-area rectangle's axes with this fraction cut off at each end (flying pixels).
@@ -70,44 +69,45 @@ struct LocateParams {
   // quantile alone sits about two noise sigmas above a noisy flat top (+2.6 mm median on D435 boxes).
   float height_quantile = 0.98f;
   float top_window_m = 0.01f;
-  // Fill LocateResult::plane_indices with every full-resolution pixel within removal.distance_m of
+  // Fill LocateResult::plane_indices with every full-resolution pixel within the removal distance of
   // the plane (a pass over the whole frame; turn off in a loop that does not need them).
   bool report_plane_points = true;
-  // Threads for the segment stages (RANSAC scoring, plane removal, DBSCAN, surface breaks); each
-  // stage's own `threads` is overridden when this is > 1. The result is bit-identical whatever the
-  // count (every stage splits its work into fixed chunks and merges them in order). At 640x480 with
-  // decimation 2 a frame is ~1 ms and threads barely pay; they do for accurate (full resolution).
+  // Threads for the segment stages (segment.threads is set from this). The result is bit-identical
+  // whatever the count (every stage splits its work into fixed chunks and merges them in order). At
+  // 640x480 with decimation 2 a frame is ~1 ms and threads barely pay; they do for accurate.
   int threads = 1;
 
+  // The chain's settings for the locator (see `segment` above).
+  static segment::PreprocessParams default_segment();
   // Three presets of the speed/accuracy trade-off (docs/benchmarks.md has the measured table).
   // standard (the defaults): decimation 2, RANSAC on a 2000-point subset, refit on 20,000 points,
   // DBSCAN eps 2 cm in a 5 x 5 window, surface-break splitting on.
   static LocateParams standard() { return LocateParams{}; }
   // fast: one object on a clear plane at frame rate: decimation 4, a 500-point subset and at most
-  // 200 hypotheses, DBSCAN in the 3 x 3 window, no surface-break split, coarser yaw sweep, no yaw
-  // refinement of the minimum-area rectangle.
+  // 200 hypotheses, DBSCAN in the 3 x 3 window, no radius filter, surface-break split or occlusion
+  // merge, coarser yaw sweep, no yaw refinement of the minimum-area rectangle.
   static LocateParams fast();
   // accurate: every pixel, a 5000-point subset with 99.999 % confidence, refit on every inlier in
   // three rounds, a finer yaw sweep.
   static LocateParams accurate();
-};
+  // The preset called fast, standard or accurate; throws InvalidArgument for another name.
+  static LocateParams preset(const std::string& name);
 
-// Restricts where objects are looked for (the plane is still fitted on the whole frame).
-struct SearchRegion {
-  std::optional<Eigen::Vector4i> roi;  // x, y, w, h in pixels (organised inputs)
-  const LabelImage* mask = nullptr;    // non-zero pixels are searched (organised inputs, image size)
+  // Throws InvalidArgument naming the field and its allowed range (and the chain's own fields).
+  void validate() const;
 };
 
 struct LocatedObject {
   Eigen::Isometry3d T_cam_obj = Eigen::Isometry3d::Identity();
   std::optional<Eigen::Isometry3d> T_world_obj;  // when T_world_cam was given
   float length = 0, width = 0, height = 0;       // metres
-  std::size_t points = 0;                        // points in the cluster
+  std::size_t point_count = 0;                   // points in the cluster
   segment::Indices indices;                      // the cluster's points (pixels for organised input)
 };
 
 // Milliseconds per stage. deproject_ms: depth -> (decimated) organised cloud, or the decimation of
-// an input cloud; removal_ms includes the full-resolution plane points when they are reported.
+// an input cloud; removal_ms includes the full-resolution plane points when they are reported;
+// cluster_ms: the radius filter, DBSCAN, the surface-break split and the occlusion merge.
 struct LocateTimings {
   double deproject_ms = 0, plane_ms = 0, removal_ms = 0, cluster_ms = 0, pose_ms = 0, total_ms = 0;
 };
@@ -129,34 +129,31 @@ class PlaneLocator {
   const LocateParams& params() const { return params_; }
 
   // Throws InvalidArgument for an invalid camera, a depth image of another size than the camera
-  // states, a mask of another size than the image, or bad parameters (decimation < 1 or > 16, a
-  // height quantile outside (0, 1], a size <= 0).
+  // states, a region (mask, labels) of another size than the image, or bad parameters
+  // (LocateParams::validate). The region's ROI and mask restrict where objects are looked for
+  // (the plane is fitted on the whole frame); its labels replace the clustering: each label's
+  // pixels standing on the plane are one object.
   LocateResult locate(const DepthImage& depth, const CameraIntrinsics& camera,
-                      const std::optional<Eigen::Isometry3d>& T_world_cam = std::nullopt,
-                      const SearchRegion& region = {});
-  // The same on a cloud in the camera frame (organised or not; ROI/mask need an organised cloud).
+                      const std::optional<Eigen::Isometry3d>& T_world_cam = std::nullopt, const Region& region = {});
+  // The same on a cloud in the camera frame (organised or not; a region needs an organised cloud).
   LocateResult locate(const PointCloud& cloud, const std::optional<Eigen::Isometry3d>& T_world_cam = std::nullopt,
-                      const SearchRegion& region = {});
+                      const Region& region = {});
   // The same into `out`, reusing its buffers: a frame loop that keeps one LocateResult allocates
   // (and page-faults) nothing for the plane's points after the first frame.
   void locate(const DepthImage& depth, const CameraIntrinsics& camera, const std::optional<Eigen::Isometry3d>& T_world_cam,
-              const SearchRegion& region, LocateResult& out);
-  void locate(const PointCloud& cloud, const std::optional<Eigen::Isometry3d>& T_world_cam, const SearchRegion& region,
+              const Region& region, LocateResult& out);
+  void locate(const PointCloud& cloud, const std::optional<Eigen::Isometry3d>& T_world_cam, const Region& region,
               LocateResult& out);
 
  private:
-  template <class Frame>
-  void run(const PointCloud& coarse, std::uint32_t step, const Frame& full,
-           const std::optional<Eigen::Isometry3d>& T_world_cam, const SearchRegion& region, LocateResult& result);
-  template <class Frame>
-  void run(const PointCloud& coarse, std::uint32_t step, const Frame* full,
-           const std::optional<Eigen::Isometry3d>& T_world_cam, const SearchRegion& region, LocateResult& result);
+  template <class Pixels>
+  void run(const PointCloud& coarse, std::uint32_t step, const Pixels* full,
+           const std::optional<Eigen::Isometry3d>& T_world_cam, const Region& region, LocateResult& result);
 
   LocateParams params_;
   DepthImage coarse_depth_;  // every decimation-th pixel of the depth frame
   PointCloud cloud_;         // the full-resolution cloud (decimation 1) or the decimated one
-  segment::PlaneRemovalResult removal_;
-  segment::Clusters clusters_, pieces_;
+  segment::PreprocessResult chain_;  // the segmentation chain's buffers, reused between frames
 };
 
 // One cluster's box on a plane: what locate() does per cluster, exposed for callers that segment
@@ -168,4 +165,4 @@ LocatedObject box_on_plane(const PointCloud& cloud, const segment::Indices& indi
 LocatedObject box_on_plane(const std::vector<Eigen::Vector3f>& points, const segment::Plane& plane,
                            const LocateParams& params);
 
-}  // namespace pose6d
+}  // namespace pose6d::estimate

@@ -5,6 +5,7 @@
 // the PreprocessResult between frames so that every buffer is reused.
 #include <cstddef>
 #include <cstdint>
+#include <functional>
 #include <string>
 
 #include "pose6d/core/point_cloud.hpp"
@@ -17,6 +18,9 @@
 namespace pose6d::segment {
 
 struct PreprocessParams {
+  // The z-clip. Off for callers that clipped already (the plane locator clips at deprojection):
+  // the plane is then fitted on the whole cloud, invalid points skipped by every stage.
+  bool use_clip = true;
   ZClipParams clip;
   PlaneFitParams plane;
   PlaneRemovalParams removal;
@@ -41,6 +45,9 @@ struct PreprocessParams {
   static PreprocessParams fast();
   // More RANSAC hypotheses and every point in the refit; otherwise the defaults.
   static PreprocessParams accurate();
+
+  // Throws InvalidArgument naming the field (each stage's struct validates its own fields).
+  void validate() const;
 };
 
 // Milliseconds spent in each stage of the last call (0 for a stage that did not run).
@@ -53,6 +60,7 @@ struct PreprocessResult {
   ZClipResult clip;
   PlaneFitResult plane;
   PlaneRemovalResult removal;  // removal.plane: the support plane's points
+  Indices searched;            // removal.rest inside the search region (only with a SearchFilter)
   RadiusFilterResult filter;
   Clusters dbscan;             // DBSCAN's clusters, before splitting and joining
   Clusters pieces;             // after the surface-break split (empty when it is off)
@@ -65,9 +73,14 @@ struct PreprocessResult {
   bool ok() const { return reason == Reason::ok; }
 };
 
+// Restricts where objects are looked for: called with each point that stands on the plane, true
+// keeps it (the plane itself is still fitted on the whole cloud).
+using SearchFilter = std::function<bool(std::uint32_t index)>;
+
 // Runs the chain on `cloud` (organised or not). Throws InvalidArgument for bad parameters (each
 // stage's own checks, naming the stage and the parameter).
-void preprocess(const PointCloud& cloud, const PreprocessParams& params, PreprocessResult& out);
+void preprocess(const PointCloud& cloud, const PreprocessParams& params, PreprocessResult& out,
+                const SearchFilter& search = nullptr);
 PreprocessResult preprocess(const PointCloud& cloud, const PreprocessParams& params = {});
 
 // Every step-th pixel of an organised cloud in both directions, still organised

@@ -1,0 +1,50 @@
+#pragma once
+// What every estimator returns: detections with their poses, and why there are none.
+#include <Eigen/Geometry>
+#include <cstddef>
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "pose6d/segment/types.hpp"
+
+namespace pose6d::estimate {
+
+struct Detection {
+  int obj_id = 0;  // the model database's object id; 0 = an unidentified box (the plane locator)
+  Eigen::Isometry3d T_cam_obj = Eigen::Isometry3d::Identity();
+  std::optional<Eigen::Isometry3d> T_world_obj;  // when the frame has T_world_cam
+  double score = 0;  // in [0, 1], higher is more certain (comparable within one method)
+  // The object's box along its own x, y, z axes, metres (for the plane locator: length, width,
+  // height; for a model: its bounding box).
+  Eigen::Vector3d extents_m = Eigen::Vector3d::Zero();
+  std::size_t point_count = 0;           // the measured points the pose rests on
+  std::vector<std::uint32_t> pixels;     // their indices (pixels v * width + u for organised frames)
+  std::optional<Eigen::Matrix<double, 6, 6>> covariance;  // of (rotation vector, translation), when known
+};
+
+// Milliseconds per named stage, in the order they ran.
+struct Timings {
+  std::vector<std::pair<std::string, double>> stages;
+  double total_ms = 0;
+  double stage_ms(const std::string& name) const;  // 0 when the stage did not run
+};
+
+struct SupportPlane {
+  Eigen::Vector3f normal = Eigen::Vector3f::UnitZ();  // camera frame, towards the camera
+  float d = 0;                                        // n . p + d = 0, metres
+  std::vector<std::uint32_t> pixels;                  // its points (full resolution)
+};
+
+struct EstimateResult {
+  segment::Reason reason = segment::Reason::ok;  // why there is no detection (too_few_points, ...)
+  std::string message;
+  std::vector<Detection> detections;  // best first
+  std::optional<SupportPlane> plane;  // methods that find the support plane report it
+  Timings timings;
+  bool ok() const { return reason == segment::Reason::ok; }
+};
+
+}  // namespace pose6d::estimate

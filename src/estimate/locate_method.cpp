@@ -1,0 +1,129 @@
+#include "pose6d/estimate/locate_method.hpp"
+
+#include "pose6d/core/error.hpp"
+
+namespace pose6d::estimate {
+
+namespace {
+const std::string kName = "locate";
+}
+
+MethodInfo locate_method() {
+  MethodInfo m;
+  m.name = kName;
+  m.summary = "objects standing on a plane, each as a box";
+  m.needs_models = false;
+  m.params = {
+      {"preset", "speed/accuracy trade-off: fast (every 4th pixel, small RANSAC), standard, accurate (every pixel)",
+       "standard", {"fast", "standard", "accurate"}},
+      {"size", "approximate length,width of the objects in metres: fit the footprint by the yaw sweep", "", {}},
+      {"plane_threshold", "RANSAC inlier distance and plane band, metres [preset: 0.01]", "", {}},
+      {"max_iterations", "RANSAC hypotheses at most; adaptive stopping may use fewer [preset: 1000, fast 200]", "", {}},
+      {"eps", "DBSCAN neighbourhood radius, metres [preset: 0.02]", "", {}},
+      {"min_object_points", "smallest object reported, full-resolution points [preset: 50]", "", {}},
+      {"decimation", "segment every N-th pixel of each row and column (1-16); poses use every pixel [preset: 2, fast 4, accurate 1]", "", {}},
+      {"radius_filter", "drop points with fewer than 3 others within 1 cm before clustering (on/off) [preset: off]", "", {}},
+      {"surface_breaks", "split clusters at concave creases (stacked, touching objects) (on/off) [preset: on, fast off]", "", {}},
+      {"occlusion_merge", "join the parts of a surface cut in two by an occluder (on/off) [preset: off]", "", {}},
+      {"threads", "threads for the segment stages (the answer is the same for any count)", "1", {}},
+      {"seed", "RANSAC seed (same seed and input, same answer)", "0", {}},
+  };
+  m.make = [](const ParamValues& values, std::shared_ptr<const model::ModelDatabase>) -> std::unique_ptr<Estimator> {
+    return std::make_unique<LocateEstimator>(locate_params(values));
+  };
+  return m;
+}
+
+LocateParams locate_params(const ParamValues& values) {
+  const auto get = [&](const char* name) -> const std::string* {
+    const auto it = values.find(name);
+    return it == values.end() || it->second.empty() ? nullptr : &it->second;
+  };
+  const auto positive = [&](const char* name, double v) {
+    if (!(v > 0)) throw InvalidArgument(kName + ": " + name + " must be > 0, got " + std::to_string(v));
+    return v;
+  };
+  const auto count = [&](const char* name, long long v, long long lo, long long hi) {
+    if (v < lo || v > hi) {
+      throw InvalidArgument(kName + ": " + name + " must be in [" + std::to_string(lo) + ", " + std::to_string(hi) +
+                            "], got " + std::to_string(v));
+    }
+    return v;
+  };
+  LocateParams p = LocateParams::preset(get("preset") ? *get("preset") : "standard");
+  if (const std::string* v = get("size")) {
+    const std::vector<double> s = parse_numbers_param(kName, "size", *v, 2);
+    p.size_m = Eigen::Vector2f(static_cast<float>(positive("size", s[0])), static_cast<float>(positive("size", s[1])));
+  }
+  if (const std::string* v = get("plane_threshold")) {
+    const double t = positive("plane_threshold", parse_double_param(kName, "plane_threshold", *v));
+    p.segment.plane.distance_threshold_m = t;
+    p.segment.removal.distance_m = t;
+  }
+  if (const std::string* v = get("max_iterations")) {
+    p.segment.plane.max_iterations =
+        static_cast<int>(count("max_iterations", parse_integer_param(kName, "max_iterations", *v), 1, 100000000));
+  }
+  if (const std::string* v = get("eps")) p.segment.dbscan.eps_m = positive("eps", parse_double_param(kName, "eps", *v));
+  if (const std::string* v = get("min_object_points")) {
+    p.min_object_points = static_cast<std::size_t>(
+        count("min_object_points", parse_integer_param(kName, "min_object_points", *v), 1, 1000000000));
+  }
+  if (const std::string* v = get("decimation")) {
+    p.decimation = static_cast<int>(count("decimation", parse_integer_param(kName, "decimation", *v), 1, 16));
+  }
+  if (const std::string* v = get("radius_filter")) p.segment.use_radius_filter = parse_bool_param(kName, "radius_filter", *v);
+  if (const std::string* v = get("surface_breaks")) p.segment.use_surface_breaks = parse_bool_param(kName, "surface_breaks", *v);
+  if (const std::string* v = get("occlusion_merge")) p.segment.use_occlusion_merge = parse_bool_param(kName, "occlusion_merge", *v);
+  if (const std::string* v = get("threads")) {
+    p.threads = static_cast<int>(count("threads", parse_integer_param(kName, "threads", *v), 1, 256));
+  }
+  if (const std::string* v = get("seed")) {
+    p.segment.seed = static_cast<std::uint64_t>(count("seed", parse_integer_param(kName, "seed", *v), 0, 9223372036854775807LL));
+  }
+  p.validate();
+  return p;
+}
+
+EstimateResult to_estimate_result(LocateResult&& r) {
+  EstimateResult out;
+  out.reason = r.reason;
+  out.message = std::move(r.message);
+  if (r.reason != segment::Reason::no_plane_found && r.reason != segment::Reason::too_few_points) {
+    out.plane = SupportPlane{r.plane.normal, r.plane.d, std::move(r.plane_indices)};
+  }
+  double all_points = 0;
+  for (const LocatedObject& o : r.objects) all_points += static_cast<double>(o.point_count);
+  for (LocatedObject& o : r.objects) {
+    Detection d;
+    d.obj_id = 0;
+    d.T_cam_obj = o.T_cam_obj;
+    d.T_world_obj = o.T_world_obj;
+    d.score = static_cast<double>(o.point_count) / all_points;
+    d.extents_m = Eigen::Vector3d(o.length, o.width, o.height);
+    d.point_count = o.point_count;
+    d.pixels = std::move(o.indices);
+    out.detections.push_back(std::move(d));
+  }
+  const LocateTimings& t = r.timings;
+  out.timings.stages = {{"deproject", t.deproject_ms}, {"plane", t.plane_ms}, {"removal", t.removal_ms},
+                        {"cluster", t.cluster_ms},     {"pose", t.pose_ms}};
+  out.timings.total_ms = t.total_ms;
+  return out;
+}
+
+LocateEstimator::LocateEstimator(const LocateParams& params) : locator_(params) {}
+
+const std::string& LocateEstimator::name() const { return kName; }
+
+EstimateResult LocateEstimator::estimate(const Frame& frame) {
+  frame.validate();
+  if (frame.has_depth()) {
+    locator_.locate(frame.depth, frame.camera, frame.T_world_cam, frame.region, located_);
+  } else {
+    locator_.locate(frame.cloud, frame.T_world_cam, frame.region, located_);
+  }
+  return to_estimate_result(std::move(located_));
+}
+
+}  // namespace pose6d::estimate
