@@ -1,11 +1,14 @@
 // The pose6d executable end to end: exit codes, messages, files written.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
 #include <set>
 #include <vector>
 
-#include <cstdio>
-#include <filesystem>
+#include <Eigen/Core>
 
 #include <nlohmann/json.hpp>
 
@@ -23,6 +26,35 @@ bool contains(const std::string& haystack, const std::string& needle) {
   return haystack.find(needle) != std::string::npos;
 }
 const std::string kLmoDepth = "lmo/test/000002/depth/000003.png";
+
+// A box from the demo's files: its centre and the yaw of its length axis on the table (world z up),
+// degrees. Of the box's three axes the one nearest z is its height; the longer of the other two is
+// its length (the ground truth's model axes come in any order; the locator's x is its length).
+struct DemoBox {
+  Eigen::Vector3d centre;
+  double length = 0, width = 0, yaw_deg = 0;
+};
+
+DemoBox demo_box(const nlohmann::json& T_world_obj, const nlohmann::json& size_m) {
+  Eigen::Matrix3d R;
+  Eigen::Vector3d t, size;
+  for (int r = 0; r < 3; ++r) {
+    for (int c = 0; c < 3; ++c) R(r, c) = T_world_obj[static_cast<std::size_t>(r)][static_cast<std::size_t>(c)].get<double>();
+    t[r] = T_world_obj[static_cast<std::size_t>(r)][3].get<double>();
+    size[r] = size_m[static_cast<std::size_t>(r)].get<double>();
+  }
+  int up = 0;
+  for (int a = 1; a < 3; ++a)
+    if (std::abs(R(2, a)) > std::abs(R(2, up))) up = a;
+  const int a = (up + 1) % 3, b = (up + 2) % 3;
+  const int along = size[a] >= size[b] ? a : b;
+  DemoBox box;
+  box.centre = t;
+  box.length = size[along];
+  box.width = size[along == a ? b : a];
+  box.yaw_deg = std::atan2(R(1, along), R(0, along)) * 180.0 / M_PI;
+  return box;
+}
 }  // namespace
 
 TEST(Cli, HelpExplainsEveryCommand) {
@@ -45,40 +77,60 @@ TEST(Cli, DemoLocatesTheSyntheticTabletopBoxesAndDrawsThem) {
   const auto r = run_cli("demo --out " + dir.file("demo"));
   ASSERT_EQ(r.exit_code, 0) << r.output;
   EXPECT_TRUE(contains(r.output, "ground truth")) << r.output;
-  // Three boxes on the table; each located one is matched to a different ground-truth box, with the
-  // errors of issue 4's targets (centre 5 mm, yaw 1 degree as medians; each of these three boxes of
-  // seed 0 is within 2.5 mm and 1.5 degrees).
-  std::vector<double> centre, yaw;
-  std::set<int> matched;
-  std::size_t at = 0;
-  while ((at = r.output.find("-> ground truth #", at)) != std::string::npos) {
-    int gt = 0;
-    double centre_mm = 1e9, yaw_deg = 1e9;
-    ASSERT_EQ(std::sscanf(r.output.c_str() + at, "-> ground truth #%d: centre error %lf mm, yaw error %lf deg", &gt, &centre_mm,
-                          &yaw_deg),
-              3);
-    matched.insert(gt);
-    centre.push_back(centre_mm);
-    yaw.push_back(yaw_deg);
-    ++at;
+  // The errors are computed here, from the files the demo wrote (its ground truth, its frame) and
+  // `pose6d locate --json` on that frame, not read from what the demo prints about itself.
+  const auto located = run_cli("locate --depth " + dir.file("demo/depth.png") + " --camera " + dir.file("demo/camera.json") +
+                               " --world-from-camera " + dir.file("demo/T_world_cam.json") + " --json");
+  ASSERT_EQ(located.exit_code, 0) << located.output;
+  const nlohmann::json truth = nlohmann::json::parse(test::read_text(dir.file("demo/ground_truth.json")));
+  const nlohmann::json found = nlohmann::json::parse(located.output);
+  const nlohmann::json world_cam = nlohmann::json::parse(test::read_text(dir.file("demo/T_world_cam.json")));
+  ASSERT_EQ(truth.size(), 3u);
+  ASSERT_EQ(found["objects"].size(), 3u) << located.output;
+  std::set<std::size_t> matched;
+  std::vector<double> centre_mm, yaw_deg;
+  for (const nlohmann::json& o : found["objects"]) {
+    const DemoBox est = demo_box(o["T_world_obj"], {o["length_m"], o["width_m"], o["height_m"]});
+    std::size_t best = 0;  // the ground-truth box nearest the estimate's centre
+    for (std::size_t g = 1; g < truth.size(); ++g)
+      if ((demo_box(truth[g]["T_world_obj"], truth[g]["size_m"]).centre - est.centre).norm() <
+          (demo_box(truth[best]["T_world_obj"], truth[best]["size_m"]).centre - est.centre).norm())
+        best = g;
+    matched.insert(best);
+    const DemoBox gt = demo_box(truth[best]["T_world_obj"], truth[best]["size_m"]);
+    centre_mm.push_back((est.centre - gt.centre).norm() * 1e3);
+    // The estimate's x axis is its length; a square footprint turns into itself after a quarter turn.
+    const double period = std::abs(gt.length - gt.width) <= 1e-4 ? 90.0 : 180.0;
+    const double d = std::fmod(std::abs(est.yaw_deg - gt.yaw_deg), period);
+    yaw_deg.push_back(std::min(d, period - d));
   }
-  ASSERT_EQ(centre.size(), 3u) << r.output;
-  EXPECT_EQ(matched.size(), 3u) << r.output;
+  EXPECT_EQ(matched.size(), 3u) << located.output;
+  // The plane's normal, rotated into the world, against the table's +z (either sign: the locator
+  // points it at the camera).
+  Eigen::Matrix3d R_world_cam;
+  for (int k = 0; k < 9; ++k) R_world_cam(k / 3, k % 3) = world_cam["R"][static_cast<std::size_t>(k)].get<double>();
+  const Eigen::Vector3d n_cam(found["plane"]["normal"][0].get<double>(), found["plane"]["normal"][1].get<double>(),
+                              found["plane"]["normal"][2].get<double>());
+  const Eigen::Vector3d n_world = R_world_cam * n_cam;  // atan2, not acos: exact for angles near 0
+  const double normal_deg = std::atan2(n_world.head<2>().norm(), std::abs(n_world.z())) * 180.0 / M_PI;
+  // Measured on the demo's seed 0 (standard preset), boxes in the order located (largest first):
+  // centre errors 1.633, 2.392, 1.447 mm, yaw errors 0.254, 0.619, 0.173 deg, plane normal
+  // 0.0112 deg. The frame and the locator are seeded, so these are exact for this code; each guard
+  // is about 10 % above its figure (room for floating-point order, not for a worse locator).
+  const double centre_guard_mm[] = {1.8, 2.65, 1.6}, yaw_guard_deg[] = {0.28, 0.68, 0.19};
   for (std::size_t k = 0; k < 3; ++k) {
-    EXPECT_LT(centre[k], 5.0) << r.output;
-    EXPECT_LT(yaw[k], 2.0) << r.output;
+    std::printf("[ demo     ] box %zu: centre error %.3f mm, yaw error %.3f deg\n", k, centre_mm[k], yaw_deg[k]);
+    EXPECT_LT(centre_mm[k], centre_guard_mm[k]) << located.output;
+    EXPECT_LT(yaw_deg[k], yaw_guard_deg[k]) << located.output;
   }
+  std::printf("[ demo     ] plane normal error %.4f deg\n", normal_deg);
+  EXPECT_LT(normal_deg, 0.0125);
   for (const char* f : {"depth.png", "rgb.png", "camera.json", "T_world_cam.json", "ground_truth.json", "cloud.ply", "overlay.png",
                         "side.png", "top.png", "bop/camera.json", "bop/test/000000/scene_gt.json"})
     EXPECT_TRUE(std::filesystem::is_regular_file(dir.path() / "demo" / f)) << f;
   const ColorImage overlay = io::read_color(dir.file("demo/overlay.png"));
   EXPECT_EQ(overlay.width, 640);
   EXPECT_EQ(overlay.height, 480);
-  // What it wrote is what the other commands read: the locator on the written frame finds the three.
-  const auto located = run_cli("locate --depth " + dir.file("demo/depth.png") + " --camera " + dir.file("demo/camera.json") +
-                               " --json");
-  ASSERT_EQ(located.exit_code, 0) << located.output;
-  EXPECT_EQ(nlohmann::json::parse(located.output)["objects"].size(), 3u);
   // A second run into the same folder replaces its files (and its bop/ dataset).
   EXPECT_EQ(run_cli("demo --out " + dir.file("demo")).exit_code, 0);
 }

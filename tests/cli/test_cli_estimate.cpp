@@ -1,6 +1,7 @@
 // pose6d estimate end to end: synth -> estimate -> eval, the object-id rules, bad inputs.
 #include <gtest/gtest.h>
 
+#include <cstdio>
 #include <filesystem>
 #include <memory>
 #include <nlohmann/json.hpp>
@@ -79,12 +80,20 @@ TEST_F(EstimateCli, SynthEstimateEvalEndToEnd) {
   double mean_time = 0;
   for (const auto& row : rows) mean_time += row.time_s / static_cast<double>(rows.size());
   EXPECT_NEAR(scores["bop19_average_time_per_image"].get<double>(), mean_time, 1e-9);
+  // The figures this seeded dataset measures (synth's default seed; the locator's box frame as the
+  // pose, so the rotation is a quarter turn off the primitive's model frame: docs/formats.md).
+  // Measured: AR 0.06 (VSD 0.18, MSSD 0, MSPD 0), median translation error 35.0 mm, ADD-S AUC
+  // 0.6475. Guards: AR within 0.01 either way (a rise is a change in the scoring or the pose
+  // convention that the docs must report), translation below 40 mm (a metre/millimetre slip would
+  // be ~600 mm off), AUC at least 0.62.
   const double ar = scores["bop19_average_recall"].get<double>();
-  EXPECT_GE(ar, 0.0);
-  EXPECT_LE(ar, 1.0);
-  // Millimetres went in as millimetres: the box centre is found within centimetres, whatever the
-  // model frame's rotation caveat (a metre/millimetre slip would be ~600 mm off).
-  EXPECT_LT(scores["overall"]["median_translation_error_m"].get<double>(), 0.1);
+  std::printf("[ estimate ] AR %.4f (VSD %.4f), median translation error %.2f mm, ADD-S AUC %.4f\n", ar,
+              scores["bop19_average_recall_vsd"].get<double>(),
+              scores["overall"]["median_translation_error_m"].get<double>() * 1e3, scores["overall"]["adds_auc"].get<double>());
+  EXPECT_NEAR(ar, 0.06, 0.01);
+  EXPECT_NEAR(scores["bop19_average_recall_vsd"].get<double>(), 0.18, 0.03);
+  EXPECT_LT(scores["overall"]["median_translation_error_m"].get<double>(), 0.040);
+  EXPECT_GE(scores["overall"]["adds_auc"].get<double>(), 0.62);
 }
 
 TEST_F(EstimateCli, ObjIdScenesAndImagesSelectTheRows) {

@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <vector>
 
 #include "pose6d/core/error.hpp"
@@ -161,11 +162,20 @@ TEST(PlaneLocator, BadParametersAreErrors) {
     EXPECT_NO_THROW(PlaneLocator{preset});
 }
 
-TEST(PlaneLocator, MeetsIssue4TargetsOnNoisyD435Boxes) {
-  // Twenty synthetic D435 frames (noise, holes, flying pixels) of one box of seed 001's sizes on a
-  // table, cameras 0.5-1.5 m away at 30-89 degrees pitch: the medians of issue 4's targets (centre
-  // <= 5 mm, yaw <= 1 degree, plane normal <= 0.5 degree), and the extents measured without a size
-  // within 5 mm. bench/eval_locate_synthetic measures the same on 200 frames per preset.
+namespace {
+
+// Medians over the twenty frames below: centre (m), yaw (deg), plane normal (deg), worst extent (m).
+struct NoisyBoxMedians {
+  double centre_m = 0, yaw_deg = 0, normal_deg = 0, extent_m = 0;
+};
+
+// Twenty synthetic D435 frames (noise, holes, flying pixels) of one box of [PointNetGrasp]'s Table
+// C.1 sizes on a table, cameras 0.5-1.5 m away at 30-89 degrees pitch, located without the size.
+// The errors are against the renderer's exact ground truth: the centre, the yaw modulo the
+// footprint's symmetry (evaluate/box_error.hpp, unit-tested in tests/evaluate/test_box_error.cpp),
+// the table's normal. bench/eval_locate_synthetic measures the same on 200 other frames per preset
+// (docs/benchmarks.md).
+NoisyBoxMedians locate_noisy_d435_boxes(const LocateParams& params) {
   synth::SynthParams sp;
   sp.tabletop.objects = 1;
   sp.tabletop.distance_min_m = 0.5;
@@ -176,7 +186,7 @@ TEST(PlaneLocator, MeetsIssue4TargetsOnNoisyD435Boxes) {
   sp.render.shade = false;
   sp.seed = 11;
   std::vector<double> centre, yaw, normal, extent;
-  PlaneLocator locator;
+  PlaneLocator locator(params);
   LocateResult r;
   for (int f = 0; f < 20; ++f) {
     const auto kind = f % 2 ? synth::PrimitiveKind::cube : synth::PrimitiveKind::cuboid;
@@ -186,15 +196,19 @@ TEST(PlaneLocator, MeetsIssue4TargetsOnNoisyD435Boxes) {
     synth::FrameGenerator generator(models, sp);
     synth::SynthFrame frame;
     generator.make(f, 0, frame, false);
-    ASSERT_EQ(frame.gt.size(), 1u);
+    EXPECT_EQ(frame.gt.size(), 1u);
     locator.locate(frame.depth, sp.camera, frame.T_world_cam, {}, r);
-    ASSERT_TRUE(r.ok()) << "frame " << f << ": " << r.message;
+    EXPECT_TRUE(r.ok()) << "frame " << f << ": " << r.message;
+    if (frame.gt.size() != 1 || !r.ok()) return {1e9, 1e9, 1e9, 1e9};
     const Eigen::Vector3d up = frame.T_world_cam.linear().transpose() * Eigen::Vector3d::UnitZ();
     const RestingFootprint truth = resting_footprint(frame.gt[0].T_cam_obj, models[0].info.size, up);
     const LocatedObject& o = r.objects[0];
     centre.push_back((o.T_cam_obj.translation() - frame.gt[0].T_cam_obj.translation()).norm());
     yaw.push_back(footprint_yaw_error_deg(o.T_cam_obj.linear().col(0), truth, up));
-    normal.push_back(std::acos(std::min(1.0, std::abs(up.dot(r.plane.normal.cast<double>())))) * 180 / M_PI);
+    // The angle from atan2 of the cross and dot products: acos of the dot product of a float normal
+    // reads its rounding (|n| = 1 +- 6e-8) as up to 0.02 degrees, the size of the error measured.
+    const Eigen::Vector3d n = r.plane.normal.cast<double>();
+    normal.push_back(std::atan2(n.cross(up).norm(), std::abs(n.dot(up))) * 180 / M_PI);
     extent.push_back(std::max({std::abs(o.length - truth.length), std::abs(o.width - truth.width),
                                std::abs(o.height - truth.height)}));
   }
@@ -202,10 +216,44 @@ TEST(PlaneLocator, MeetsIssue4TargetsOnNoisyD435Boxes) {
     std::sort(v.begin(), v.end());
     return 0.5 * (v[v.size() / 2 - 1] + v[v.size() / 2]);
   };
-  EXPECT_LT(median(centre), 0.005);
-  EXPECT_LT(median(yaw), 1.0);
-  EXPECT_LT(median(normal), 0.5);
-  EXPECT_LT(median(extent), 0.005);
+  const NoisyBoxMedians m{median(centre), median(yaw), median(normal), median(extent)};
+  std::printf("[ locate   ] 20 noisy D435 boxes: centre %.3f mm, yaw %.3f deg, normal %.4f deg, extent %.3f mm (medians)\n",
+              m.centre_m * 1e3, m.yaw_deg, m.normal_deg, m.extent_m * 1e3);
+  return m;
+}
+
+}  // namespace
+
+// Each preset's medians are guarded at what these twenty frames measure plus a small margin, not at
+// the accuracy targets (centre 5 mm, yaw 1 degree, normal 0.5 degree: all met with room to spare),
+// so that a regression of more than about 10 % fails here. The frames and the RANSAC are seeded:
+// the figures are exact for this code; the ~10 % margins leave room for changes of floating-point
+// order (a rewrite that must give the same results), not for a worse estimator.
+TEST(PlaneLocator, StandardPresetOnNoisyD435BoxesKeepsItsMeasuredAccuracy) {
+  const NoisyBoxMedians m = locate_noisy_d435_boxes(LocateParams::standard());
+  // Measured, medians of the 20 frames: centre 1.818 mm, yaw 0.531 deg, normal 0.0096 deg, extent 2.091 mm.
+  EXPECT_LT(m.centre_m, 0.002);
+  EXPECT_LT(m.yaw_deg, 0.6);
+  EXPECT_LT(m.normal_deg, 0.0106);
+  EXPECT_LT(m.extent_m, 0.0023);
+}
+
+TEST(PlaneLocator, FastPresetOnNoisyD435BoxesKeepsItsMeasuredAccuracy) {
+  const NoisyBoxMedians m = locate_noisy_d435_boxes(LocateParams::fast());
+  // Measured, medians of the 20 frames: centre 2.904 mm, yaw 0.579 deg, normal 0.0155 deg, extent 2.737 mm.
+  EXPECT_LT(m.centre_m, 0.0032);
+  EXPECT_LT(m.yaw_deg, 0.65);
+  EXPECT_LT(m.normal_deg, 0.017);
+  EXPECT_LT(m.extent_m, 0.003);
+}
+
+TEST(PlaneLocator, AccuratePresetOnNoisyD435BoxesKeepsItsMeasuredAccuracy) {
+  const NoisyBoxMedians m = locate_noisy_d435_boxes(LocateParams::accurate());
+  // Measured, medians of the 20 frames: centre 1.413 mm, yaw 0.390 deg, normal 0.0071 deg, extent 2.582 mm.
+  EXPECT_LT(m.centre_m, 0.00155);
+  EXPECT_LT(m.yaw_deg, 0.43);
+  EXPECT_LT(m.normal_deg, 0.0078);
+  EXPECT_LT(m.extent_m, 0.00285);
 }
 
 TEST(PlaneLocator, BitIdenticalWithOneAndTwoThreads) {

@@ -1,8 +1,14 @@
-// The issue's real-scene targets (issue 4, "Real scenes"), on ../shared/data:
+// The segment chain on real scenes (../shared/data), guarded at the figures docs/benchmarks.md
+// reports ("Real scenes"), not at the targets they beat (plane IoU 0.95, 90 % of the objects, milk
+// IoU 0.9), so that a regression fails here long before it reaches a target:
 // - mOSD (six table-top scenes with per-point labels): the plane's points match the table labels
-//   with IoU >= 0.95 in every scene, and >= 90 % of the labelled objects (each object's parts
-//   merged) come out as one cluster with IoU >= 0.8;
-// - PCL's milk scene: the cluster holding the milk carton matches milk.pcd with IoU >= 0.9.
+//   with IoU >= 0.968 in every scene (each scene guarded 0.005 below its own measured IoU), and 29 of
+//   the 31 labelled objects (each object's parts merged) come out as one cluster with IoU >= 0.8
+//   (guarded per scene and in all: counts, no margin);
+// - PCL's milk scene: the cluster holding the milk carton matches milk.pcd with IoU 0.982 (guard 0.975).
+// The chain is deterministic for a seed (Determinism.* tests): the margins leave room for changes
+// of floating-point order, not for a worse segmentation. These read whole scenes: suite names end in
+// Slow, so the sanitizer stage leaves them to the normal build (scripts/sanitize.sh).
 // Label semantics (data README): 0 = NaN, 1-9 = table, 10 k .. 10 k + 9 = parts of object k - 1.
 #include <gtest/gtest.h>
 
@@ -53,11 +59,19 @@ SceneScore score_mosd(const PointCloud& cloud, const PreprocessResult& r) {
 
 }  // namespace
 
-TEST(RealScenes, MosdPlaneAndObjects) {
+TEST(RealScenesSlow, MosdPlaneAndObjects) {
   POSE6D_REQUIRE_DATA();
-  const char* names[] = {"test0", "test16", "test24", "test31", "test43", "test55"};
+  // Measured per scene (this code, standard preset): plane IoU and objects recovered of those labelled.
+  struct Measured {
+    const char* name;
+    double plane_iou;
+    std::size_t recovered, objects;
+  };
+  const Measured scenes[] = {{"test0", 0.9959, 2, 2},  {"test16", 0.9955, 3, 3},  {"test24", 0.9976, 2, 2},
+                             {"test31", 0.9930, 3, 3}, {"test43", 0.9865, 6, 7}, {"test55", 0.9681, 13, 14}};
   std::size_t objects = 0, recovered = 0;
-  for (const char* name : names) {
+  for (const Measured& m : scenes) {
+    const char* name = m.name;
     const PointCloud cloud = io::read_pcd(test::shared_data(std::string("mosd/test/") + name + ".pcd"));
     ASSERT_TRUE(cloud.has_labels());
     const PreprocessResult r = preprocess(cloud);
@@ -67,16 +81,19 @@ TEST(RealScenes, MosdPlaneAndObjects) {
                 cloud.is_organised() ? "organised  " : "unorganised", s.plane_iou, s.recovered, s.objects);
     for (double v : s.object_iou) std::printf(" %.2f", v);
     std::printf(")  %.1f ms\n", s.ms);
-    EXPECT_GE(s.plane_iou, 0.95) << name;
+    EXPECT_GE(s.plane_iou, m.plane_iou - 0.005) << name;  // guard: 0.005 below the measured IoU
+    EXPECT_EQ(s.objects, m.objects) << name;
+    EXPECT_GE(s.recovered, m.recovered) << name;  // a count: no margin
     objects += s.objects;
     recovered += s.recovered;
   }
   const double fraction = static_cast<double>(recovered) / static_cast<double>(objects);
   std::printf("[ mOSD     ] all    %zu of %zu objects recovered (%.1f %%)\n", recovered, objects, 100.0 * fraction);
-  EXPECT_GE(fraction, 0.9);
+  EXPECT_EQ(objects, 31u);
+  EXPECT_GE(recovered, 29u);  // measured: 29 of 31 (94 %)
 }
 
-TEST(RealScenes, MosdUnorganisedSceneIsFoundToo) {
+TEST(RealScenesSlow, MosdUnorganisedSceneIsFoundToo) {
   // test43 is stored without its NaNs (170986 x 1): the plane, the grid DBSCAN and the split on the
   // virtual grid must still find its seven objects (the bowl's two parts count as one object).
   POSE6D_REQUIRE_DATA();
@@ -88,7 +105,7 @@ TEST(RealScenes, MosdUnorganisedSceneIsFoundToo) {
   EXPECT_GE(s.recovered, 6u);
 }
 
-TEST(RealScenes, PclMilkCarton) {
+TEST(RealScenesSlow, PclMilkCarton) {
   POSE6D_REQUIRE_DATA();
   const PointCloud scene = io::read_pcd(test::shared_data("pcl/milk_cartoon_all_small_clorox.pcd"));
   const PointCloud milk = io::read_pcd(test::shared_data("pcl/milk.pcd"));
@@ -123,5 +140,5 @@ TEST(RealScenes, PclMilkCarton) {
   const double v = test::iou(r.objects.clusters[best], truth);
   std::printf("[ PCL milk ] milk carton IoU %.4f (cluster %zu of %zu, %zu points; milk.pcd %zu)  %.1f ms\n", v, best,
               r.objects.size(), r.objects.clusters[best].size(), truth.size(), r.times.total_ms);
-  EXPECT_GE(v, 0.9);
+  EXPECT_GE(v, 0.975);  // measured: 0.982
 }

@@ -1155,7 +1155,9 @@ TEST(RendererLmo, ReproducesTheRealKinectDepthAndBopVisibility) {
   std::cout << "LM-O 2/3: median |rendered - measured| = " << median_mm << " mm over " << residuals.size()
             << " pixels\n";
   RecordProperty("median_depth_error_mm", std::to_string(median_mm));
-  EXPECT_LE(median_mm, 10.0);
+  // Measured 4.79 mm (docs/benchmarks.md); guard 5.0 mm: the render of these fixed poses is
+  // deterministic, so the margin is for floating-point order, and a worse rasteriser fails.
+  EXPECT_LE(median_mm, 5.0);
 
   // Per object, alone on the padded canvas.
   const CameraIntrinsics padded = padded_camera(cam, cam.width, cam.height);
@@ -1183,7 +1185,8 @@ TEST(RendererLmo, ReproducesTheRealKinectDepthAndBopVisibility) {
               << visib_fract << " (BOP " << bop.visib_fract << ")\n";
     RecordProperty("visib_fract_obj_" + std::to_string(gt[k].obj_id), std::to_string(visib_fract));
     if (bop.visib_fract > 0.3) {
-      EXPECT_NEAR(visib_fract, bop.visib_fract, 0.05) << "object " << gt[k].obj_id;
+      // Measured: within 0.0035 of BOP's for every object compared (objects 5 and 8); guard 0.004.
+      EXPECT_NEAR(visib_fract, bop.visib_fract, 0.004) << "object " << gt[k].obj_id;
       ++compared;
     }
   }
