@@ -1,12 +1,18 @@
 #!/usr/bin/env bash
-# Issue 6: the test suite under the sanitizers, as CI (.ci/run) runs it. A finding fails.
+# The test suite under the sanitizers, as CI (.ci/run) runs it. A finding fails.
 #   scripts/sanitize.sh          both stages below
-#   scripts/sanitize.sh asan     AddressSanitizer + UndefinedBehaviorSanitizer: every test (ctest), in build-asan
+#   scripts/sanitize.sh asan     AddressSanitizer + UndefinedBehaviorSanitizer: every test (ctest) but the
+#                                slow data-heavy ones, in build-asan
 #   scripts/sanitize.sh tsan     ThreadSanitizer: the multi-threaded kernels' tests, in build-tsan
 # The threaded kernels are the segment stage's (fit_plane, remove_plane, radius_filter, dbscan,
 # split_surface_breaks, farthest_point_sampling and the preprocess chain and plane locator above
 # them, all with `threads`); test_segment runs each with 2 and 3 threads (test_determinism.cpp among
 # others), so the TSan stage builds and runs that program only.
+# The ASan stage runs every stage's own tests, the parsers' (test_io, the truncated real files
+# included) and the threaded kernels', but not the tests whose suite name ends in "Slow"
+# (`TEST(LmoEvaluationSlow, ...)`): whole real scenes and datasets through the full pipeline, which
+# exercise no code the other tests leave out and would take most of the stage's time under ASan.
+# The normal build (.ci/run's first step) runs them; tests/CMakeLists.txt states the convention.
 # -O1 -g1: a third less compile time than -O2 -g, with file:line in every report. Uses the default
 # compiler (GCC 12 on Debian 12: its libasan, libubsan and libtsan come with build-essential).
 set -euo pipefail
@@ -17,6 +23,7 @@ jobs="${POSE6D_JOBS:-$(nproc)}"
 flags=(-DCMAKE_BUILD_TYPE=RelWithDebInfo "-DCMAKE_CXX_FLAGS_RELWITHDEBINFO=-O1 -g1 -DNDEBUG" -DPOSE6D_BUILD_BENCH=OFF)
 supp="$(pwd)/scripts/sanitize"
 seconds() { date +%s; }
+slow_tests='Slow\.'  # ctest names are Suite.Test: every suite whose name ends in Slow
 
 if [[ "$stage" == all || "$stage" == asan ]]; then
   t0=$(seconds)
@@ -29,7 +36,7 @@ if [[ "$stage" == all || "$stage" == asan ]]; then
   ASAN_OPTIONS="detect_leaks=1:abort_on_error=1:check_initialization_order=1:strict_init_order=1:detect_stack_use_after_return=1" \
   LSAN_OPTIONS="suppressions=$supp/lsan.supp:print_suppressions=0" \
   UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1" \
-    ctest --test-dir build-asan --output-on-failure -j"$jobs"
+    ctest --test-dir build-asan --output-on-failure -j"$jobs" --exclude-regex "$slow_tests"
   t2=$(seconds)
   echo "sanitize: asan+ubsan build $((t1 - t0)) s, tests $((t2 - t1)) s"
 fi

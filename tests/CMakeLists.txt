@@ -5,6 +5,9 @@ include(GoogleTest)
 # tests/support is their shared helper code; tests/fuzz holds the libFuzzer targets, built by
 # tests/fuzz/CMakeLists.txt only with POSE6D_FUZZ=ON and clang.
 # Tests reach the real data through POSE6D_SHARED_DATA and the CLI through POSE6D_CLI.
+# A test suite whose name ends in "Slow" (`TEST(RealScenesSlow, ...)`, ctest name `RealScenesSlow.*`)
+# runs whole real scenes or datasets through a pipeline: the normal build runs it, the sanitizer
+# stage leaves it out (scripts/sanitize.sh, `ctest --exclude-regex 'Slow\.'`).
 file(GLOB test_stages LIST_DIRECTORIES true RELATIVE "${CMAKE_CURRENT_SOURCE_DIR}" "${CMAKE_CURRENT_SOURCE_DIR}/*")
 foreach(stage IN LISTS test_stages)
   if(NOT IS_DIRECTORY "${CMAKE_CURRENT_SOURCE_DIR}/${stage}" OR stage STREQUAL "support" OR stage STREQUAL "fuzz")

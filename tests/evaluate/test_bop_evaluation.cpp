@@ -229,7 +229,9 @@ Evaluation evaluate_lmo(const std::string& results) {
   return evaluate_lmo(results, defaults);
 }
 
-TEST(LmoEvaluation, MegaPoseMatchesTheBopToolkitExactly) {
+// LM-O's whole test set (1445 targets): suites named *Slow run in the normal build only, not in the
+// sanitizer stage (tests/CMakeLists.txt); SmallDataset.* runs the same code there.
+TEST(LmoEvaluationSlow, MegaPoseMatchesTheBopToolkitExactly) {
   POSE6D_REQUIRE_DATA();
   EvaluationParams params;
   params.adds_auc = false;  // not needed here
@@ -251,7 +253,7 @@ TEST(LmoEvaluation, MegaPoseMatchesTheBopToolkitExactly) {
   EXPECT_NEAR(ev.bop19_average_time_per_image, 39.737322992401126, 1e-12);
 }
 
-TEST(LmoEvaluation, GroundTruthAsResultsHasZeroErrorAndFullRecall) {
+TEST(LmoEvaluationSlow, GroundTruthAsResultsHasZeroErrorAndFullRecall) {
   POSE6D_REQUIRE_DATA();
   const Evaluation ev = evaluate_lmo(kGtAsResults);
   ASSERT_EQ(ev.outcomes.size(), 1445u);
@@ -289,7 +291,7 @@ TEST(LmoEvaluation, GroundTruthAsResultsHasZeroErrorAndFullRecall) {
   EXPECT_EQ(visible.bop19_average_recall_mssd, 1.0);
 }
 
-TEST(LmoEvaluation, EveryGroundTruthInstanceAsResults) {
+TEST(LmoEvaluationSlow, EveryGroundTruthInstanceAsResults) {
   POSE6D_REQUIRE_DATA();
   // All 1517 instances, 72 of them of objects that are not targets in their image: not evaluated.
   EvaluationParams params;
@@ -303,7 +305,7 @@ TEST(LmoEvaluation, EveryGroundTruthInstanceAsResults) {
   EXPECT_TRUE(ev.warnings.empty());
 }
 
-TEST(LmoEvaluation, VsdWhereTheDepthImageExists) {
+TEST(LmoEvaluationSlow, VsdWhereTheDepthImageExists) {
   POSE6D_REQUIRE_DATA();
   // Only image 3 has its depth image: restricted to its 8 targets, VSD is computed.
   TempDir dir;

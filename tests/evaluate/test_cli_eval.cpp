@@ -1,5 +1,7 @@
 // pose6d eval end to end: scores.json with the BOP toolkit's key names, report.md, PNG plots, and
-// named errors with line numbers and a non-zero exit for malformed results files.
+// named errors with line numbers and a non-zero exit for malformed results files. CliEvalSlow
+// scores all of LM-O's 1445 targets through the CLI: the sanitizer stage leaves it to the normal
+// build (tests/CMakeLists.txt); the scoring code under it runs there in SmallDataset.*.
 #include <gtest/gtest.h>
 
 #include <filesystem>
@@ -21,7 +23,7 @@ std::string eval_args(const std::string& results, const std::string& out) {
   return "eval --dataset \"" + shared_data("lmo") + "\" --results \"" + results + "\" --out \"" + out + "\"";
 }
 
-TEST(CliEval, GroundTruthWritesScoresReportAndPlots) {
+TEST(CliEvalSlow, GroundTruthWritesScoresReportAndPlots) {
   POSE6D_REQUIRE_DATA();
   TempDir dir;
   const test::CliResult r =
@@ -55,7 +57,7 @@ TEST(CliEval, GroundTruthWritesScoresReportAndPlots) {
   }
 }
 
-TEST(CliEval, MegaPoseScoresKeepEveryDigitInJson) {
+TEST(CliEvalSlow, MegaPoseScoresKeepEveryDigitInJson) {
   POSE6D_REQUIRE_DATA();
   TempDir dir;
   const test::CliResult r = run_cli(
