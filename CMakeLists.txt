@@ -11,7 +11,6 @@ endif()
 
 option(POSE6D_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(POSE6D_BUILD_BENCH "Build the Google Benchmark programs" ON)
-option(POSE6D_WITH_TORCH "Build the learn stage (libtorch); ON when Torch is found" ON)
 option(POSE6D_FUZZ "Build the libFuzzer targets in tests/fuzz (clang only)" OFF)
 set(POSE6D_SHARED_DATA "${CMAKE_SOURCE_DIR}/../shared/data" CACHE PATH
     "The real test data (../shared/data); tests that need it skip when it is absent")
@@ -19,7 +18,7 @@ set(POSE6D_SHARED_DATA "${CMAKE_SOURCE_DIR}/../shared/data" CACHE PATH
 # Warnings are errors, for our code only (third-party headers are included as SYSTEM).
 set(POSE6D_WARNINGS -Wall -Wextra -Wpedantic -Wshadow -Wnon-virtual-dtor -Werror)
 
-# Sanitizers (issue 6, scripts/sanitize.sh): POSE6D_SANITIZE=address,undefined or thread instruments
+# Sanitizers (scripts/sanitize.sh, docs/reliability.md): POSE6D_SANITIZE=address,undefined or thread instruments
 # everything defined below (library, CLI, tests, benchmarks), compile and link. A UB finding aborts
 # (-fno-sanitize-recover) so that it fails the test that hit it, as ASan and TSan findings do.
 set(POSE6D_SANITIZE "" CACHE STRING "Sanitizers: empty (none), address,undefined, address, undefined or thread")
@@ -45,41 +44,59 @@ find_package(nanoflann REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(Threads REQUIRED)
 
-if(POSE6D_WITH_TORCH)
-  find_package(Torch QUIET)
-  if(NOT Torch_FOUND)
-    message(STATUS "pose6d: libtorch not found, the learn stage is not built")
-    set(POSE6D_WITH_TORCH OFF)
-  endif()
+# The library: one target per stage of the data flow, each linked only to the stages before it
+# that it uses (docs/architecture.md, "Build targets"; cmake/pose6d_stage.cmake). A stage that
+# includes a later or undeclared stage fails its include check; with POSE6D_CHECK_STAGE_LINKS, one
+# that calls into one fails its link check. Sanitizer builds skip the link check: clang resolves
+# the sanitizer runtime only in executables, so --no-undefined cannot hold for a shared library.
+if(POSE6D_SANITIZE)
+  set(check_links_default OFF)
+else()
+  set(check_links_default ON)
 endif()
+option(POSE6D_CHECK_STAGE_LINKS "Link every stage as a shared library with --no-undefined against its declared dependencies only" ${check_links_default})
+include(cmake/pose6d_stage.cmake)
 
-# The library: one folder per stage of the data flow (docs/architecture.md).
-set(POSE6D_STAGES core io geometry synth segment estimate refine evaluate)
-set(POSE6D_SOURCES)
-foreach(stage IN LISTS POSE6D_STAGES)
-  file(GLOB stage_sources CONFIGURE_DEPENDS "${CMAKE_SOURCE_DIR}/src/${stage}/*.cpp")
-  list(APPEND POSE6D_SOURCES ${stage_sources})
-endforeach()
+pose6d_add_stage(core PUBLIC Eigen3::Eigen)
+pose6d_add_stage(io DEPENDS core PUBLIC nlohmann_json::nlohmann_json PRIVATE ${OpenCV_LIBS})
+target_include_directories(pose6d_io SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
+pose6d_add_stage(geometry DEPENDS core PRIVATE nanoflann::nanoflann)
+pose6d_add_stage(model DEPENDS core io geometry)  # skipped until src/model has sources
+# synth and evaluate read object models through the model stage once it is there.
+set(model_stages "")
+if(TARGET pose6d_model)
+  set(model_stages geometry model)
+endif()
+pose6d_add_stage(synth DEPENDS core io ${model_stages})
+pose6d_add_stage(segment DEPENDS core PRIVATE Threads::Threads)
+pose6d_add_stage(estimate DEPENDS core geometry segment)
+pose6d_add_stage(refine DEPENDS core)
+# evaluate writes its PNG curves with OpenCV's drawing and codecs (src/evaluate/plot.cpp).
+pose6d_add_stage(evaluate DEPENDS core io synth ${model_stages} PRIVATE ${OpenCV_LIBS})
+target_include_directories(pose6d_evaluate SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
 
-add_library(pose6d ${POSE6D_SOURCES})
-target_include_directories(pose6d PUBLIC
-  $<BUILD_INTERFACE:${CMAKE_SOURCE_DIR}/include> $<INSTALL_INTERFACE:include>)
-target_include_directories(pose6d SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
-target_link_libraries(pose6d
-  PUBLIC Eigen3::Eigen Threads::Threads
-  PRIVATE ${OpenCV_LIBS} nlohmann_json::nlohmann_json nanoflann::nanoflann)
-target_compile_options(pose6d PRIVATE ${POSE6D_WARNINGS})
-set_target_properties(pose6d PROPERTIES POSITION_INDEPENDENT_CODE ON)
+# The umbrella pose6d::pose6d: every stage, for the CLI, the tests and the benchmarks.
+add_library(pose6d INTERFACE)
+add_library(pose6d::pose6d ALIAS pose6d)
+list(TRANSFORM POSE6D_STAGES PREPEND pose6d_ OUTPUT_VARIABLE POSE6D_STAGE_TARGETS)
+target_link_libraries(pose6d INTERFACE ${POSE6D_STAGE_TARGETS})
 
 # The CLI: parses, calls the library, prints.
 file(GLOB CLI_SOURCES CONFIGURE_DEPENDS "${CMAKE_SOURCE_DIR}/apps/pose6d/*.cpp")
 add_executable(pose6d_cli ${CLI_SOURCES})
 set_target_properties(pose6d_cli PROPERTIES OUTPUT_NAME pose6d RUNTIME_OUTPUT_DIRECTORY "${CMAKE_BINARY_DIR}")
-target_link_libraries(pose6d_cli PRIVATE pose6d CLI11::CLI11 nlohmann_json::nlohmann_json)
+target_link_libraries(pose6d_cli PRIVATE pose6d::pose6d CLI11::CLI11 nlohmann_json::nlohmann_json)
 target_compile_options(pose6d_cli PRIVATE ${POSE6D_WARNINGS})
 
-install(TARGETS pose6d pose6d_cli)
-install(DIRECTORY include/pose6d DESTINATION include)
+# Installed: the stage libraries and the umbrella (export set pose6dTargets, namespace pose6d::,
+# so pose6d::core ... pose6d::pose6d as in this build), the headers and the CLI.
+include(GNUInstallDirs)
+install(TARGETS ${POSE6D_STAGE_TARGETS} pose6d EXPORT pose6dTargets
+  ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
+  INCLUDES DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+install(TARGETS pose6d_cli RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+install(DIRECTORY include/pose6d DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+install(EXPORT pose6dTargets NAMESPACE pose6d:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/pose6d)
 
 if(POSE6D_BUILD_TESTS)
   enable_testing()

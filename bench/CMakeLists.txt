@@ -4,7 +4,7 @@ file(GLOB bench_sources CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/bench_*.c
 foreach(source IN LISTS bench_sources)
   get_filename_component(name "${source}" NAME_WE)
   add_executable(${name} "${source}")
-  target_link_libraries(${name} PRIVATE pose6d benchmark::benchmark)
+  target_link_libraries(${name} PRIVATE pose6d::pose6d benchmark::benchmark)
   target_compile_definitions(${name} PRIVATE POSE6D_SOURCE_DIR="${CMAKE_SOURCE_DIR}" POSE6D_SHARED_DATA="${POSE6D_SHARED_DATA}")
   target_compile_options(${name} PRIVATE ${POSE6D_WARNINGS})
   set_target_properties(${name} PROPERTIES RUNTIME_OUTPUT_DIRECTORY "${CMAKE_BINARY_DIR}/bench")
@@ -15,12 +15,12 @@ file(GLOB eval_sources CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/eval_*.cpp
 foreach(source IN LISTS eval_sources)
   get_filename_component(name "${source}" NAME_WE)
   add_executable(${name} "${source}")
-  target_link_libraries(${name} PRIVATE pose6d nlohmann_json::nlohmann_json)
+  target_link_libraries(${name} PRIVATE pose6d::pose6d nlohmann_json::nlohmann_json)
   target_compile_options(${name} PRIVATE ${POSE6D_WARNINGS})
   set_target_properties(${name} PROPERTIES RUNTIME_OUTPUT_DIRECTORY "${CMAKE_BINARY_DIR}/bench")
 endforeach()
 
-# The PCL 1.13 peer of bench/compare_locate.py (issue 4), only where PCL is installed
+# The PCL 1.13 peer of bench/compare_locate.py, only where PCL is installed
 # (scripts/setup.sh --bench installs libpcl-dev): pose6d itself never needs PCL.
 # segmentation pulls in PCL's 2d, whose optional VTK 9.1 breaks generation on Debian 12 (its VTK::mpi
 # names MPI::MPI_C, which nothing defines); pcl_locate draws nothing, so VTK is not looked for.
@@ -31,7 +31,7 @@ if(PCL_FOUND)
   add_executable(pcl_locate pcl_locate.cpp)
   # PCL's headers are third-party: SYSTEM, so that our -Werror flags apply to our code only.
   target_include_directories(pcl_locate SYSTEM PRIVATE ${PCL_INCLUDE_DIRS})
-  target_link_libraries(pcl_locate PRIVATE pose6d ${PCL_LIBRARIES} nlohmann_json::nlohmann_json)
+  target_link_libraries(pcl_locate PRIVATE pose6d::pose6d ${PCL_LIBRARIES} nlohmann_json::nlohmann_json)
   target_compile_options(pcl_locate PRIVATE ${POSE6D_WARNINGS})
   set_target_properties(pcl_locate PROPERTIES RUNTIME_OUTPUT_DIRECTORY "${CMAKE_BINARY_DIR}/bench")
   message(STATUS "pose6d: PCL ${PCL_VERSION} found, building bench/pcl_locate")
@@ -39,9 +39,9 @@ else()
   message(STATUS "pose6d: PCL 1.13 not found, bench/pcl_locate (compare_locate.py's PCL peer) is not built")
 endif()
 
-# The soak test of issue 6 (scripts/soak.sh): a plain program without Google Benchmark, so that it
+# The soak test (scripts/soak.sh, docs/reliability.md): a plain program without Google Benchmark, so that it
 # runs under valgrind or heaptrack with nothing but pose6d's own allocations in the way.
 add_executable(soak_locate soak_locate.cpp)
-target_link_libraries(soak_locate PRIVATE pose6d)
+target_link_libraries(soak_locate PRIVATE pose6d::pose6d)
 target_compile_options(soak_locate PRIVATE ${POSE6D_WARNINGS})
 set_target_properties(soak_locate PROPERTIES RUNTIME_OUTPUT_DIRECTORY "${CMAKE_BINARY_DIR}/bench")

@@ -1,10 +1,11 @@
-# libFuzzer targets for every parser (issue 6). Built only with -DPOSE6D_FUZZ=ON and clang:
+# libFuzzer targets for every parser (docs/reliability.md). Built only with -DPOSE6D_FUZZ=ON and clang:
 #   CC=clang CXX=clang++ cmake -S . -B build-fuzz/fuzz -DPOSE6D_FUZZ=ON
 # tests/fuzz/run_fuzz.sh configures, builds, makes the seed corpora and runs every target.
 #
 # The readers are compiled here a second time, into pose6d_fuzz_io, with coverage instrumentation
-# for libFuzzer and AddressSanitizer + UndefinedBehaviorSanitizer: src/core and src/io are all the
-# parsers need. Third-party code (OpenCV's decoders, the C++ library) is linked uninstrumented.
+# for libFuzzer and AddressSanitizer + UndefinedBehaviorSanitizer: the sources of the core and io
+# stage targets (io depends on core only), taken from those targets so that a file added to either
+# stage is fuzzed too. Third-party code (OpenCV's decoders, the C++ library) is linked uninstrumented.
 if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
   message(WARNING "pose6d: POSE6D_FUZZ needs clang (libFuzzer); the fuzz targets are not built with "
                   "${CMAKE_CXX_COMPILER_ID}. Configure with CC=clang CXX=clang++.")
@@ -13,8 +14,9 @@ endif()
 
 set(POSE6D_FUZZ_SANITIZERS -fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer -g)
 
-file(GLOB fuzz_io_sources CONFIGURE_DEPENDS "${CMAKE_SOURCE_DIR}/src/core/*.cpp" "${CMAKE_SOURCE_DIR}/src/io/*.cpp")
-add_library(pose6d_fuzz_io STATIC ${fuzz_io_sources})
+get_target_property(fuzz_core_sources pose6d_core SOURCES)
+get_target_property(fuzz_io_sources pose6d_io SOURCES)
+add_library(pose6d_fuzz_io STATIC ${fuzz_core_sources} ${fuzz_io_sources})
 target_include_directories(pose6d_fuzz_io PUBLIC "${CMAKE_SOURCE_DIR}/include")
 target_include_directories(pose6d_fuzz_io SYSTEM PUBLIC ${OpenCV_INCLUDE_DIRS})
 target_link_libraries(pose6d_fuzz_io

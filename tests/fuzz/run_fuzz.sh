@@ -33,7 +33,7 @@ fi
 # Configure and build only the fuzz targets (the rest of the project is not needed here).
 if [ ! -f "$OUT/fuzz/build.ninja" ]; then
   CC=clang CXX=clang++ cmake -S "$ROOT" -B "$OUT/fuzz" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo \
-    -DPOSE6D_FUZZ=ON -DPOSE6D_BUILD_TESTS=OFF -DPOSE6D_BUILD_BENCH=OFF -DPOSE6D_WITH_TORCH=OFF \
+    -DPOSE6D_FUZZ=ON -DPOSE6D_BUILD_TESTS=OFF -DPOSE6D_BUILD_BENCH=OFF \
     -DPOSE6D_SHARED_DATA="$DATA" >"$OUT/fuzz-configure.log"
 fi
 ninja -C "$OUT/fuzz" -j "${FUZZ_JOBS:-2}" pose6d_fuzz >"$OUT/fuzz-build.log" || {
