@@ -3,11 +3,13 @@ include(GoogleTest)
 
 # One test program per stage folder (tests/<stage>/*.cpp), each test case registered with CTest.
 # tests/support is their shared helper code; tests/fuzz holds the libFuzzer targets, built by
-# tests/fuzz/CMakeLists.txt only with POSE6D_FUZZ=ON and clang.
+# tests/fuzz/CMakeLists.txt only with POSE6D_FUZZ=ON and clang; tests/stage_rules checks the build's
+# include rule (cmake/check_stage_includes.cmake) on a fixture tree. Every program links the
+# umbrella pose6d::pose6d: the static stage libraries contribute only the objects it uses.
 # Tests reach the real data through POSE6D_SHARED_DATA and the CLI through POSE6D_CLI.
 file(GLOB test_stages LIST_DIRECTORIES true RELATIVE "${CMAKE_CURRENT_SOURCE_DIR}" "${CMAKE_CURRENT_SOURCE_DIR}/*")
 foreach(stage IN LISTS test_stages)
-  if(NOT IS_DIRECTORY "${CMAKE_CURRENT_SOURCE_DIR}/${stage}" OR stage STREQUAL "support" OR stage STREQUAL "fuzz")
+  if(NOT IS_DIRECTORY "${CMAKE_CURRENT_SOURCE_DIR}/${stage}" OR stage MATCHES "^(support|fuzz|stage_rules)$")
     continue()
   endif()
   file(GLOB sources CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/${stage}/*.cpp")
@@ -17,7 +19,7 @@ foreach(stage IN LISTS test_stages)
   set(target test_${stage})
   add_executable(${target} ${sources} "${CMAKE_CURRENT_SOURCE_DIR}/support/test_support.cpp")
   target_include_directories(${target} PRIVATE "${CMAKE_CURRENT_SOURCE_DIR}/support")
-  target_link_libraries(${target} PRIVATE pose6d GTest::gtest GTest::gtest_main nlohmann_json::nlohmann_json)
+  target_link_libraries(${target} PRIVATE pose6d::pose6d GTest::gtest GTest::gtest_main nlohmann_json::nlohmann_json)
   target_compile_options(${target} PRIVATE ${POSE6D_WARNINGS})
   target_compile_definitions(${target} PRIVATE
     POSE6D_SHARED_DATA="${POSE6D_SHARED_DATA}"
@@ -26,3 +28,5 @@ foreach(stage IN LISTS test_stages)
   add_dependencies(${target} pose6d_cli)
   gtest_discover_tests(${target} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
 endforeach()
+
+add_subdirectory(stage_rules)
