@@ -21,7 +21,8 @@
 # without an edit here.
 
 set(POSE6D_STAGES "")  # the stages defined so far, in order
-set(POSE6D_STAGE_CHECK_DIR "${CMAKE_BINARY_DIR}/stage_checks")
+set(POSE6D_STAGE_CHECK_DIR "${CMAKE_BINARY_DIR}/stage_checks")  # the checks' stamps and libraries
+file(MAKE_DIRECTORY "${POSE6D_STAGE_CHECK_DIR}")
 set(POSE6D_STAGE_INCLUDE_CHECK "${CMAKE_CURRENT_LIST_DIR}/check_stage_includes.cmake")
 
 function(pose6d_add_stage stage)
