@@ -47,7 +47,7 @@ void BM_DepthToCloud(benchmark::State& state) {
   const Frame& f = frame();
   pose6d::PointCloud cloud;
   for (auto _ : state) {
-    pose6d::depth_to_cloud(f.depth, f.camera, {}, cloud);
+    pose6d::geometry::depth_to_cloud(f.depth, f.camera, {}, cloud);
     benchmark::DoNotOptimize(cloud.z.data());
   }
   state.counters["pixels"] = static_cast<double>(f.depth.data.size());
@@ -58,7 +58,7 @@ BENCHMARK(BM_DepthToCloud)->Unit(benchmark::kMicrosecond);
 void BM_DepthToCloudFreshAllocation(benchmark::State& state) {
   const Frame& f = frame();
   for (auto _ : state) {
-    pose6d::PointCloud cloud = pose6d::depth_to_cloud(f.depth, f.camera);
+    pose6d::PointCloud cloud = pose6d::geometry::depth_to_cloud(f.depth, f.camera);
     benchmark::DoNotOptimize(cloud.z.data());
   }
   state.counters["pixels"] = static_cast<double>(f.depth.data.size());
@@ -70,7 +70,7 @@ void BM_DepthToPoints(benchmark::State& state) {
   const Frame& f = frame();
   pose6d::PointCloud dense;
   for (auto _ : state) {
-    pose6d::depth_to_points(f.depth, f.camera, {}, dense);
+    pose6d::geometry::depth_to_points(f.depth, f.camera, {}, dense);
     benchmark::DoNotOptimize(dense.z.data());
   }
   state.counters["valid"] = static_cast<double>(dense.size());
@@ -79,10 +79,10 @@ BENCHMARK(BM_DepthToPoints)->Unit(benchmark::kMicrosecond);
 
 void BM_VoxelDownsample1cm(benchmark::State& state) {
   const Frame& f = frame();
-  const pose6d::PointCloud cloud = pose6d::depth_to_cloud(f.depth, f.camera);
+  const pose6d::PointCloud cloud = pose6d::geometry::depth_to_cloud(f.depth, f.camera);
   std::size_t out = 0;
   for (auto _ : state) {
-    const pose6d::PointCloud down = pose6d::voxel_downsample(cloud, 0.01);
+    const pose6d::PointCloud down = pose6d::geometry::voxel_downsample(cloud, 0.01);
     out = down.size();
     benchmark::DoNotOptimize(down.x.data());
   }

@@ -6,7 +6,7 @@
 // - BM_LoadLmoAndResults: reading the dataset (models_eval, ground truth) and the CSV;
 // - BM_AddsSymmetricObjects/point_tree vs /kdtree_nanoflann: the ADD-S of the 216 evaluated estimates
 //   of the symmetric objects (eggbox, glue), with the evaluate stage's k-d tree and with
-//   pose6d::KdTree (nanoflann, float) plus the radius search that makes its answer exact.
+//   pose6d::geometry::KdTree (nanoflann, float) plus the radius search that makes its answer exact.
 #include <benchmark/benchmark.h>
 
 #include "bench_data.hpp"
@@ -24,6 +24,7 @@
 namespace {
 
 using namespace pose6d;
+using namespace pose6d::geometry;
 using namespace pose6d::evaluate;
 
 const std::string kData = pose6d::bench::shared_data("");
@@ -97,7 +98,7 @@ std::vector<AddsCase> symmetric_cases() {
   return cases;
 }
 
-// ADD-S with pose6d::KdTree over the model points (model frame): the float nearest neighbour,
+// ADD-S with pose6d::geometry::KdTree over the model points (model frame): the float nearest neighbour,
 // then a radius search around it for any point that double precision finds closer.
 double adds_with_kdtree(const AddsCase& c, const ObjectModel& model, const KdTree& tree) {
   const Eigen::Matrix3d A_inv = c.T_est.linear().inverse();

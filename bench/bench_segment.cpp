@@ -1,4 +1,4 @@
-// The preprocessing chain (segment stage, issue 4) on 640x480 organised frames, stage by stage:
+// The preprocessing chain (segment stage) on 640x480 organised frames, stage by stage:
 // z-clip, RANSAC plane on a subset, plane removal, radius filter, DBSCAN, surface-break split,
 // occlusion merge, and the whole chain (standard and fast presets), at full and half resolution.
 //
@@ -15,6 +15,7 @@
 #include <string>
 #include <vector>
 
+#include "pose6d/geometry/decimation.hpp"
 #include "pose6d/geometry/depth_projection.hpp"
 #include "pose6d/io/pcd.hpp"
 #include "pose6d/segment/pipeline.hpp"
@@ -24,6 +25,7 @@
 namespace {
 
 using namespace pose6d;
+using namespace pose6d::geometry;
 using namespace pose6d::segment;
 
 struct Frame {

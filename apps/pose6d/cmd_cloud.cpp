@@ -16,6 +16,10 @@
 
 namespace pose6d::cli {
 
+using geometry::DeprojectParams;
+using geometry::depth_to_cloud;
+using geometry::voxel_downsample;
+
 namespace {
 
 struct CloudOptions {

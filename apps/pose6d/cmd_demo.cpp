@@ -4,7 +4,7 @@
 // 001's Table C.1 sizes resting on a table, a RealSense D435 640x480 with its noise model, shaded
 // colour), written as a BOP dataset and as single files the other commands read; its ground truth
 // printed; the plane locator run on it, its estimates printed against the ground truth and drawn
-// (overlay on the colour image, side and top views of the cloud, like seed 000's figures).
+// (overlay on the colour image, side and top views of the cloud, like [PlaneIso]'s figures).
 // --scene box: the analytic box on a floor (noise-free) the first demo used.
 #include <algorithm>
 #include <chrono>
@@ -34,6 +34,10 @@
 #include <fstream>
 
 namespace pose6d::cli {
+
+using geometry::CloudStats;
+using geometry::cloud_stats;
+using geometry::depth_to_cloud;
 
 namespace {
 
@@ -74,7 +78,7 @@ void run_box_demo(const std::string& out_dir) {
   print_pose("T_world_box", centre);
   print_pose("T_world_cam", scene.T_world_cam);
 
-  // The fast path (seed 000): find the floor, cut the box out, fit its footprint; with and without
+  // The fast path ([PlaneIso]): find the floor, cut the box out, fit its footprint; with and without
   // the approximate size the seed's sweep takes.
   for (bool with_size : {false, true}) {
     LocateParams lp;
@@ -152,7 +156,7 @@ void run_tabletop_demo(const std::string& out_dir, std::uint64_t seed) {
   const CameraIntrinsics& camera = sp.camera;
   const Eigen::Vector3d up_cam = frame.T_world_cam.linear().transpose() * Eigen::Vector3d::UnitZ();
   const Eigen::Vector3d cam_in_world = frame.T_world_cam.translation();
-  std::printf("pose6d demo: a synthetic tabletop (seed %llu): %zu boxes of seed 001's Table C.1 sizes on a table,\n"
+  std::printf("pose6d demo: a synthetic tabletop (seed %llu): %zu boxes of [PointNetGrasp]'s Table C.1 sizes on a table,\n"
               "  seen by a RealSense D435 640x480 with its noise model from %.2f m above the table (rendered in %.1f ms)\n",
               static_cast<unsigned long long>(seed), frame.gt.size(), cam_in_world.z(), synth_ms);
   std::printf("ground truth (world frame on the table, z up; each box's frame at its centre):\n");
@@ -173,7 +177,7 @@ void run_tabletop_demo(const std::string& out_dir, std::uint64_t seed) {
                        {"T_world_obj", T}, {"visib_fract", visib}});
   }
 
-  // The fast path (seed 000 + seed 001's preprocessing), without the sizes: the frame five times
+  // The fast path ([PlaneIso] + [PointNetGrasp]'s preprocessing), without the sizes: the frame five times
   // through one locator, as a frame loop would (buffers warm after the first), and the fastest
   // run's timings (a busy machine preempts some runs; the result is the same every time).
   PlaneLocator locator;
@@ -251,7 +255,7 @@ void add_demo_command(CLI::App& app) {
   CLI::App* cmd = app.add_subcommand(
       "demo",
       "Runs pose6d on an embedded synthetic scene (no files needed). Default: three boxes on a table seen by a\n"
-      "RealSense D435 with its noise model; prints the ground truth, locates the boxes (the plane locator, seed 000)\n"
+      "RealSense D435 with its noise model; prints the ground truth, locates the boxes (the plane locator, [PlaneIso])\n"
       "and prints each estimate's error; writes the frame (rgb, depth, camera, T_world_cam, ground truth, cloud),\n"
       "pictures of the estimates (overlay.png, side.png, top.png) and the frame as a BOP dataset (bop/).\n"
       "Example: pose6d demo --out demo --seed 3");

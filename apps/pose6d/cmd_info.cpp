@@ -20,6 +20,11 @@
 
 namespace pose6d::cli {
 
+using geometry::CloudStats;
+using geometry::cloud_stats;
+using geometry::DepthStats;
+using geometry::depth_stats;
+
 namespace {
 
 namespace fs = std::filesystem;

@@ -1,5 +1,5 @@
 // pose6d locate: objects standing on a plane, from one depth frame or cloud (the fast path), or
-// from every depth frame of a folder with the moving-average pose filter (seed 002).
+// from every depth frame of a folder with the moving-average pose filter ([Deep3DPose]).
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -28,6 +28,8 @@ namespace fs = std::filesystem;
 
 namespace pose6d::cli {
 
+using geometry::depth_to_cloud;
+
 std::vector<double> parse_numbers(const std::string& text, std::size_t n, const char* option) {
   std::vector<double> values;
   std::stringstream ss(text);
@@ -55,7 +57,7 @@ void add_locator_options(CLI::App* cmd, LocatorOptions& o) {
                   "accurate (every pixel, more hypotheses, refit on all inliers)")
       ->check(CLI::IsMember({"fast", "standard", "accurate"}))
       ->capture_default_str();
-  cmd->add_option("--size", o.size, "approximate length,width of the object in metres: use seed 000's yaw sweep");
+  cmd->add_option("--size", o.size, "approximate length,width of the object in metres: use [PlaneIso]'s yaw sweep");
   cmd->add_option("--plane-threshold", o.plane_threshold, "RANSAC inlier distance and plane band, metres [preset: 0.01]")
       ->check(CLI::PositiveNumber);
   cmd->add_option("--iterations", o.iterations, "RANSAC hypotheses at most; adaptive stopping may use fewer [preset: 1000, fast 200]")
@@ -154,7 +156,7 @@ nlohmann::json to_json(const LocateResult& r) {
                           {"cluster", t.cluster_ms}, {"pose", t.pose_ms}, {"total", t.total_ms}}}};
 }
 
-// 0 = nothing, 1 = plane, k + 1 = object k in the reported order (issue 4's --labels).
+// 0 = nothing, 1 = plane, k + 1 = object k in the reported order (the --labels image).
 std::vector<std::uint16_t> point_labels(const LocateResult& r, std::size_t points) {
   std::vector<std::uint16_t> labels(points, 0);
   for (std::uint32_t i : r.plane_indices) labels[i] = 1;
@@ -467,11 +469,11 @@ void add_locate_command(CLI::App& app) {
   auto o = std::make_shared<LocateOptions>();
   CLI::App* cmd = app.add_subcommand(
       "locate",
-      "Objects standing on a plane (seed 000's fast path): the support plane by RANSAC, what stands on it by\n"
+      "Objects standing on a plane ([PlaneIso]'s fast path): the support plane by RANSAC, what stands on it by\n"
       "DBSCAN, and per object its box: pose in the camera (and world) frame, length, width, height.\n"
       "Object frame: origin at the box centre, z along the plane normal, x along the length.\n"
       "With a folder as --depth, every depth image in it (sorted by name) is located, the first (largest)\n"
-      "object's pose goes through the moving-average filter (seed 002), and one line per frame and a summary\n"
+      "object's pose goes through the moving-average filter ([Deep3DPose]), and one line per frame and a summary\n"
       "are printed; frames without a plane or object are reported and leave the filter as it was.\n"
       "Example: pose6d locate --depth pose6d_demo/depth.png --camera pose6d_demo/camera.json \\\n"
       "           --world-from-camera pose6d_demo/T_world_cam.json --size 0.2,0.12 --overlay boxes.png --views views\n"
@@ -502,7 +504,7 @@ void add_locate_command(CLI::App& app) {
       ->needs(overlay);
   cmd->add_option("--views", o->views,
                   "write PREFIX_side.png and PREFIX_top.png: the cloud seen from the side and from above the plane\n"
-                  "(plane grey, objects in their colours, the rest dim) with the boxes (seed 000 Figs. 3, 4);\n"
+                  "(plane grey, objects in their colours, the rest dim) with the boxes ([PlaneIso] Figs. 3, 4);\n"
                   "a sequence: a folder, <frame>_side.png and <frame>_top.png");
   add_locator_options(cmd, o->locator);
   cmd->add_option("--filter-window", o->filter_window,

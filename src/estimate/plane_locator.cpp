@@ -7,6 +7,7 @@
 
 #include "pose6d/core/error.hpp"
 #include "pose6d/core/rotation.hpp"
+#include "pose6d/geometry/decimation.hpp"
 #include "pose6d/segment/pipeline.hpp"
 
 namespace pose6d {
@@ -30,7 +31,7 @@ void plane_basis(const Eigen::Vector3f& n, Eigen::Vector3f& e1, Eigen::Vector3f&
 // cloud.
 class DepthFrame {
  public:
-  DepthFrame(const DepthImage& depth, const CameraIntrinsics& camera, const DeprojectParams& range)
+  DepthFrame(const DepthImage& depth, const CameraIntrinsics& camera, const geometry::DeprojectParams& range)
       : depth_(depth), scale_(static_cast<float>(camera.metres_per_unit())) {
     x_per_z_.resize(static_cast<std::size_t>(depth.width));
     y_per_z_.resize(static_cast<std::size_t>(depth.height));
@@ -401,13 +402,13 @@ void PlaneLocator::locate(const DepthImage& depth, const CameraIntrinsics& camer
   check_world_from_camera(T_world_cam);
   reset(result);
   if (params_.decimation == 1) {
-    depth_to_cloud(depth, camera, params_.depth, cloud_);
+    geometry::depth_to_cloud(depth, camera, params_.depth, cloud_);
     result.timings.deproject_ms = ms_since(start);
     check_region(region, cloud_.width, cloud_.height);
     run(cloud_, 1, CloudFrame(cloud_), T_world_cam, region, result);
   } else {
     // The decimated frame is what a camera with the focal lengths and principal point divided by
-    // the step sees of every step-th pixel: deproject exactly that (pipeline.hpp's decimate_organised).
+    // the step sees of every step-th pixel: deproject exactly that (geometry/decimation.hpp).
     camera.validate();
     const int s = params_.decimation;
     CameraIntrinsics coarse_camera = camera;
@@ -416,7 +417,7 @@ void PlaneLocator::locate(const DepthImage& depth, const CameraIntrinsics& camer
     coarse_camera.height = (depth.height + s - 1) / s;
     if ((camera.width > 0 && camera.width != depth.width) || (camera.height > 0 && camera.height != depth.height) ||
         depth.empty() || depth.channels != 1) {
-      depth_to_cloud(depth, camera, params_.depth, cloud_);  // throws its own clear error
+      geometry::depth_to_cloud(depth, camera, params_.depth, cloud_);  // throws its own clear error
     }
     coarse_depth_.width = coarse_camera.width;
     coarse_depth_.height = coarse_camera.height;
@@ -427,7 +428,7 @@ void PlaneLocator::locate(const DepthImage& depth, const CameraIntrinsics& camer
       const std::uint16_t* row = depth.data.data() + static_cast<std::size_t>(v) * depth.width;
       for (int u = 0; u < depth.width; u += s) coarse_depth_.data[k++] = row[u];
     }
-    depth_to_cloud(coarse_depth_, coarse_camera, params_.depth, cloud_);
+    geometry::depth_to_cloud(coarse_depth_, coarse_camera, params_.depth, cloud_);
     result.timings.deproject_ms = ms_since(start);
     check_region(region, static_cast<std::uint32_t>(depth.width), static_cast<std::uint32_t>(depth.height));
     run(cloud_, static_cast<std::uint32_t>(s), DepthFrame(depth, camera, params_.depth), T_world_cam, region, result);
@@ -450,7 +451,7 @@ void PlaneLocator::locate(const PointCloud& cloud, const std::optional<Eigen::Is
     if (params_.decimation == 1) {
       run(cloud, 1, CloudFrame(cloud), T_world_cam, region, result);
     } else {
-      segment::decimate_organised(cloud, params_.decimation, cloud_);
+      geometry::decimate_organised(cloud, params_.decimation, cloud_);
       result.timings.deproject_ms = ms_since(start);
       run(cloud_, static_cast<std::uint32_t>(params_.decimation), CloudFrame(cloud), T_world_cam, region, result);
     }

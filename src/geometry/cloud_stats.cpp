@@ -4,7 +4,7 @@
 #include <array>
 #include <limits>
 
-namespace pose6d {
+namespace pose6d::geometry {
 
 CloudStats cloud_stats(const PointCloud& cloud) {
   CloudStats s;
@@ -48,4 +48,4 @@ DepthStats depth_stats(const DepthImage& depth) {
   return s;
 }
 
-}  // namespace pose6d
+}  // namespace pose6d::geometry

@@ -7,8 +7,9 @@
 #include <vector>
 
 #include "pose6d/core/error.hpp"
+#include "pose6d/geometry/ray_table.hpp"
 
-namespace pose6d {
+namespace pose6d::geometry {
 
 namespace {
 
@@ -39,14 +40,6 @@ RawRange raw_range(const CameraIntrinsics& camera, const DeprojectParams& params
   return {static_cast<std::uint32_t>(std::min(lo, 65536.0)), static_cast<std::uint32_t>(std::max(0.0, std::min(hi, 65535.0)))};
 }
 
-// The pinhole division is the same for every pixel of a column (x) or a row (y): precompute
-// (u - cx) / fx once per column, leaving two multiplications per pixel.
-std::vector<float> x_per_z_of_columns(const CameraIntrinsics& camera, int width) {
-  std::vector<float> x_per_z(static_cast<std::size_t>(width));
-  for (int u = 0; u < width; ++u) x_per_z[static_cast<std::size_t>(u)] = static_cast<float>((u - camera.cx) / camera.fx);
-  return x_per_z;
-}
-
 }  // namespace
 
 PointCloud depth_to_cloud(const DepthImage& depth, const CameraIntrinsics& camera, const DeprojectParams& params) {
@@ -73,13 +66,16 @@ void depth_to_cloud(const DepthImage& depth, const CameraIntrinsics& camera, con
   cloud.width = static_cast<std::uint32_t>(w);
   cloud.height = static_cast<std::uint32_t>(h);
 
-  const std::vector<float> x_per_z = x_per_z_of_columns(camera, w);
+  // The pinhole division is the same for every pixel of a column (x) or a row (y): one table,
+  // two multiplications per pixel.
+  const RayTable rays = make_ray_table(camera, w, h);
+  const std::vector<float>& x_per_z = rays.x_per_z;
   const RawRange range = raw_range(camera, params);
   const float scale = static_cast<float>(camera.metres_per_unit());
   const float nan = std::numeric_limits<float>::quiet_NaN();
 
   for (int v = 0; v < h; ++v) {
-    const float y_per_z = static_cast<float>((v - camera.cy) / camera.fy);
+    const float y_per_z = rays.y_per_z[static_cast<std::size_t>(v)];
     const std::size_t row = static_cast<std::size_t>(v) * w;
     const std::uint16_t* d = depth.data.data() + row;
     float* xs = cloud.x.data() + row;
@@ -114,7 +110,8 @@ void depth_to_points(const DepthImage& depth, const CameraIntrinsics& camera, co
   out.z.resize(n);
   if (pixel_of_point != nullptr) pixel_of_point->resize(n);
 
-  const std::vector<float> x_per_z = x_per_z_of_columns(camera, w);
+  const RayTable rays = make_ray_table(camera, w, h);
+  const std::vector<float>& x_per_z = rays.x_per_z;
   const RawRange range = raw_range(camera, params);
   const float scale = static_cast<float>(camera.metres_per_unit());
   float* xs = out.x.data();
@@ -123,7 +120,7 @@ void depth_to_points(const DepthImage& depth, const CameraIntrinsics& camera, co
   std::uint32_t* pix = pixel_of_point != nullptr ? pixel_of_point->data() : nullptr;
   std::size_t k = 0;
   for (int v = 0; v < h; ++v) {
-    const float y_per_z = static_cast<float>((v - camera.cy) / camera.fy);
+    const float y_per_z = rays.y_per_z[static_cast<std::size_t>(v)];
     const std::uint16_t* d = depth.data.data() + static_cast<std::size_t>(v) * w;
     for (int u = 0; u < w; ++u) {
       const std::uint32_t raw = d[u];
@@ -178,4 +175,4 @@ DepthImage cloud_to_depth(const PointCloud& cloud, const CameraIntrinsics& camer
   return depth;
 }
 
-}  // namespace pose6d
+}  // namespace pose6d::geometry

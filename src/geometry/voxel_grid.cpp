@@ -8,7 +8,7 @@
 
 #include "pose6d/core/error.hpp"
 
-namespace pose6d {
+namespace pose6d::geometry {
 
 namespace {
 
@@ -94,4 +94,4 @@ PointCloud voxel_downsample(const PointCloud& cloud, double voxel_size_m) {
   return out;
 }
 
-}  // namespace pose6d
+}  // namespace pose6d::geometry

@@ -186,45 +186,4 @@ PreprocessResult preprocess(const PointCloud& cloud, const PreprocessParams& par
   return out;
 }
 
-void decimate_organised(const PointCloud& cloud, int step, PointCloud& out) {
-  detail::require(step >= 1, "decimate_organised: step must be >= 1, got " + std::to_string(step));
-  detail::check_cloud(cloud, "decimate_organised: cloud");
-  detail::require(cloud.height > 1 && static_cast<std::size_t>(cloud.width) * cloud.height == cloud.size(),
-                  "decimate_organised: the cloud must be organised (width x height = size, height > 1)");
-  const auto s = static_cast<std::uint32_t>(step);
-  const std::uint32_t w = (cloud.width + s - 1) / s, h = (cloud.height + s - 1) / s;
-  const std::size_t n = static_cast<std::size_t>(w) * h;
-  out.x.resize(n);
-  out.y.resize(n);
-  out.z.resize(n);
-  const bool colour = cloud.has_color(), labels = cloud.has_labels();
-  if (colour) {
-    out.rgba.resize(n);
-  } else {
-    out.rgba.clear();
-  }
-  if (labels) {
-    out.label.resize(n);
-  } else {
-    out.label.clear();
-  }
-  out.nx.clear();
-  out.ny.clear();
-  out.nz.clear();
-  std::size_t k = 0;
-  for (std::uint32_t v = 0; v < cloud.height; v += s) {
-    const std::size_t row = static_cast<std::size_t>(v) * cloud.width;
-    for (std::uint32_t u = 0; u < cloud.width; u += s, ++k) {
-      const std::size_t i = row + u;
-      out.x[k] = cloud.x[i];
-      out.y[k] = cloud.y[i];
-      out.z[k] = cloud.z[i];
-      if (colour) out.rgba[k] = cloud.rgba[i];
-      if (labels) out.label[k] = cloud.label[i];
-    }
-  }
-  out.width = w;
-  out.height = h;
-}
-
 }  // namespace pose6d::segment

@@ -9,6 +9,7 @@
 
 #include "pose6d/core/error.hpp"
 #include "pose6d/core/rotation.hpp"
+#include "pose6d/geometry/ray_table.hpp"
 #include "pose6d/io/bop.hpp"
 
 #if defined(__SSE2__)
@@ -349,7 +350,8 @@ struct Renderer::Scratch {
   // the shading itself.
   struct Rays {
     CameraIntrinsics camera;
-    std::vector<float> x, y, inverse_length;
+    geometry::RayTable table;  // x[u] = table.x_per_z[u], y[v] = table.y_per_z[v]
+    std::vector<float> inverse_length;
 
     void update(const CameraIntrinsics& c) {
       if (!inverse_length.empty() && c.fx == camera.fx && c.fy == camera.fy && c.cx == camera.cx && c.cy == camera.cy &&
@@ -357,14 +359,11 @@ struct Renderer::Scratch {
         return;
       }
       camera = c;
-      x.resize(static_cast<std::size_t>(c.width));
-      y.resize(static_cast<std::size_t>(c.height));
+      geometry::fill_ray_table(c, c.width, c.height, table);
       inverse_length.resize(static_cast<std::size_t>(c.width) * c.height);
-      for (int u = 0; u < c.width; ++u) x[static_cast<std::size_t>(u)] = static_cast<float>((u - c.cx) / c.fx);
-      for (int v = 0; v < c.height; ++v) y[static_cast<std::size_t>(v)] = static_cast<float>((v - c.cy) / c.fy);
       std::size_t i = 0;
-      for (const float ry : y) {
-        for (const float rx : x) inverse_length[i++] = 1.0f / std::sqrt(rx * rx + ry * ry + 1.0f);
+      for (const float ry : table.y_per_z) {
+        for (const float rx : table.x_per_z) inverse_length[i++] = 1.0f / std::sqrt(rx * rx + ry * ry + 1.0f);
       }
     }
   } rays;
@@ -571,13 +570,13 @@ struct Renderer::Scratch {
     }
     const float ambient_f = static_cast<float>(ambient);
     const float diffuse = static_cast<float>(1.0 - ambient);
-    const float* ray_x = rays.x.data();
+    const float* ray_x = rays.table.x_per_z.data();
 
     prefetch_rows(frame.instance, -1);
     for (int v = 0; v < h; ++v) {
       prefetch_rows(frame.instance, v);
       const std::size_t row = static_cast<std::size_t>(v) * w;
-      const float ry = rays.y[static_cast<std::size_t>(v)];
+      const float ry = rays.table.y_per_z[static_cast<std::size_t>(v)];
       const std::uint16_t* ids = frame.instance.data.data() + row;
       const std::uint32_t* faces = face_ids.data() + row;
       const float* inverse_length = rays.inverse_length.data() + row;
@@ -672,7 +671,7 @@ struct Renderer::Scratch {
       const std::uint16_t* ids = frame.instance.data.data() + row;
       const std::uint32_t* faces = face_ids.data() + row;
       float* out = frame.normal.data.data() + 3 * row;
-      const double ry = rays.y[static_cast<std::size_t>(v)];
+      const double ry = rays.table.y_per_z[static_cast<std::size_t>(v)];
       for (int u = 0; u < w; ++u, out += 3) {
         const std::uint16_t id = ids[u];
         if (id == kPlaneInstanceId || id == 0) {
@@ -687,7 +686,7 @@ struct Renderer::Scratch {
         const Eigen::Vector3d& p0 = o.vertices[face[0]];
         const Eigen::Vector3d n = (o.vertices[face[1]] - p0).cross(o.vertices[face[2]] - p0);
         const double length = n.norm();
-        const double n_dot_r = n.x() * rays.x[static_cast<std::size_t>(u)] + n.y() * ry + n.z();
+        const double n_dot_r = n.x() * rays.table.x_per_z[static_cast<std::size_t>(u)] + n.y() * ry + n.z();
         // Unit length, towards the camera; a degenerate face has none.
         const double scale = length > 0.0 ? (n_dot_r > 0.0 ? -1.0 : 1.0) / length : 0.0;
         for (int ch = 0; ch < 3; ++ch) out[ch] = static_cast<float>(n[ch] * scale);

@@ -10,6 +10,7 @@
 #include <Eigen/Core>
 
 #include "pose6d/core/error.hpp"
+#include "pose6d/geometry/ray_table.hpp"
 #include "random.hpp"
 
 namespace pose6d::synth {
@@ -113,7 +114,7 @@ struct SensorSimulator::Scratch {
   std::vector<std::uint8_t> flags;  // kOccluded, kEdge, kSteep, kNearEdge
   std::vector<float> other_z;       // edge pixels: the depth across the largest jump (0 = nothing there)
   std::vector<std::uint8_t> graze;  // steep pixels: hole probability from the incidence angle, in 1/255
-  std::vector<float> xs, ys;        // (u - cx) / fx, (v - cy) / fy
+  geometry::RayTable rays;          // (u - cx) / fx per column, (v - cy) / fy per row
   std::vector<std::uint16_t> lut;   // raw depth of each disparity level
   Eigen::ArrayXf row_score;         // pass 1b: > 0 where a pixel may be an edge or steep
   Jitter jitter{0.0};
@@ -227,10 +228,7 @@ void SensorSimulator::simulate(const Image<float>& depth_m, const CameraIntrinsi
   // equal to the pixel (no edge at the border).
   if (d435) s.graze.resize(N);
   s.other_z.resize(N);
-  s.xs.resize(stride);
-  s.ys.resize(static_cast<std::size_t>(H));
-  for (int u = 0; u < W; ++u) s.xs[static_cast<std::size_t>(u)] = static_cast<float>((u - camera.cx) / camera.fx);
-  for (int v = 0; v < H; ++v) s.ys[static_cast<std::size_t>(v)] = static_cast<float>((v - camera.cy) / camera.fy);
+  geometry::fill_ray_table(camera, W, H, s.rays);
   {
     const float rel = static_cast<float>(d435 ? dp.edge_jump_rel : kp.edge_jump_rel);
     const float cos2_start = d435 ? static_cast<float>(std::cos(dp.grazing_start_rad) * std::cos(dp.grazing_start_rad)) : 0.0f;
@@ -238,10 +236,10 @@ void SensorSimulator::simulate(const Image<float>& depth_m, const CameraIntrinsi
     const float half_fx = static_cast<float>(0.5 * camera.fx);
     const float half_fy = static_cast<float>(0.5 * camera.fy);
     s.row_score.resize(W);
-    const float* xs = s.xs.data();
+    const float* xs = s.rays.x_per_z.data();
     float* score = s.row_score.data();
     for (int v = 0; v < H; ++v) {
-      const float y = s.ys[static_cast<std::size_t>(v)];
+      const float y = s.rays.y_per_z[static_cast<std::size_t>(v)];
       const float* zc_row = z + static_cast<std::size_t>(v) * stride;
       const float* zu_row = v > 0 ? zc_row - stride : zc_row;
       const float* zd_row = v + 1 < H ? zc_row + stride : zc_row;
@@ -308,7 +306,7 @@ void SensorSimulator::simulate(const Image<float>& depth_m, const CameraIntrinsi
           continue;
         }
         if (!d435) continue;
-        const double x = s.xs[static_cast<std::size_t>(u)];
+        const double x = s.rays.x_per_z[static_cast<std::size_t>(u)];
         const double p = (static_cast<double>(zr) - zl) * half_fx;
         const double q = (static_cast<double>(zd_row[u]) - zu_row[u]) * half_fy;
         const double t = zp + x * p + y * q;

@@ -21,6 +21,7 @@
 #include "test_support.hpp"
 
 using namespace pose6d;
+using namespace pose6d::geometry;
 using pose6d::test::expect_contains;
 using pose6d::test::run_cli;
 using pose6d::test::TempDir;

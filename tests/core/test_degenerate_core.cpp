@@ -1,4 +1,4 @@
-// Degenerate values of the core types, fed to every stage that consumes them (issue 6): a camera
+// Degenerate values of the core types, fed to every stage that consumes them: a camera
 // with zero focal length, a pose whose R is not orthonormal, a model with zero faces, point sets
 // that are identical, collinear or not finite in the geometry stage. Each gets an InvalidArgument
 // naming the input, or a documented result; docs/reliability.md lists the messages.
@@ -27,6 +27,7 @@
 #include "test_support.hpp"
 
 using namespace pose6d;
+using namespace pose6d::geometry;
 using pose6d::test::expect_error;
 
 namespace {

@@ -1,4 +1,4 @@
-// Degenerate inputs to the plane locator (issue 6): an empty frame, fewer points than RANSAC needs,
+// Degenerate inputs to the plane locator: an empty frame, fewer points than RANSAC needs,
 // identical or collinear points, NaN and infinite coordinates, a camera with zero focal length, a
 // pose T_world_cam that is not a rigid transform. Each gets a Reason with a message (a result the
 // caller tests for) or an InvalidArgument naming the input; never a crash, a hang or a silently
@@ -16,6 +16,7 @@
 #include "test_support.hpp"
 
 using namespace pose6d;
+using namespace pose6d::geometry;
 using pose6d::test::cloud_of;
 using pose6d::test::expect_contains;
 using pose6d::test::expect_error;

@@ -7,6 +7,7 @@
 #include "pose6d/core/error.hpp"
 
 using namespace pose6d;
+using namespace pose6d::geometry;
 
 namespace {
 

@@ -16,6 +16,7 @@
 #include "test_support.hpp"
 
 using namespace pose6d;
+using namespace pose6d::geometry;
 using pose6d::test::shared_data;
 
 namespace {

@@ -8,6 +8,7 @@
 #include "pose6d/core/error.hpp"
 
 using namespace pose6d;
+using namespace pose6d::geometry;
 
 TEST(VoxelGrid, CentroidPerOccupiedVoxel) {
   PointCloud c;

@@ -10,6 +10,7 @@
 #include "scenes.hpp"
 
 using namespace pose6d;
+using namespace pose6d::geometry;
 using namespace pose6d::segment;
 
 namespace {

@@ -1,5 +1,5 @@
-// Farthest point sampling and the unit-sphere normalisation of seed 001 eq. 3.8; the virtual grid
-// of unorganised clouds; organised decimation.
+// Farthest point sampling and the unit-sphere normalisation of [PointNetGrasp] eq. 3.8; the virtual grid
+// of unorganised clouds. (Organised decimation moved to geometry: tests/geometry/test_decimation.cpp.)
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -16,6 +16,7 @@
 #include "scenes.hpp"
 
 using namespace pose6d;
+using namespace pose6d::geometry;
 using namespace pose6d::segment;
 
 namespace {
@@ -210,37 +211,4 @@ TEST(Neighbourhood, ProjectionRecoversTheSensorGrid) {
   ProjectionParams bad;
   bad.pixel_density = 0;
   EXPECT_THROW(organise_by_projection(flat, iota(3), bad, proj), InvalidArgument);
-}
-
-TEST(Decimate, EveryStepthPixel) {
-  const synth::BoxScene scene = synth::make_box_scene();
-  const PointCloud cloud = depth_to_cloud(scene.depth, CameraIntrinsics::realsense_d435());
-  PointCloud half;
-  decimate_organised(cloud, 2, half);
-  EXPECT_EQ(half.width, 320u);
-  EXPECT_EQ(half.height, 240u);
-  ASSERT_EQ(half.size(), 320u * 240u);
-  for (std::uint32_t v = 0; v < 240; v += 37)
-    for (std::uint32_t u = 0; u < 320; u += 41) {
-      const std::size_t i = static_cast<std::size_t>(2 * v) * 640 + 2 * u, k = static_cast<std::size_t>(v) * 320 + u;
-      if (std::isnan(cloud.z[i])) {
-        EXPECT_TRUE(std::isnan(half.z[k]));
-      } else {
-        EXPECT_EQ(half.z[k], cloud.z[i]);
-        EXPECT_EQ(half.x[k], cloud.x[i]);
-      }
-    }
-  // The decimated cloud is what a camera with f / 2 sees.
-  EXPECT_NEAR(estimate_focal_px(half), 617.3 / 2, 0.05);
-  PointCloud odd;
-  decimate_organised(cloud, 3, odd);
-  EXPECT_EQ(odd.width, 214u);
-  EXPECT_EQ(odd.height, 160u);
-  EXPECT_THROW(decimate_organised(cloud, 0, odd), InvalidArgument);
-  PointCloud flat;
-  flat.x = {0};
-  flat.y = {0};
-  flat.z = {1};
-  flat.width = 1;
-  EXPECT_THROW(decimate_organised(flat, 2, odd), InvalidArgument);
 }

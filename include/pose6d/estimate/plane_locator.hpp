@@ -38,7 +38,7 @@ struct LocateParams {
   // row and column (1 = every pixel); each cluster's pose uses all of its full-resolution pixels.
   // Unorganised clouds are never decimated.
   int decimation = 2;
-  DeprojectParams depth;                 // z-range clip at deprojection (seed 001's z-clip), metres
+  geometry::DeprojectParams depth;                 // z-range clip at deprojection (seed 001's z-clip), metres
   // RANSAC (seed 000 Algorithm 1): 1 cm, <= 1000 iterations, 2000-point subset, adaptive stop;
   // the least-squares refit on 20,000 of the inliers (its normal is then good to ~0.01 degree).
   segment::PlaneFitParams plane = [] {

@@ -6,7 +6,7 @@
 #include "pose6d/core/image.hpp"
 #include "pose6d/core/point_cloud.hpp"
 
-namespace pose6d {
+namespace pose6d::geometry {
 
 struct CloudStats {
   std::size_t points = 0;
@@ -26,4 +26,4 @@ struct DepthStats {
 };
 DepthStats depth_stats(const DepthImage& depth);
 
-}  // namespace pose6d
+}  // namespace pose6d::geometry

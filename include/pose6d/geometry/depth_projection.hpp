@@ -11,7 +11,7 @@
 #include "pose6d/core/image.hpp"
 #include "pose6d/core/point_cloud.hpp"
 
-namespace pose6d {
+namespace pose6d::geometry {
 
 struct DeprojectParams {
   double min_depth_m = 0.0;                                       // closer measurements become invalid
@@ -54,4 +54,4 @@ inline Eigen::Vector2d project(const CameraIntrinsics& c, const Eigen::Vector3d&
 // of depth_to_cloud gives the original image back exactly.
 DepthImage cloud_to_depth(const PointCloud& cloud, const CameraIntrinsics& camera);
 
-}  // namespace pose6d
+}  // namespace pose6d::geometry

@@ -1,5 +1,5 @@
 #pragma once
-// The preprocessing chain of one frame (seed 000 Algorithm 3 lines 1-6, seed 001 section 3.3):
+// The preprocessing chain of one frame ([PlaneIso] Alg. 3 lines 1-6, [PointNetGrasp] section 3.3):
 // z-clip -> RANSAC plane -> plane removal -> radius outlier filter -> DBSCAN -> split at surface
 // breaks -> join occluded parts, with per-stage timings. A locator calls it once per frame and keeps
 // the PreprocessResult between frames so that every buffer is reused.
@@ -69,12 +69,5 @@ struct PreprocessResult {
 // stage's own checks, naming the stage and the parameter).
 void preprocess(const PointCloud& cloud, const PreprocessParams& params, PreprocessResult& out);
 PreprocessResult preprocess(const PointCloud& cloud, const PreprocessParams& params = {});
-
-// Every step-th pixel of an organised cloud in both directions, still organised
-// (ceil(width / step) x ceil(height / step)), into `out` (its buffers reused). Points carry x, y, z
-// and, when present, rgba and label. For a depth frame this is the same as deprojecting the frame
-// with the focal lengths and principal point divided by step, and cuts every later stage's work by
-// step^2. Throws InvalidArgument when step < 1 or the cloud is not organised.
-void decimate_organised(const PointCloud& cloud, int step, PointCloud& out);
 
 }  // namespace pose6d::segment
