@@ -1,5 +1,5 @@
 // pose6d locate: objects standing on a plane, from one depth frame or cloud (the fast path), or
-// from every depth frame of a folder with the moving-average pose filter (seed 002).
+// from every depth frame of a folder with the moving-average pose filter ([Deep3DPose]).
 #include <algorithm>
 #include <cctype>
 #include <cmath>
@@ -33,6 +33,8 @@
 namespace fs = std::filesystem;
 
 namespace pose6d::cli {
+
+using geometry::depth_to_cloud;
 
 std::vector<double> parse_numbers(const std::string& text, std::size_t n, const char* option) {
   std::vector<double> values;
@@ -228,7 +230,7 @@ void write_labels(const std::string& path, const estimate::Frame& f, const estim
   io::write_pcd(path, labelled, io::PcdEncoding::binary);
 }
 
-void write_outputs(const FrameOutputs& out, const estimate::Frame& f, const DeprojectParams& range,
+void write_outputs(const FrameOutputs& out, const estimate::Frame& f, const geometry::DeprojectParams& range,
                    const estimate::EstimateResult& r) {
   if (!out.labels.empty()) write_labels(out.labels, f, r);
   if (!out.overlay.empty()) write_overlay(out.overlay, f, r);
@@ -407,11 +409,11 @@ void add_locate_command(CLI::App& app) {
   auto o = std::make_shared<LocateOptions>();
   CLI::App* cmd = app.add_subcommand(
       "locate",
-      "Objects standing on a plane (the fast path): the support plane by RANSAC, what stands on it by\n"
+      "Objects standing on a plane ([PlaneIso]'s fast path): the support plane by RANSAC, what stands on it by\n"
       "DBSCAN, and per object its box: pose in the camera (and world) frame, length, width, height.\n"
       "Object frame: origin at the box centre, z along the plane normal, x along the length.\n"
       "With a folder as --depth, every depth image in it (sorted by name) is located, the first (largest)\n"
-      "object's pose goes through the moving-average filter, and one line per frame and a summary\n"
+      "object's pose goes through the moving-average filter ([Deep3DPose]), and one line per frame and a summary\n"
       "are printed; frames without a plane or object are reported and leave the filter as it was.\n"
       "The same method is 'pose6d estimate --method locate' over a BOP dataset; the options below are\n"
       "its parameters (the Python module takes them by the same names, with underscores).\n"

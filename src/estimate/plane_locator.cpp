@@ -7,6 +7,7 @@
 
 #include "pose6d/core/error.hpp"
 #include "pose6d/core/rotation.hpp"
+#include "pose6d/geometry/decimation.hpp"
 #include "pose6d/segment/pipeline.hpp"
 
 namespace pose6d::estimate {
@@ -30,7 +31,7 @@ void plane_basis(const Eigen::Vector3f& n, Eigen::Vector3f& e1, Eigen::Vector3f&
 // cloud.
 class DepthFrame {
  public:
-  DepthFrame(const DepthImage& depth, const CameraIntrinsics& camera, const DeprojectParams& range)
+  DepthFrame(const DepthImage& depth, const CameraIntrinsics& camera, const geometry::DeprojectParams& range)
       : depth_(depth), scale_(static_cast<float>(camera.metres_per_unit())) {
     x_per_z_.resize(static_cast<std::size_t>(depth.width));
     y_per_z_.resize(static_cast<std::size_t>(depth.height));
@@ -433,14 +434,14 @@ void PlaneLocator::locate(const DepthImage& depth, const CameraIntrinsics& camer
   check_world_from_camera(T_world_cam);
   reset(result);
   if (params_.decimation == 1) {
-    depth_to_cloud(depth, camera, params_.depth, cloud_);
+    geometry::depth_to_cloud(depth, camera, params_.depth, cloud_);
     result.timings.deproject_ms = ms_since(start);
     region.validate(static_cast<int>(cloud_.width), static_cast<int>(cloud_.height));
     const CloudFrame full(cloud_);
     run(cloud_, 1, &full, T_world_cam, region, result);
   } else {
     // The decimated frame is what a camera with the focal lengths and principal point divided by
-    // the step sees of every step-th pixel: deproject exactly that (pipeline.hpp's decimate_organised).
+    // the step sees of every step-th pixel: deproject exactly that (geometry/decimation.hpp).
     camera.validate();
     const int s = params_.decimation;
     CameraIntrinsics coarse_camera = camera;
@@ -449,7 +450,7 @@ void PlaneLocator::locate(const DepthImage& depth, const CameraIntrinsics& camer
     coarse_camera.height = (depth.height + s - 1) / s;
     if ((camera.width > 0 && camera.width != depth.width) || (camera.height > 0 && camera.height != depth.height) ||
         depth.empty() || depth.channels != 1) {
-      depth_to_cloud(depth, camera, params_.depth, cloud_);  // throws its own clear error
+      geometry::depth_to_cloud(depth, camera, params_.depth, cloud_);  // throws its own clear error
     }
     coarse_depth_.width = coarse_camera.width;
     coarse_depth_.height = coarse_camera.height;
@@ -460,7 +461,7 @@ void PlaneLocator::locate(const DepthImage& depth, const CameraIntrinsics& camer
       const std::uint16_t* row = depth.data.data() + static_cast<std::size_t>(v) * depth.width;
       for (int u = 0; u < depth.width; u += s) coarse_depth_.data[k++] = row[u];
     }
-    depth_to_cloud(coarse_depth_, coarse_camera, params_.depth, cloud_);
+    geometry::depth_to_cloud(coarse_depth_, coarse_camera, params_.depth, cloud_);
     result.timings.deproject_ms = ms_since(start);
     region.validate(depth.width, depth.height);
     const DepthFrame full(depth, camera, params_.depth);
@@ -485,7 +486,7 @@ void PlaneLocator::locate(const PointCloud& cloud, const std::optional<Eigen::Is
     if (params_.decimation == 1) {
       run(cloud, 1, &full, T_world_cam, region, result);
     } else {
-      segment::decimate_organised(cloud, params_.decimation, cloud_);
+      geometry::decimate_organised(cloud, params_.decimation, cloud_);
       result.timings.deproject_ms = ms_since(start);
       run(cloud_, static_cast<std::uint32_t>(params_.decimation), &full, T_world_cam, region, result);
     }

@@ -22,6 +22,7 @@
 
 using namespace pose6d;
 using namespace pose6d::refine;
+using namespace pose6d::geometry;
 using pose6d::test::expect_contains;
 using pose6d::test::run_cli;
 using pose6d::test::TempDir;

@@ -1,4 +1,4 @@
-// Degenerate inputs to the plane locator (issue 6): an empty frame, fewer points than RANSAC needs,
+// Degenerate inputs to the plane locator: an empty frame, fewer points than RANSAC needs,
 // identical or collinear points, NaN and infinite coordinates, a camera with zero focal length, a
 // pose T_world_cam that is not a rigid transform. Each gets a Reason with a message (a result the
 // caller tests for) or an InvalidArgument naming the input; never a crash, a hang or a silently
@@ -17,6 +17,7 @@
 
 using namespace pose6d;
 using namespace pose6d::estimate;
+using namespace pose6d::geometry;
 using pose6d::test::cloud_of;
 using pose6d::test::expect_contains;
 using pose6d::test::expect_error;

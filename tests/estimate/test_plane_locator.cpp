@@ -20,6 +20,7 @@
 using namespace pose6d;
 using namespace pose6d::estimate;
 using namespace pose6d::evaluate;
+using namespace pose6d::geometry;
 
 namespace {
 

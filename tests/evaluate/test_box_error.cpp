@@ -8,6 +8,7 @@
 #include <cmath>
 
 using namespace pose6d;
+using namespace pose6d::evaluate;
 
 namespace {
 
