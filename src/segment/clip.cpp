@@ -11,12 +11,8 @@ struct Window {
   bool all = true;
 };
 
-Window check(const PointCloud& cloud, const ZClipParams& p) {
-  detail::check_cloud(cloud, "clip_z: cloud");
-  detail::require(!std::isnan(p.min_z_m), "clip_z: min_z_m must not be NaN");
-  detail::require(!std::isnan(p.max_z_m), "clip_z: max_z_m must not be NaN");
-  detail::require(p.min_z_m <= p.max_z_m, "clip_z: min_z_m (" + detail::num(p.min_z_m) +
-                                              ") must not exceed max_z_m (" + detail::num(p.max_z_m) + ")");
+// The pixel window of the roi on this cloud (the whole cloud when there is none).
+Window roi_window(const PointCloud& cloud, const ZClipParams& p) {
   Window w;
   if (p.roi_width == 0 || p.roi_height == 0) return w;
   detail::require(cloud.height > 1, "clip_z: roi_* needs an organised cloud (this one is " +
@@ -41,8 +37,19 @@ void finish(ZClipResult& out) {
 
 }  // namespace
 
+void ZClipParams::validate() const { validate("ZClipParams"); }
+
+void ZClipParams::validate(const std::string& path) const {
+  detail::check_not_nan(min_z_m, path, "min_z_m");
+  detail::check_not_nan(max_z_m, path, "max_z_m");
+  detail::check_field(min_z_m <= max_z_m, path, "min_z_m", "<= max_z_m (" + detail::num(max_z_m) + ")",
+                      detail::num(min_z_m));
+}
+
 void clip_z(const PointCloud& cloud, const ZClipParams& params, ZClipResult& out) {
-  const Window w = check(cloud, params);
+  params.validate();
+  detail::check_cloud(cloud, "clip_z: cloud");
+  const Window w = roi_window(cloud, params);
   // Comparisons against float bounds: NaN fails both, so validity comes for free.
   const float lo = params.min_z_m < -3.0e38 ? -INFINITY : static_cast<float>(params.min_z_m);
   const float hi = params.max_z_m > 3.0e38 ? INFINITY : static_cast<float>(params.max_z_m);
@@ -93,7 +100,9 @@ ZClipResult clip_z(const PointCloud& cloud, const ZClipParams& params) {
 }
 
 void clip_z(const PointCloud& cloud, const Indices& indices, const ZClipParams& params, ZClipResult& out) {
-  const Window w = check(cloud, params);
+  params.validate();
+  detail::check_cloud(cloud, "clip_z: cloud");
+  const Window w = roi_window(cloud, params);
   detail::check_indices(cloud, indices, "clip_z: indices");
   const float lo = params.min_z_m < -3.0e38 ? -INFINITY : static_cast<float>(params.min_z_m);
   const float hi = params.max_z_m > 3.0e38 ? INFINITY : static_cast<float>(params.max_z_m);

@@ -10,13 +10,6 @@ namespace {
 
 constexpr std::size_t kPointsPerChunk = 4096;
 
-void check(const DbscanParams& p) {
-  detail::require_positive(p.eps_m, "dbscan: eps_m");
-  detail::require(p.min_points >= 1, "dbscan: min_points must be >= 1, got " + std::to_string(p.min_points));
-  detail::check_neighbourhood(p.neighbourhood, "dbscan: ");
-  detail::require_threads(p.threads, "dbscan: threads");
-}
-
 // Collects the labelled input positions into clusters (dropping those below min_cluster_points),
 // sorts them and reports noise.
 void gather(const Indices& indices, const std::vector<std::int32_t>& label, std::size_t clusters,
@@ -299,8 +292,17 @@ void dbscan_grid(const PointCloud& cloud, const Indices& indices, const DbscanPa
 
 }  // namespace
 
+void DbscanParams::validate() const { validate("DbscanParams"); }
+
+void DbscanParams::validate(const std::string& path) const {
+  detail::check_finite_positive(eps_m, path, "eps_m");
+  detail::check_at_least(min_points, 1, path, "min_points");
+  neighbourhood.validate(path + ".neighbourhood");
+  detail::check_threads(threads, path);
+}
+
 void dbscan(const PointCloud& cloud, const Indices& indices, const DbscanParams& params, Clusters& out) {
-  check(params);
+  params.validate();
   detail::check_cloud(cloud, "dbscan: cloud");
   detail::check_indices(cloud, indices, "dbscan: indices");
   out.noise.clear();

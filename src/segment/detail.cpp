@@ -14,64 +14,7 @@ const char* to_string(Reason reason) {
   return "unknown";
 }
 
-double estimate_focal_px(const PointCloud& cloud) {
-  if (cloud.height <= 1 || cloud.width == 0 || static_cast<std::size_t>(cloud.width) * cloud.height != cloud.size()) {
-    return 0.0;
-  }
-  // Least squares of a = x / z against u (slope 1 / fx) and b = y / z against v (slope 1 / fy) on
-  // a regular sample of about 64 x 64 pixels.
-  const std::uint32_t su = std::max<std::uint32_t>(1, cloud.width / 64);
-  const std::uint32_t sv = std::max<std::uint32_t>(1, cloud.height / 64);
-  double n = 0, su_ = 0, sa = 0, suu = 0, sua = 0, sv_ = 0, sb = 0, svv = 0, svb = 0;
-  for (std::uint32_t v = sv / 2; v < cloud.height; v += sv) {
-    for (std::uint32_t u = su / 2; u < cloud.width; u += su) {
-      const std::size_t i = static_cast<std::size_t>(v) * cloud.width + u;
-      const float z = cloud.z[i];
-      if (!(z > 0.0f) || !std::isfinite(cloud.x[i]) || !std::isfinite(cloud.y[i]) || !std::isfinite(z)) continue;
-      const double a = cloud.x[i] / z, b = cloud.y[i] / z;
-      n += 1;
-      su_ += u;
-      sa += a;
-      suu += double(u) * u;
-      sua += u * a;
-      sv_ += v;
-      sb += b;
-      svv += double(v) * v;
-      svb += v * b;
-    }
-  }
-  if (n < 16) return 0.0;
-  const double du = suu - su_ * su_ / n, dv = svv - sv_ * sv_ / n;
-  double sum = 0.0;
-  int parts = 0;
-  if (du > 1e-9 * n) {
-    const double slope = (sua - su_ * sa / n) / du;
-    if (slope > 0 && std::isfinite(1.0 / slope)) {
-      sum += 1.0 / slope;
-      ++parts;
-    }
-  }
-  if (dv > 1e-9 * n) {
-    const double slope = (svb - sv_ * sb / n) / dv;
-    if (slope > 0 && std::isfinite(1.0 / slope)) {
-      sum += 1.0 / slope;
-      ++parts;
-    }
-  }
-  return parts ? sum / parts : 0.0;
-}
-
 namespace detail {
-
-void check_neighbourhood(const NeighbourhoodParams& p, const char* prefix) {
-  const std::string pre(prefix);
-  require(p.max_window_px >= 1,
-          pre + "neighbourhood.max_window_px must be >= 1, got " + std::to_string(p.max_window_px));
-  require(p.max_window_px <= 15,
-          pre + "neighbourhood.max_window_px must be <= 15, got " + std::to_string(p.max_window_px));
-  require(std::isfinite(p.focal_px) && p.focal_px >= 0.0,
-          pre + "neighbourhood.focal_px must be finite and >= 0 (0 = estimate), got " + num(p.focal_px));
-}
 
 void check_cloud(const PointCloud& cloud, const char* what) {
   require(cloud.y.size() == cloud.x.size() && cloud.z.size() == cloud.x.size(),

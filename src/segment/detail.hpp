@@ -1,5 +1,5 @@
 #pragma once
-// Internals shared by the segment stage's sources: parameter checks, deterministic chunked
+// Internals shared by the segment stage's sources: input checks, deterministic chunked
 // parallelism, seeded generators, and the two neighbourhood searches (organised pixel window,
 // unorganised hash grid). Not installed.
 #include <algorithm>
@@ -18,29 +18,19 @@
 #include "pose6d/core/point_cloud.hpp"
 #include "pose6d/segment/neighbourhood.hpp"
 #include "pose6d/segment/types.hpp"
+#include "param_checks.hpp"
 
 namespace pose6d::segment::detail {
 
-// ---- parameter checks: InvalidArgument naming the parameter -------------------------------------
+// ---- input checks: InvalidArgument naming the input ---------------------------------------------
+// (Parameter structs check themselves: Params::validate(), param_checks.hpp; num() is there too.)
 
-inline std::string num(double v) {
-  char buf[64];
-  std::snprintf(buf, sizeof buf, "%g", v);
-  return buf;
-}
 inline void require(bool ok, const std::string& what) {
   if (!ok) throw InvalidArgument(what);
-}
-inline void require_positive(double v, const char* name) {
-  require(std::isfinite(v) && v > 0.0, std::string(name) + " must be finite and > 0, got " + num(v));
-}
-inline void require_non_negative(double v, const char* name) {
-  require(std::isfinite(v) && v >= 0.0, std::string(name) + " must be finite and >= 0, got " + num(v));
 }
 inline void require_threads(int threads, const char* name) {
   require(threads >= 1, std::string(name) + " must be >= 1, got " + std::to_string(threads));
 }
-void check_neighbourhood(const NeighbourhoodParams& p, const char* prefix);
 
 // ---- deterministic parallelism -----------------------------------------------------------------
 
@@ -117,8 +107,8 @@ inline bool use_organised(const PointCloud& c, const NeighbourhoodParams& p) {
          static_cast<std::size_t>(c.width) * c.height == c.size();
 }
 
-// The largest window (max_window_px = 64 is the cap checked) would have 129^2 - 1 offsets; the
-// stack buffers of the window searches hold kMaxWindowOffsets, enough for max_window_px <= 15.
+// The stack buffers of the window searches hold kMaxWindowOffsets, enough for the largest window
+// NeighbourhoodParams::validate() accepts (max_window_px = 15: 31 x 31 pixels).
 constexpr std::size_t kMaxWindowOffsets = 31 * 31;
 
 // Pixel offsets of a window, grouped in Chebyshev rings 1..max_ring, each ring ordered by

@@ -8,19 +8,20 @@ namespace {
 
 constexpr std::size_t kPointsPerChunk = 4096;
 
-void check(const RadiusFilterParams& p) {
-  detail::require_positive(p.radius_m, "radius_filter: radius_m");
-  detail::require(p.min_neighbours >= 0,
-                  "radius_filter: min_neighbours must be >= 0, got " + std::to_string(p.min_neighbours));
-  detail::check_neighbourhood(p.neighbourhood, "radius_filter: ");
-  detail::require_threads(p.threads, "radius_filter: threads");
-}
-
 }  // namespace
+
+void RadiusFilterParams::validate() const { validate("RadiusFilterParams"); }
+
+void RadiusFilterParams::validate(const std::string& path) const {
+  detail::check_finite_positive(radius_m, path, "radius_m");
+  detail::check_at_least(min_neighbours, 0, path, "min_neighbours");
+  neighbourhood.validate(path + ".neighbourhood");
+  detail::check_threads(threads, path);
+}
 
 void radius_filter(const PointCloud& cloud, const Indices& indices, const RadiusFilterParams& params,
                    RadiusFilterResult& out) {
-  check(params);
+  params.validate();
   detail::check_cloud(cloud, "radius_filter: cloud");
   detail::check_indices(cloud, indices, "radius_filter: indices");
   out.kept.clear();

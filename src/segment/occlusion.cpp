@@ -114,10 +114,16 @@ void merge_organised(const PointCloud& cloud, const std::vector<Indices>& cluste
 
 }  // namespace
 
+void OcclusionMergeParams::validate() const { validate("OcclusionMergeParams"); }
+
+void OcclusionMergeParams::validate(const std::string& path) const {
+  detail::check_finite_positive(plane_distance_m, path, "plane_distance_m");
+  detail::check_finite_positive(occluder_margin_m, path, "occluder_margin_m");
+  neighbourhood.validate(path + ".neighbourhood");
+}
+
 void merge_occluded_parts(const PointCloud& cloud, const Clusters& in, const OcclusionMergeParams& params, Clusters& out) {
-  detail::require_positive(params.plane_distance_m, "merge_occluded_parts: plane_distance_m");
-  detail::require_positive(params.occluder_margin_m, "merge_occluded_parts: occluder_margin_m");
-  detail::check_neighbourhood(params.neighbourhood, "merge_occluded_parts: ");
+  params.validate();
   detail::check_cloud(cloud, "merge_occluded_parts: cloud");
   for (const Indices& c : in.clusters) detail::check_indices(cloud, c, "merge_occluded_parts: cluster");
   const std::size_t k = in.clusters.size();

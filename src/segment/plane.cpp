@@ -30,22 +30,6 @@ struct Rng {
   }
 };
 
-void check(const PlaneFitParams& p) {
-  using detail::num;
-  using detail::require;
-  detail::require_positive(p.distance_threshold_m, "fit_plane: distance_threshold_m");
-  require(p.max_iterations >= 1, "fit_plane: max_iterations must be >= 1, got " + std::to_string(p.max_iterations));
-  require(p.min_iterations >= 0, "fit_plane: min_iterations must be >= 0, got " + std::to_string(p.min_iterations));
-  require(!std::isnan(p.confidence) && p.confidence > 0.0,
-          "fit_plane: confidence must be > 0 (>= 1 disables adaptive stopping), got " + num(p.confidence));
-  require(p.refit_rounds >= 0, "fit_plane: refit_rounds must be >= 0, got " + std::to_string(p.refit_rounds));
-  require(p.min_inlier_fraction >= 0.0 && p.min_inlier_fraction <= 1.0,
-          "fit_plane: min_inlier_fraction must be in [0, 1], got " + num(p.min_inlier_fraction));
-  require(p.axis.allFinite(), "fit_plane: axis must be finite");
-  require(!std::isnan(p.max_axis_angle_rad), "fit_plane: max_axis_angle_rad must not be NaN");
-  detail::require_threads(p.threads, "fit_plane: threads");
-}
-
 // Plane through three points, or false when they are (nearly) collinear.
 bool plane_from(const float* px, const float* py, const float* pz, std::uint32_t a, std::uint32_t b, std::uint32_t c,
                 Plane& out) {
@@ -199,7 +183,7 @@ PlaneFitResult fit_plane_impl(const PointCloud& cloud, const std::uint32_t* idx,
   };
   if (n < 3) return too_few(n);
 
-  // Seed 000 Algorithm 1 line 1: the random subset that hypotheses come from and are scored on
+  // [PlaneIso] Algorithm 1 line 1: the random subset that hypotheses come from and are scored on
   // (drawn with replacement, invalid draws rejected), copied into contiguous arrays so that the
   // scoring loop vectorises.
   std::vector<float> sx, sy, sz;
@@ -353,14 +337,32 @@ PlaneFitResult fit_plane_impl(const PointCloud& cloud, const std::uint32_t* idx,
 
 }  // namespace
 
+void PlaneFitParams::validate() const { validate("PlaneFitParams"); }
+
+void PlaneFitParams::validate(const std::string& path) const {
+  detail::check_finite_positive(distance_threshold_m, path, "distance_threshold_m");
+  detail::check_at_least(max_iterations, 1, path, "max_iterations");
+  detail::check_at_least(min_iterations, 0, path, "min_iterations");
+  // +inf is accepted: like any confidence >= 1 it disables the adaptive stop.
+  detail::check_field(!std::isnan(confidence) && confidence > 0.0, path, "confidence",
+                      "> 0 (>= 1 disables adaptive stopping)", detail::num(confidence));
+  detail::check_at_least(refit_rounds, 0, path, "refit_rounds");
+  detail::check_field(min_inlier_fraction >= 0.0 && min_inlier_fraction <= 1.0, path, "min_inlier_fraction",
+                      "in [0, 1]", detail::num(min_inlier_fraction));
+  detail::check_field(axis.allFinite(), path, "axis", "finite",
+                      "(" + detail::num(axis.x()) + ", " + detail::num(axis.y()) + ", " + detail::num(axis.z()) + ")");
+  detail::check_not_nan(max_axis_angle_rad, path, "max_axis_angle_rad");
+  detail::check_threads(threads, path);
+}
+
 PlaneFitResult fit_plane(const PointCloud& cloud, const PlaneFitParams& params) {
-  check(params);
+  params.validate();
   detail::check_cloud(cloud, "fit_plane: cloud");
   return fit_plane_impl(cloud, nullptr, cloud.size(), params);
 }
 
 PlaneFitResult fit_plane(const PointCloud& cloud, const Indices& indices, const PlaneFitParams& params) {
-  check(params);
+  params.validate();
   detail::check_cloud(cloud, "fit_plane: cloud");
   detail::check_indices(cloud, indices, "fit_plane: indices");
   return fit_plane_impl(cloud, indices.data(), indices.size(), params);
@@ -398,13 +400,10 @@ bool fit_plane_least_squares(const PointCloud& cloud, const Indices& indices, Pl
 
 namespace {
 
-void check(const PlaneRemovalParams& p, const Plane& plane) {
-  detail::require_non_negative(p.distance_m, "remove_plane: distance_m");
-  detail::require(!std::isnan(p.max_height_m) && p.max_height_m >= p.distance_m,
-                  "remove_plane: max_height_m must be >= distance_m, got " + detail::num(p.max_height_m));
+// The plane is an input of remove_plane, not a parameter: checked here, not in PlaneRemovalParams.
+void check_plane(const Plane& plane) {
   detail::require(plane.normal.allFinite() && std::isfinite(plane.d) && std::fabs(plane.normal.norm() - 1.0f) < 1e-3f,
                   "remove_plane: plane must have a finite unit normal and a finite d");
-  detail::require_threads(p.threads, "remove_plane: threads");
 }
 
 void split(const PointCloud& cloud, const std::uint32_t* idx, std::size_t n, const Plane& plane,
@@ -501,8 +500,18 @@ void split(const PointCloud& cloud, const std::uint32_t* idx, std::size_t n, con
 
 }  // namespace
 
+void PlaneRemovalParams::validate() const { validate("PlaneRemovalParams"); }
+
+void PlaneRemovalParams::validate(const std::string& path) const {
+  detail::check_finite_non_negative(distance_m, path, "distance_m");
+  detail::check_field(!std::isnan(max_height_m) && max_height_m >= distance_m, path, "max_height_m",
+                      ">= distance_m (" + detail::num(distance_m) + ")", detail::num(max_height_m));
+  detail::check_threads(threads, path);
+}
+
 PlaneRemovalResult remove_plane(const PointCloud& cloud, const Plane& plane, const PlaneRemovalParams& params) {
-  check(params, plane);
+  params.validate();
+  check_plane(plane);
   detail::check_cloud(cloud, "remove_plane: cloud");
   PlaneRemovalResult out;
   split(cloud, nullptr, cloud.size(), plane, params, out);
@@ -510,14 +519,16 @@ PlaneRemovalResult remove_plane(const PointCloud& cloud, const Plane& plane, con
 }
 
 void remove_plane(const PointCloud& cloud, const Plane& plane, const PlaneRemovalParams& params, PlaneRemovalResult& out) {
-  check(params, plane);
+  params.validate();
+  check_plane(plane);
   detail::check_cloud(cloud, "remove_plane: cloud");
   split(cloud, nullptr, cloud.size(), plane, params, out);
 }
 
 void remove_plane(const PointCloud& cloud, const Indices& indices, const Plane& plane, const PlaneRemovalParams& params,
                   PlaneRemovalResult& out) {
-  check(params, plane);
+  params.validate();
+  check_plane(plane);
   detail::check_cloud(cloud, "remove_plane: cloud");
   detail::check_indices(cloud, indices, "remove_plane: indices");
   split(cloud, indices.data(), indices.size(), plane, params, out);

@@ -5,13 +5,18 @@
 
 namespace pose6d::segment {
 
+void ProjectionParams::validate() const { validate("ProjectionParams"); }
+
+void ProjectionParams::validate(const std::string& path) const {
+  detail::check_field(std::isfinite(focal_px) && focal_px >= 0.0, path, "focal_px", "finite and >= 0 (0 = estimate)",
+                      detail::num(focal_px));
+  detail::check_finite_positive(pixel_density, path, "pixel_density");
+  detail::check_field(max_pixels >= 16, path, "max_pixels", ">= 16", std::to_string(max_pixels));
+}
+
 void organise_by_projection(const PointCloud& cloud, const Indices& indices, const ProjectionParams& params,
                             OrganisedProjection& out) {
-  detail::require(std::isfinite(params.focal_px) && params.focal_px >= 0.0,
-                  "organise_by_projection: focal_px must be finite and >= 0 (0 = estimate), got " +
-                      detail::num(params.focal_px));
-  detail::require_positive(params.pixel_density, "organise_by_projection: pixel_density");
-  detail::require(params.max_pixels >= 16, "organise_by_projection: max_pixels must be >= 16");
+  params.validate();
   detail::check_cloud(cloud, "organise_by_projection: cloud");
   detail::check_indices(cloud, indices, "organise_by_projection: indices");
   constexpr std::uint32_t none = OrganisedProjection::kNone;

@@ -62,10 +62,16 @@ class Barrier {
 
 }  // namespace
 
+void FarthestPointParams::validate() const { validate("FarthestPointParams"); }
+
+void FarthestPointParams::validate(const std::string& path) const {
+  detail::check_field(count >= 1, path, "count", ">= 1", std::to_string(count));
+  detail::check_threads(threads, path);
+}
+
 void farthest_point_sampling(const PointCloud& cloud, const Indices& indices, const FarthestPointParams& params,
                              FarthestPointResult& out) {
-  detail::require(params.count >= 1, "farthest_point_sampling: count must be >= 1");
-  detail::require_threads(params.threads, "farthest_point_sampling: threads");
+  params.validate();
   detail::check_cloud(cloud, "farthest_point_sampling: cloud");
   detail::check_indices(cloud, indices, "farthest_point_sampling: indices");
   out.indices.clear();

@@ -5,7 +5,7 @@
 // between two 4-adjacent pixels p, q = p + e is judged from the normals at a = p - s e and
 // b = q + s e, which do not share support, and from the positions of a and b (about 2 s pixels
 // apart, so that the sensor's noise does not decide): the crease is convex when
-// (n_a - n_b) . (x_a - x_b) > 0 (the criterion of LCCP, Stein et al., CVPR 2014), concave otherwise,
+// (n_a - n_b) . (x_a - x_b) > 0 (the criterion of [LCCP]), concave otherwise,
 // and a concave crease whose normals differ by more than concave_angle_rad cuts the edge. Edges that
 // cannot be judged (no normal on a side) and edges longer than max_gap_m are cut too. A crease thus
 // cuts a band about 2 s pixels wide; the band falls apart into small pieces, which are given back
@@ -28,15 +28,6 @@ namespace {
 
 constexpr std::size_t kPointsPerChunk = 4096;
 constexpr int kMaxNormalStep = 8;  // pixels
-
-void check(const SurfaceBreakParams& p) {
-  detail::require_positive(p.normal_radius_m, "split_surface_breaks: normal_radius_m");
-  detail::require_positive(p.max_gap_m, "split_surface_breaks: max_gap_m");
-  detail::require(std::isfinite(p.concave_angle_rad) && p.concave_angle_rad > 0.0 && p.concave_angle_rad <= 3.14159266,
-                  "split_surface_breaks: concave_angle_rad must be in (0, pi], got " + detail::num(p.concave_angle_rad));
-  detail::check_neighbourhood(p.neighbourhood, "split_surface_breaks: ");
-  detail::require_threads(p.threads, "split_surface_breaks: threads");
-}
 
 // The organised split of `clusters` (lists of pixels of `cloud`) into pieces, appended to `result`
 // (unsorted; a piece never holds pixels of two clusters).
@@ -253,8 +244,20 @@ void finish(std::vector<Indices>& result, Clusters& out) {
 
 }  // namespace
 
+void SurfaceBreakParams::validate() const { validate("SurfaceBreakParams"); }
+
+void SurfaceBreakParams::validate(const std::string& path) const {
+  detail::check_finite_positive(normal_radius_m, path, "normal_radius_m");
+  // The upper bound is pi rounded up, so that a caller's M_PI (or std::acos(-1)) is accepted.
+  detail::check_field(std::isfinite(concave_angle_rad) && concave_angle_rad > 0.0 && concave_angle_rad <= 3.14159266,
+                      path, "concave_angle_rad", "in (0, pi]", detail::num(concave_angle_rad));
+  detail::check_finite_positive(max_gap_m, path, "max_gap_m");
+  neighbourhood.validate(path + ".neighbourhood");
+  detail::check_threads(threads, path);
+}
+
 void split_surface_breaks(const PointCloud& cloud, const Clusters& in, const SurfaceBreakParams& params, Clusters& out) {
-  check(params);
+  params.validate();
   detail::check_cloud(cloud, "split_surface_breaks: cloud");
   for (const Indices& c : in.clusters) detail::check_indices(cloud, c, "split_surface_breaks: cluster");
   if (&out != &in) {

@@ -1,5 +1,5 @@
-// Radius outlier filter (seed 001 Algorithm 2), DBSCAN (Algorithm 3), the surface-break split and
-// the occlusion merge, on synthetic clouds with known answers.
+// Radius outlier filter ([PointNetGrasp] Algorithm 2), DBSCAN (its Algorithm 3), the surface-break
+// split and the occlusion merge, on synthetic clouds with known answers.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -307,7 +307,7 @@ TEST(Dbscan, ResultsAndErrors) {
       dbscan(c, all_indices(c), bad);
       ADD_FAILURE() << "eps " << eps;
     } catch (const InvalidArgument& e) {
-      EXPECT_NE(std::string(e.what()).find("eps_m"), std::string::npos);
+      EXPECT_NE(std::string(e.what()).find("DbscanParams.eps_m"), std::string::npos) << e.what();
     }
   }
   p = {};

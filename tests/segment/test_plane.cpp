@@ -1,4 +1,4 @@
-// z-clip, RANSAC plane (seed 000 Algorithm 1) and plane removal.
+// z-clip, RANSAC plane ([PlaneIso] Algorithm 1) and plane removal.
 #include <gtest/gtest.h>
 
 #include <Eigen/Geometry>
@@ -251,25 +251,25 @@ TEST(FitPlane, RejectsBadParametersByName) {
   };
   PlaneFitParams p;
   p.distance_threshold_m = NAN;
-  expect_named(p, "distance_threshold_m");
+  expect_named(p, "PlaneFitParams.distance_threshold_m");
   p = {};
   p.distance_threshold_m = 0.0;
-  expect_named(p, "distance_threshold_m");
+  expect_named(p, "PlaneFitParams.distance_threshold_m");
   p = {};
   p.max_iterations = 0;
-  expect_named(p, "max_iterations");
+  expect_named(p, "PlaneFitParams.max_iterations");
   p = {};
   p.confidence = NAN;
-  expect_named(p, "confidence");
+  expect_named(p, "PlaneFitParams.confidence");
   p = {};
   p.min_inlier_fraction = 1.5;
-  expect_named(p, "min_inlier_fraction");
+  expect_named(p, "PlaneFitParams.min_inlier_fraction");
   p = {};
   p.threads = 0;
-  expect_named(p, "threads");
+  expect_named(p, "PlaneFitParams.threads");
   p = {};
   p.axis = Eigen::Vector3f(NAN, 0, 0);
-  expect_named(p, "axis");
+  expect_named(p, "PlaneFitParams.axis");
   EXPECT_THROW(fit_plane(pc.cloud, Indices{0, 1, 100000}), InvalidArgument);
 }
 

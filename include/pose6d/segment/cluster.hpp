@@ -1,8 +1,10 @@
 #pragma once
-// Clustering what stands on the plane: DBSCAN (seed 001 Algorithm 3, seed 000 Algorithm 3 line 5)
+// Clustering what stands on the plane: DBSCAN ([DBSCAN]; [PointNetGrasp] Algorithm 3, [PlaneIso]
+// Algorithm 3 line 5)
 // returning every cluster, and the split of clusters where the surface breaks (concave creases
 // between stacked or touching objects), which none of the seeds does.
 #include <cstddef>
+#include <cstdint>
 #include <string>
 #include <vector>
 
@@ -23,7 +25,8 @@ struct Clusters {
 };
 
 struct DbscanParams {
-  // epsilon of Algorithm 3: the neighbourhood radius, metres (2 cm in the comparison).
+  // epsilon of Algorithm 3: the neighbourhood radius, metres (2 cm in the Open3D/PCL comparison,
+  // docs/benchmarks.md).
   double eps_m = 0.02;
   // MinPts of Algorithm 3: a point is a core point when its eps-neighbourhood holds at least this
   // many points, the point itself included (the scikit-learn / Open3D convention). On an organised
@@ -34,6 +37,13 @@ struct DbscanParams {
   std::size_t min_cluster_points = 1;
   NeighbourhoodParams neighbourhood;  // organised window / unorganised grid (neighbourhood.hpp)
   int threads = 1;                    // core points are found in parallel chunks; same output
+
+  // Throws InvalidArgument naming the struct, the field, the allowed range and the value given
+  // unless eps_m is finite and > 0, min_points >= 1, neighbourhood is valid
+  // (NeighbourhoodParams::validate, reported as "DbscanParams.neighbourhood.<field>") and
+  // threads >= 1. min_cluster_points takes any value.
+  void validate() const;
+  void validate(const std::string& path) const;
 };
 
 // DBSCAN over the given points of `cloud`. Clusters are the connected components of core points
@@ -42,8 +52,8 @@ struct DbscanParams {
 // the result independent of the visiting order and of the thread count. Organised clouds: a point's
 // neighbours are the points within eps in its (2 max_window_px + 1)^2 pixel window. Unorganised
 // clouds: a hash grid of cells eps / sqrt(3) wide (every pair of points in one cell is within eps)
-// gives exact DBSCAN in O(n) for bounded density. Throws InvalidArgument when eps_m is not finite
-// and > 0, min_points < 1, max_window_px is outside [1, 15], focal_px is NaN or < 0, or threads < 1.
+// gives exact DBSCAN in O(n) for bounded density. Throws InvalidArgument when params.validate()
+// does or an index is out of range.
 void dbscan(const PointCloud& cloud, const Indices& indices, const DbscanParams& params, Clusters& out);
 Clusters dbscan(const PointCloud& cloud, const Indices& indices, const DbscanParams& params = {});
 
@@ -63,16 +73,22 @@ struct SurfaceBreakParams {
   std::size_t min_piece_points = 150;
   NeighbourhoodParams neighbourhood;
   int threads = 1;
+
+  // Throws InvalidArgument naming the struct, the field, the allowed range and the value given
+  // unless normal_radius_m and max_gap_m are finite and > 0, concave_angle_rad is in (0, pi],
+  // neighbourhood is valid ("SurfaceBreakParams.neighbourhood.<field>") and threads >= 1.
+  // min_piece_points takes any value.
+  void validate() const;
+  void validate(const std::string& path) const;
 };
 
 // Splits each cluster of `in` where its surface has a concave crease (stacked boxes, a can lying
 // on a box, a box on a book), keeping the points of every cluster (noise is copied through). Pieces
-// never cross clusters of `in`. The crease test is LCCP's convexity criterion (Stein et al. 2014)
+// never cross clusters of `in`. The crease test is the convexity criterion of [LCCP]
 // on the organised grid, judged from normals a normal step away on either side of each edge (see
 // surface_breaks.cpp). Unorganised clouds are put on a virtual pixel grid first
 // (organise_by_projection: exact for a depth camera's cloud with its NaNs dropped). Throws
-// InvalidArgument when normal_radius_m or max_gap_m is not finite and > 0, concave_angle_rad is
-// outside (0, pi], or threads < 1.
+// InvalidArgument when params.validate() does or an index is out of range.
 void split_surface_breaks(const PointCloud& cloud, const Clusters& in, const SurfaceBreakParams& params,
                           Clusters& out);
 Clusters split_surface_breaks(const PointCloud& cloud, const Clusters& in, const SurfaceBreakParams& params = {});
@@ -91,6 +107,13 @@ struct OcclusionMergeParams {
   std::size_t min_occluder_pixels = 3;
   NeighbourhoodParams neighbourhood;  // only use_organisation is read
   std::uint64_t seed = 0;             // for the RANSAC of each cluster's plane
+
+  // Throws InvalidArgument naming the struct, the field, the allowed range and the value given
+  // unless plane_distance_m and occluder_margin_m are finite and > 0 and neighbourhood is valid
+  // ("OcclusionMergeParams.neighbourhood.<field>"). min_plane_points, min_plane_fraction,
+  // min_occluder_pixels and seed take any value.
+  void validate() const;
+  void validate(const std::string& path) const;
 };
 
 // Joins clusters that are one surface cut in two by something in front of it (a box with a can
@@ -99,7 +122,7 @@ struct OcclusionMergeParams {
 // on-plane points every pixel belongs to one of them, lies on the plane, or hides it (nearer to the
 // sensor); a pixel behind the plane means the surface does not continue there. Needs the pixel
 // grid: unorganised clouds are projected (organise_by_projection). Clusters keep the order rules
-// of Clusters. Throws InvalidArgument when a distance is not finite and > 0.
+// of Clusters. Throws InvalidArgument when params.validate() does or an index is out of range.
 void merge_occluded_parts(const PointCloud& cloud, const Clusters& in, const OcclusionMergeParams& params,
                           Clusters& out);
 

@@ -32,6 +32,12 @@ struct NeighbourhoodParams {
   double focal_px = 0.0;
   // false: treat an organised cloud as unorganised (3D hash grid), e.g. to compare both paths.
   bool use_organisation = true;
+
+  // Throws InvalidArgument naming the struct, the field, the allowed range and the value given
+  // unless max_window_px is in [1, 15] and focal_px is finite and >= 0. `path` is the name the
+  // message gives this struct: a parent passes its own field path ("DbscanParams.neighbourhood").
+  void validate() const;
+  void validate(const std::string& path) const;
 };
 
 // The focal length (pixels) of an organised cloud from a depth camera, from its own points: for a
@@ -55,6 +61,11 @@ struct ProjectionParams {
   double pixel_density = 1.0;
   // The virtual image is kept below this many pixels (the focal length is reduced to fit).
   std::size_t max_pixels = std::size_t{1} << 22;
+
+  // Throws InvalidArgument naming the struct, the field, the allowed range and the value given
+  // unless focal_px is finite and >= 0, pixel_density is finite and > 0, and max_pixels >= 16.
+  void validate() const;
+  void validate(const std::string& path) const;
 };
 
 struct OrganisedProjection {
@@ -69,8 +80,7 @@ struct OrganisedProjection {
 };
 
 // Projects the given points of `cloud` (points with z <= 0 or invalid get no pixel). Throws
-// InvalidArgument when focal_px is NaN or < 0, pixel_density is not finite and > 0, or
-// max_pixels < 16.
+// InvalidArgument when params.validate() does or an index is out of range.
 void organise_by_projection(const PointCloud& cloud, const Indices& indices, const ProjectionParams& params,
                             OrganisedProjection& out);
 

@@ -1,7 +1,8 @@
 #pragma once
-// The support plane: RANSAC on a random subset of the points (seed 000 Algorithm 1, itself seed 001
-// Algorithm 1 with the scoring restricted to a subset), a least-squares refit on the inliers, and
-// the removal of the points near the plane (seed 000 Algorithm 3 line 4, seed 001 section 3.3.1).
+// The support plane: RANSAC on a random subset of the points ([PlaneIso] Algorithm 1, itself
+// [PointNetGrasp] Algorithm 1 with the scoring restricted to a subset), a least-squares refit on the
+// inliers, and the removal of the points near the plane ([PlaneIso] Algorithm 3 line 4,
+// [PointNetGrasp] section 3.3.1).
 #include <Eigen/Core>
 #include <cstddef>
 #include <cstdint>
@@ -15,16 +16,16 @@ namespace pose6d::segment {
 
 struct PlaneFitParams {
   // t of Algorithm 1: a point is an inlier of a hypothesis when its distance to the plane is at
-  // most this. 1 cm is the threshold of the Open3D/PCL comparison.
+  // most this. 1 cm is the threshold of the Open3D/PCL comparison (docs/benchmarks.md).
   double distance_threshold_m = 0.01;
   // k of Algorithm 1: hypotheses (3 random points of the subset) at most.
   int max_iterations = 1000;
-  // Adaptive stopping (Hartley & Zisserman): stop once, with this confidence, a hypothesis made of
+  // Adaptive stopping ([HZ]): stop once, with this confidence, a hypothesis made of
   // three inliers has been drawn, given the best inlier ratio so far; at least min_iterations are
   // drawn. confidence >= 1 disables it (always max_iterations).
   double confidence = 0.999;
   int min_iterations = 32;
-  // Seed 000 Algorithm 1 line 1: hypotheses are drawn from and scored on a random subset of this
+  // [PlaneIso] Algorithm 1 line 1: hypotheses are drawn from and scored on a random subset of this
   // many points (with replacement); 0 = score on every point. Scoring dominates RANSAC's cost, and
   // 2000 points estimate an inlier ratio to within about 1 %.
   std::size_t sample_size = 2000;
@@ -43,6 +44,14 @@ struct PlaneFitParams {
   double max_axis_angle_rad = 3.14159265358979323846;
   std::uint64_t seed = 0;  // same seed + input = same plane, whatever `threads` is
   int threads = 1;         // hypotheses are scored in parallel chunks of 16
+
+  // Throws InvalidArgument naming the struct, the field, the allowed range and the value given
+  // unless: distance_threshold_m finite and > 0; max_iterations >= 1; min_iterations >= 0;
+  // confidence > 0 (not NaN; >= 1 disables adaptive stopping); refit_rounds >= 0;
+  // min_inlier_fraction in [0, 1]; axis finite; max_axis_angle_rad not NaN; threads >= 1.
+  // sample_size, refit_sample_size and seed take any value.
+  void validate() const;
+  void validate(const std::string& path) const;
 };
 
 struct PlaneFitResult {
@@ -58,10 +67,7 @@ struct PlaneFitResult {
 };
 
 // Fits the dominant plane to the valid points of `cloud`, or to the given points. Throws
-// InvalidArgument naming the parameter when distance_threshold_m is not finite and > 0,
-// max_iterations < 1, min_iterations < 0, confidence is NaN or <= 0, refit_rounds < 0,
-// min_inlier_fraction is outside [0, 1], max_axis_angle_rad is NaN or axis is not finite, or
-// threads < 1.
+// InvalidArgument when params.validate() does or an index is out of range.
 PlaneFitResult fit_plane(const PointCloud& cloud, const PlaneFitParams& params = {});
 PlaneFitResult fit_plane(const PointCloud& cloud, const Indices& indices, const PlaneFitParams& params = {});
 
@@ -79,6 +85,12 @@ struct PlaneRemovalParams {
   // Points higher above the plane than this are dropped too (e.g. a shelf above the table).
   double max_height_m = std::numeric_limits<double>::infinity();
   int threads = 1;  // the points are classified in parallel chunks; the output order is the same
+
+  // Throws InvalidArgument naming the struct, the field, the allowed range and the value given
+  // unless distance_m is finite and >= 0, max_height_m is not NaN and >= distance_m (infinite is
+  // fine), and threads >= 1.
+  void validate() const;
+  void validate(const std::string& path) const;
 };
 
 struct PlaneRemovalResult {
@@ -91,8 +103,8 @@ struct PlaneRemovalResult {
 };
 
 // Splits the valid points of `cloud` (or the given ones) by their distance to `plane`. Throws
-// InvalidArgument when distance_m is not finite and >= 0, max_height_m is NaN or < distance_m,
-// the plane's normal is not a finite unit vector, or threads < 1.
+// InvalidArgument when params.validate() does, the plane's normal is not a finite unit vector or
+// its d is not finite, or an index is out of range.
 PlaneRemovalResult remove_plane(const PointCloud& cloud, const Plane& plane, const PlaneRemovalParams& params = {});
 // The same into `out`, reusing its buffers (a frame loop).
 void remove_plane(const PointCloud& cloud, const Plane& plane, const PlaneRemovalParams& params, PlaneRemovalResult& out);

@@ -1,5 +1,5 @@
 #pragma once
-// What a learned estimator takes from a segmented object (seed 001 sections 3.2 and 3.4):
+// What a learned estimator takes from a segmented object ([PointNetGrasp] sections 3.2 and 3.4):
 // farthest point sampling (FPS) to a fixed number of points, and the unit-sphere normalisation of
 // eq. 3.8, X = (x - mean) / r with r = max |x_i - mean|.
 #include <Eigen/Core>
@@ -13,11 +13,16 @@
 namespace pose6d::segment {
 
 struct FarthestPointParams {
-  std::size_t count = 1024;  // points to select (seed 001 samples 1,024); fewer inputs = all of them
+  std::size_t count = 1024;  // points to select ([PointNetGrasp] samples 1,024); fewer inputs = all of them
   // The first point is drawn at random from the input with this seed; every next one is the input
   // point farthest from those selected so far (ties: the earliest in input order).
   std::uint64_t seed = 0;
   int threads = 1;           // distance updates in parallel chunks; the output is the same
+
+  // Throws InvalidArgument naming the struct, the field, the allowed range and the value given
+  // unless count >= 1 and threads >= 1 (seed takes any value).
+  void validate() const;
+  void validate(const std::string& path) const;
 };
 
 struct FarthestPointResult {
@@ -30,7 +35,7 @@ struct FarthestPointResult {
 };
 
 // Selects min(count, valid inputs) of the given points. Invalid points are skipped. Throws
-// InvalidArgument when count is 0 or threads < 1.
+// InvalidArgument when params.validate() does or an index is out of range.
 void farthest_point_sampling(const PointCloud& cloud, const Indices& indices, const FarthestPointParams& params,
                              FarthestPointResult& out);
 FarthestPointResult farthest_point_sampling(const PointCloud& cloud, const Indices& indices,

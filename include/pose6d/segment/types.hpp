@@ -6,7 +6,8 @@
 // cloud. Nothing is copied: an index of an organised cloud is its pixel (v * width + u), so any
 // result can be drawn back onto the image. Stages never throw for "nothing there": a result carries
 // a Reason and a message. Bad parameters (eps <= 0, a NaN threshold, ...) throw InvalidArgument
-// naming the parameter.
+// naming the struct and the field: every parameter struct has a validate() member, which the
+// stage's functions call first.
 #include <Eigen/Core>
 #include <cstdint>
 #include <string>
