@@ -1,24 +1,18 @@
 #pragma once
-// Order statistics the benchmark and evaluation programs report (one definition for all of them).
-#include <algorithm>
+// Order statistics the benchmark and evaluation programs report: core's median and quantile
+// (pose6d/core/statistics.hpp, one definition for library, CLI and benchmarks), with NaN for no
+// values, so that a table row of a preset that found nothing prints "nan" instead of stopping.
 #include <cmath>
 #include <vector>
 
+#include "pose6d/core/statistics.hpp"
+
 namespace pose6d::bench {
 
-// The median (the mean of the two middle values for an even count); NaN for no values.
-inline double median(std::vector<double> v) {
-  if (v.empty()) return std::nan("");
-  std::sort(v.begin(), v.end());
-  const std::size_t n = v.size();
-  return n % 2 == 1 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
-}
+inline double median(const std::vector<double>& v) { return v.empty() ? std::nan("") : pose6d::median(v); }
 
-// The value at rank floor(q n) of the sorted values (q in [0, 1]); NaN for no values.
-inline double quantile(std::vector<double> v, double q) {
-  if (v.empty()) return std::nan("");
-  std::sort(v.begin(), v.end());
-  return v[std::min(v.size() - 1, static_cast<std::size_t>(q * static_cast<double>(v.size())))];
+inline double quantile(const std::vector<double>& v, double q) {
+  return v.empty() ? std::nan("") : pose6d::quantile(v, q);
 }
 
 }  // namespace pose6d::bench

@@ -9,7 +9,6 @@
 // median and every time (ms), the per-stage times of the last call, the number of objects and the
 // first (largest) object's centre (camera frame, metres; null when nothing was found).
 #include <algorithm>
-#include <chrono>
 #include <cstdio>
 #include <cstdlib>
 #include <exception>
@@ -18,6 +17,7 @@
 #include <vector>
 
 #include "bench_stats.hpp"
+#include "pose6d/core/stopwatch.hpp"
 #include "pose6d/estimate/plane_locator.hpp"
 #include "pose6d/io/camera_json.hpp"
 #include "pose6d/io/image_io.hpp"
@@ -75,10 +75,10 @@ int main(int argc, char** argv) {
       const pose6d::CameraIntrinsics camera = pose6d::io::read_camera(paths[f + 1]);
       std::vector<double> times;
       for (int r = 0; r < warmup + reps; ++r) {
-        const auto t0 = std::chrono::steady_clock::now();
+        const pose6d::Stopwatch watch;
         locator.locate(depth, camera, std::nullopt, {}, result);
-        const auto t1 = std::chrono::steady_clock::now();
-        if (r >= warmup) times.push_back(std::chrono::duration<double, std::milli>(t1 - t0).count());
+        const double ms = watch.ms();
+        if (r >= warmup) times.push_back(ms);
       }
       const pose6d::LocateTimings& t = result.timings;
       nlohmann::json frame = {{"depth", paths[f]},

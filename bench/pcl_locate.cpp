@@ -1,4 +1,4 @@
-// pcl_locate: issue 4's locate pipeline written with PCL 1.13, the peer bench/compare_locate.py runs
+// pcl_locate: the plane locator's pipeline written with PCL 1.13, the peer bench/compare_locate.py runs
 // beside pose6d and Open3D on the same frames.
 //
 //   depth -> cloud (valid pixels only, pinhole x = (u - cx) z / fx, y = (v - cy) z / fy)
@@ -28,7 +28,6 @@
 #include <pcl/segmentation/sac_segmentation.h>
 
 #include <algorithm>
-#include <chrono>
 #include <cstdio>
 #include <cstdlib>
 #include <exception>
@@ -39,6 +38,7 @@
 #include "bench_stats.hpp"
 #include "pose6d/core/camera.hpp"
 #include "pose6d/core/image.hpp"
+#include "pose6d/core/stopwatch.hpp"
 #include "pose6d/io/camera_json.hpp"
 #include "pose6d/io/image_io.hpp"
 
@@ -122,7 +122,7 @@ Located locate(const pose6d::DepthImage& depth, const pose6d::CameraIntrinsics& 
 int usage() {
   std::fprintf(stderr,
                "usage: pcl_locate [--reps N] [--warmup W] DEPTH.png CAMERA.json [DEPTH.png CAMERA.json ...]\n"
-               "  issue 4's locate pipeline in PCL %s; prints one JSON object (median ms, centroid per frame)\n",
+               "  the plane locator's pipeline in PCL %s; prints one JSON object (median ms, centroid per frame)\n",
                PCL_VERSION_PRETTY);
   return 2;
 }
@@ -167,10 +167,10 @@ int main(int argc, char** argv) {
       std::vector<double> times;
       Located result;
       for (int r = 0; r < warmup + reps; ++r) {
-        const auto t0 = std::chrono::steady_clock::now();
+        const pose6d::Stopwatch watch;
         result = locate(depth, cam);
-        const auto t1 = std::chrono::steady_clock::now();
-        if (r >= warmup) times.push_back(std::chrono::duration<double, std::milli>(t1 - t0).count());
+        const double ms = watch.ms();
+        if (r >= warmup) times.push_back(ms);
       }
       nlohmann::json frame = {{"depth", paths[f]},
                               {"camera", paths[f + 1]},

@@ -1,7 +1,7 @@
-// Soak test of the plane locator (issue 6): one process locating many synthetic D435 tabletop frames
+// Soak test of the plane locator: one process locating many synthetic D435 tabletop frames
 // in a row, as a robot's control loop would, watching resident memory and time per frame.
 //
-// Frames: `--distinct` different frames (seed 001's seven primitives, three per scene on a table, a
+// Frames: `--distinct` different frames ([PointNetGrasp]'s seven primitives, three per scene on a table, a
 // D435 with its noise model, each frame its own scene and camera: synth::FrameGenerator) are made
 // first, then located `--frames` times in turn by one PlaneLocator. Even frames reuse one
 // LocateResult (the frame-loop overload, which allocates nothing once warm), odd frames take a fresh
@@ -23,13 +23,13 @@
 #include <unistd.h>
 
 #include <algorithm>
-#include <chrono>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
 #include <string>
 #include <vector>
 
+#include "pose6d/core/stopwatch.hpp"
 #include "pose6d/estimate/plane_locator.hpp"
 #include "pose6d/synth/dataset.hpp"
 #include "pose6d/synth/object_model.hpp"
@@ -157,7 +157,7 @@ int main(int argc, char** argv) {
   std::vector<long> rss_series;
   for (long f = 0; f < frames; ++f) {
     const Frame& in = made[static_cast<std::size_t>(f % distinct)];
-    const auto t0 = std::chrono::steady_clock::now();
+    const pose6d::Stopwatch watch;
     Signature sig;
     if (f % 2 == 0) {
       locator.locate(in.depth, sp.camera, in.T_world_cam, {}, reused);
@@ -168,7 +168,7 @@ int main(int argc, char** argv) {
       sig = signature_of(fresh);
       located_objects += static_cast<long>(fresh.objects.size());
     }
-    const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+    const double ms = watch.ms();
     Signature& ref = first[static_cast<std::size_t>(f % distinct)];
     if (f < distinct) {
       ref = std::move(sig);

@@ -1,10 +1,10 @@
 // pose6d cloud: a depth frame (+ colour) to a point cloud file in metres.
-#include <chrono>
 #include <cstdio>
 #include <memory>
 #include <string>
 
 #include "commands.hpp"
+#include "pose6d/core/stopwatch.hpp"
 #include "pose6d/core/error.hpp"
 #include "pose6d/geometry/depth_projection.hpp"
 #include "pose6d/geometry/voxel_grid.hpp"
@@ -52,7 +52,7 @@ void run_cloud(const CloudOptions& o) {
   params.min_depth_m = o.min_depth;
   if (o.max_depth > 0) params.max_depth_m = o.max_depth;
 
-  const auto start = std::chrono::steady_clock::now();
+  const Stopwatch watch;
   PointCloud cloud;
   if (o.rgb.empty()) {
     cloud = depth_to_cloud(depth, camera, params);
@@ -66,7 +66,7 @@ void run_cloud(const CloudOptions& o) {
     cloud = depth_to_cloud(depth, rgb, camera, params);
   }
   if (o.voxel > 0) cloud = voxel_downsample(cloud, o.voxel);
-  const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+  const double ms = watch.ms();
 
   const std::size_t valid = cloud.count_valid();
   if (ends_with(o.out, ".pcd") && o.dense) {

@@ -1,10 +1,10 @@
 // pose6d eval: score a BOP results file against a BOP dataset (BOP toolkit figures and more).
-#include <chrono>
 #include <cstdio>
 #include <memory>
 #include <string>
 
 #include "commands.hpp"
+#include "pose6d/core/stopwatch.hpp"
 #include "pose6d/evaluate/bop_evaluation.hpp"
 #include "pose6d/evaluate/report.hpp"
 
@@ -26,10 +26,10 @@ void run_eval(const EvalOptions& o) {
   params.split = o.split;
   params.targets_path = o.targets;
   params.visib_gt_min = o.visib_gt_min;
-  const auto start = std::chrono::steady_clock::now();
+  const Stopwatch watch;
   const evaluate::EvaluationData data = evaluate::load_evaluation_data(o.dataset, params);
   const evaluate::Evaluation evaluation = evaluate::evaluate_results(data, evaluate::read_result_rows(o.results));
-  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  const double seconds = watch.seconds();
   std::printf("%s\n%s", o.results.c_str(), evaluate::summary_table(evaluation).c_str());
   std::printf("evaluated in %.2f s\n", seconds);
   if (o.out.empty()) return;

@@ -2,10 +2,11 @@
 // The CLI's progress bar: "synth [#########.....................]  45/100 images  3.1 s" on one line
 // of stderr, redrawn in place, ended with a newline when done. stdout stays free for results.
 #include <algorithm>
-#include <chrono>
 #include <cstdio>
 #include <string>
 #include <utility>
+
+#include "pose6d/core/stopwatch.hpp"
 
 namespace pose6d::cli {
 
@@ -13,8 +14,7 @@ class ProgressBar {
  public:
   // label: the command ("synth"); unit: what is counted ("images"). A disabled bar draws nothing.
   ProgressBar(std::string label, int total, std::string unit, bool enabled = true)
-      : label_(std::move(label)), unit_(std::move(unit)), total_(total), enabled_(enabled),
-        start_(std::chrono::steady_clock::now()) {}
+      : label_(std::move(label)), unit_(std::move(unit)), total_(total), enabled_(enabled) {}
 
   // Redraws with `done` of the total finished; the last call (done == total) ends the line.
   void update(int done) const {
@@ -39,14 +39,14 @@ class ProgressBar {
     std::fflush(stderr);
   }
 
-  double seconds() const { return std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count(); }
+  double seconds() const { return watch_.seconds(); }
 
  private:
   std::string label_, unit_;
   int total_ = 0;
   bool enabled_ = true;
   mutable int drawn_ = 0;  // characters of the bar on the current line
-  std::chrono::steady_clock::time_point start_;
+  Stopwatch watch_;  // started with the bar
 };
 
 }  // namespace pose6d::cli

@@ -19,12 +19,12 @@ void require_rotation(const Eigen::Matrix3d& R, const char* where) {
 }  // namespace
 
 Eigen::Matrix3d rotation_from_euler_xyz(const EulerXYZ& e) {
-  // Seed 001 eq. 2.4: the three elementary rotations, composed as eq. 2.3.
+  // [PointNetGrasp] eq. 2.4: the three elementary rotations, composed as eq. 2.3.
   const double cf = std::cos(e.phi), sf = std::sin(e.phi);
   const double ct = std::cos(e.theta), st = std::sin(e.theta);
   const double cp = std::cos(e.psi), sp = std::sin(e.psi);
   Eigen::Matrix3d R;
-  // Seed 001 eq. 2.5, entry by entry.
+  // [PointNetGrasp] eq. 2.5, entry by entry.
   R << ct * cp, -ct * sp, st,                             //
       cf * sp + cp * sf * st, cf * cp - sf * st * sp, -ct * sf,  //
       sf * sp - cf * cp * st, cp * sf + cf * st * sp, cf * ct;
@@ -59,37 +59,19 @@ Eigen::Matrix3d rotation_from_quaternion(const Eigen::Vector4d& wxyz) {
   if (!std::isfinite(norm) || norm < 1e-12) {
     throw InvalidArgument("rotation_from_quaternion: quaternion must have finite, non-zero norm");
   }
-  const Eigen::Vector4d q = wxyz / norm;
-  const double w = q[0], x = q[1], y = q[2], z = q[3];
-  Eigen::Matrix3d R;
-  // Seed 002 eq. 3.15.
-  R << 1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w),  //
-      2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w),    //
-      2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y);
-  return R;
+  // Eigen's conversion is [Deep3DPose] eq. 3.15, the unit quaternion's rotation matrix.
+  return Eigen::Quaterniond(wxyz[0] / norm, wxyz[1] / norm, wxyz[2] / norm, wxyz[3] / norm).toRotationMatrix();
 }
 
 Eigen::Vector4d quaternion_from_rotation(const Eigen::Matrix3d& R) {
   require_rotation(R, "quaternion_from_rotation");
-  // Shepperd: recover the largest of |w|, |x|, |y|, |z| from the diagonal first, then the others
-  // from off-diagonal sums/differences divided by it, so no division by a small number.
-  const double t = R.trace();
-  Eigen::Vector4d q;
-  if (t >= R(0, 0) && t >= R(1, 1) && t >= R(2, 2)) {
-    const double w4 = 2.0 * std::sqrt(1.0 + t);
-    q << w4 / 4, (R(2, 1) - R(1, 2)) / w4, (R(0, 2) - R(2, 0)) / w4, (R(1, 0) - R(0, 1)) / w4;
-  } else if (R(0, 0) >= R(1, 1) && R(0, 0) >= R(2, 2)) {
-    const double x4 = 2.0 * std::sqrt(1.0 + R(0, 0) - R(1, 1) - R(2, 2));
-    q << (R(2, 1) - R(1, 2)) / x4, x4 / 4, (R(0, 1) + R(1, 0)) / x4, (R(0, 2) + R(2, 0)) / x4;
-  } else if (R(1, 1) >= R(2, 2)) {
-    const double y4 = 2.0 * std::sqrt(1.0 + R(1, 1) - R(0, 0) - R(2, 2));
-    q << (R(0, 2) - R(2, 0)) / y4, (R(0, 1) + R(1, 0)) / y4, y4 / 4, (R(1, 2) + R(2, 1)) / y4;
-  } else {
-    const double z4 = 2.0 * std::sqrt(1.0 + R(2, 2) - R(0, 0) - R(1, 1));
-    q << (R(1, 0) - R(0, 1)) / z4, (R(0, 2) + R(2, 0)) / z4, (R(1, 2) + R(2, 1)) / z4, z4 / 4;
-  }
-  if (q[0] < 0) q = -q;
-  return q.normalized();
+  // Eigen recovers the largest of |w|, |x|, |y|, |z| from the diagonal first and the others from
+  // off-diagonal sums and differences divided by it (Shepperd's method), so it never divides by a
+  // small number. The sign is fixed to w >= 0: q and -q are the same rotation.
+  const Eigen::Quaterniond q(R);
+  Eigen::Vector4d wxyz(q.w(), q.x(), q.y(), q.z());
+  if (wxyz[0] < 0) wxyz = -wxyz;
+  return wxyz.normalized();
 }
 
 bool is_rotation(const Eigen::Matrix3d& R, double tol) {

@@ -13,6 +13,7 @@
 #include <sstream>
 
 #include "pose6d/core/error.hpp"
+#include "pose6d/core/param_check.hpp"
 #include "pose6d/core/rotation.hpp"
 #include "pose6d/io/camera_json.hpp"
 #include "pose6d/io/image_io.hpp"
@@ -347,7 +348,31 @@ std::vector<double> add_s_curve_thresholds() {
   return t;
 }
 
+void EvaluationParams::validate() const {
+  if (split.empty() || split.find('/') != std::string::npos || split == "." || split == "..") {
+    throw_bad_param("EvaluationParams.split", "a plain folder name", "'" + split + "'");
+  }
+  require_param(std::isfinite(visib_gt_min) && visib_gt_min <= 1.0, "EvaluationParams.visib_gt_min", "finite and <= 1",
+                visib_gt_min);
+  require_param(std::isfinite(max_symmetry_step) && max_symmetry_step > 0.0, "EvaluationParams.max_symmetry_step",
+                "finite and > 0", max_symmetry_step);
+  require_positive_list(mssd_thresholds, "EvaluationParams.mssd_thresholds");
+  require_positive_list(mspd_thresholds_px, "EvaluationParams.mspd_thresholds_px");
+  vsd.validate();
+  require_positive_list(vsd_thresholds, "EvaluationParams.vsd_thresholds");
+  require_param(std::isfinite(add_s_threshold) && add_s_threshold > 0.0, "EvaluationParams.add_s_threshold",
+                "finite and > 0", add_s_threshold);
+  require_positive_list(add_s_curve, "EvaluationParams.add_s_curve");
+  require_param(std::isfinite(adds_auc_max_m) && adds_auc_max_m > 0.0, "EvaluationParams.adds_auc_max_m", "finite and > 0",
+                adds_auc_max_m);
+  require_param(std::isfinite(cm_deg.max_translation_m) && cm_deg.max_translation_m > 0.0,
+                "EvaluationParams.cm_deg.max_translation_m", "finite and > 0", cm_deg.max_translation_m);
+  require_param(std::isfinite(cm_deg.max_rotation_deg) && cm_deg.max_rotation_deg > 0.0,
+                "EvaluationParams.cm_deg.max_rotation_deg", "finite and > 0", cm_deg.max_rotation_deg);
+}
+
 EvaluationData load_evaluation_data(const std::string& dataset_dir, const EvaluationParams& params) {
+  params.validate();
   const io::BopDataset dataset(dataset_dir);
   EvaluationData data;
   data.params = params;

@@ -4,6 +4,7 @@
 #include <string>
 
 #include "pose6d/core/error.hpp"
+#include "pose6d/core/param_check.hpp"
 
 namespace pose6d::evaluate {
 
@@ -26,6 +27,11 @@ std::vector<double> distance_image(const Image<float>& depth_m, const CameraIntr
 
 }  // namespace
 
+void VsdParams::validate() const {
+  require_param(std::isfinite(delta_m) && delta_m >= 0.0, "VsdParams.delta_m", "finite and >= 0", delta_m);
+  require_positive_list(taus, "VsdParams.taus");
+}
+
 std::vector<double> vsd_errors(const Eigen::Isometry3d& T_est, const Eigen::Isometry3d& T_gt,
                                const Image<float>& depth_test_m, const CameraIntrinsics& camera,
                                const TriangleMesh& mesh, double diameter_m, synth::Renderer& renderer,
@@ -36,6 +42,7 @@ std::vector<double> vsd_errors(const Eigen::Isometry3d& T_est, const Eigen::Isom
                           std::to_string(camera.height));
   }
   if (!(diameter_m > 0.0)) throw InvalidArgument("vsd_errors: the diameter must be > 0");
+  params.validate();
 
   Image<float> depth;
   renderer.render_depth(camera, synth::RenderObject{&mesh, T_est, std::nullopt}, depth);

@@ -7,6 +7,7 @@
 #include <limits>
 #include <sstream>
 #include <string_view>
+#include <vector>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
@@ -262,6 +263,30 @@ void write_color(const std::string& path, const ColorImage& image) {
   cv::Mat bgr;
   cv::cvtColor(rgb, bgr, cv::COLOR_RGB2BGR);
   imwrite_checked(path, bgr);
+}
+
+void write_mask_png(const std::string& path, const Image<std::uint8_t>& mask) {
+  if (mask.channels != 1 || mask.empty() ||
+      mask.data.size() != static_cast<std::size_t>(mask.width) * static_cast<std::size_t>(mask.height)) {
+    throw InvalidArgument("write_mask_png: " + path + ": need a non-empty 1-channel image");
+  }
+  const cv::Mat m(mask.height, mask.width, CV_8UC1, const_cast<std::uint8_t*>(mask.data.data()));
+  // Run-length strategy and no compression level: OpenCV 4.6's PNG encoder then also sets zlib's
+  // fastest level and the Sub row filter only. Naming a level (IMWRITE_PNG_COMPRESSION 1) leaves
+  // libpng's adaptive choice among all five filters per row: 3.4 times the encoding time on
+  // bench_mask_png's 640x480 mask (2.6 ms against 0.76 ms) and a larger file (2.6 kB, 2.1 kB).
+  // Encoded in memory and written here, because cv::imwrite reports a missing folder or a full disk
+  // only as "false"; this way each is an IoError that says which.
+  std::vector<std::uint8_t> png;
+  try {
+    cv::imencode(".png", m, png, {cv::IMWRITE_PNG_STRATEGY, cv::IMWRITE_PNG_STRATEGY_RLE});
+  } catch (const cv::Exception& e) {
+    throw IoError(path, std::string("cannot encode PNG: ") + e.what());
+  }
+  std::ofstream out(path, std::ios::binary);
+  if (!out) throw IoError(path, "cannot open for writing");
+  out.write(reinterpret_cast<const char*>(png.data()), static_cast<std::streamsize>(png.size()));
+  if (!out) throw IoError(path, "write error");
 }
 
 }  // namespace pose6d::io

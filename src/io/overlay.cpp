@@ -8,6 +8,8 @@
 #include <string>
 
 #include "pose6d/core/error.hpp"
+#include "pose6d/core/param_check.hpp"
+#include "pose6d/core/statistics.hpp"
 
 namespace pose6d::io {
 
@@ -197,18 +199,13 @@ void draw_boxes(ColorImage& image, const CameraIntrinsics& camera, const std::ve
 ColorImage depth_to_grey(const DepthImage& depth) {
   if (depth.channels != 1) throw InvalidArgument("depth_to_grey: need a 1-channel depth image");
   ColorImage grey(depth.width, depth.height, 3, 0);
-  std::vector<std::uint16_t> valid;
+  std::vector<double> valid;
   valid.reserve(depth.data.size());
   for (std::uint16_t v : depth.data) {
     if (v != 0) valid.push_back(v);
   }
   if (valid.empty()) return grey;
-  const auto quantile = [&valid](double q) {
-    const auto at = valid.begin() + static_cast<std::ptrdiff_t>(std::lround(q * static_cast<double>(valid.size() - 1)));
-    std::nth_element(valid.begin(), at, valid.end());
-    return static_cast<double>(*at);
-  };
-  const double near = quantile(0.02), far = quantile(0.98);
+  const double near = quantile(valid, 0.02), far = quantile(std::move(valid), 0.98);
   const double span = std::max(far - near, 1.0);
   for (std::size_t i = 0; i < depth.data.size(); ++i) {
     if (depth.data[i] == 0) continue;
@@ -236,17 +233,22 @@ Eigen::Isometry3d view_frame_from_plane(const Eigen::Vector3d& normal, double d)
   return T_cam_view.inverse();
 }
 
+void CloudViewParams::validate() const {
+  require_param(margin_px >= 0, "CloudViewParams.margin_px", ">= 0", margin_px);
+  const std::string room = "> 2 margin_px + 1 = " + std::to_string(2 * margin_px + 1) + " (the margins and one pixel)";
+  if (width <= 2 * margin_px + 1) throw_bad_param("CloudViewParams.width", room, std::to_string(width));
+  if (height <= 2 * margin_px + 1) throw_bad_param("CloudViewParams.height", room, std::to_string(height));
+  require_param(object_point_px >= 1, "CloudViewParams.object_point_px", ">= 1", object_point_px);
+  if (!T_view_cam.matrix().allFinite()) throw_bad_param("CloudViewParams.T_view_cam", "finite", "NaN or Inf");
+}
+
 ColorImage render_cloud_view(const PointCloud& cloud, const std::vector<std::uint16_t>& labels,
                              const std::vector<OverlayBox>& boxes, CloudView view, const CloudViewParams& params) {
   if (!labels.empty() && labels.size() != cloud.size()) {
     throw InvalidArgument("render_cloud_view: " + std::to_string(labels.size()) + " labels for " +
                           std::to_string(cloud.size()) + " points");
   }
-  if (params.margin_px < 0 || params.width <= 2 * params.margin_px + 1 || params.height <= 2 * params.margin_px + 1) {
-    throw InvalidArgument("render_cloud_view: a " + std::to_string(params.width) + "x" + std::to_string(params.height) +
-                          " picture does not fit margins of " + std::to_string(params.margin_px) + " pixels");
-  }
-  if (params.object_point_px < 1) throw InvalidArgument("render_cloud_view: object_point_px must be >= 1");
+  params.validate();
   for (std::size_t k = 0; k < boxes.size(); ++k) check_box(boxes[k], k, "render_cloud_view");
 
   // View coordinates: (right, up, towards the viewer).

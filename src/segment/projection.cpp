@@ -1,6 +1,7 @@
 #include <unordered_map>
 
 #include "detail.hpp"
+#include "pose6d/core/statistics.hpp"
 #include "pose6d/segment/neighbourhood.hpp"
 
 namespace pose6d::segment {
@@ -80,10 +81,7 @@ void organise_by_projection(const PointCloud& cloud, const Indices& indices, con
       if (std::isfinite(best)) nn.push_back(best);
     }
     double pitch = guess;
-    if (!nn.empty()) {
-      std::nth_element(nn.begin(), nn.begin() + static_cast<std::ptrdiff_t>(nn.size() / 2), nn.end());
-      pitch = nn[nn.size() / 2];
-    }
+    if (!nn.empty()) pitch = median(std::move(nn));
     focal = params.pixel_density / pitch;
   }
   // Fit the image under max_pixels and 65535 pixels a side, in double precision: with the points on

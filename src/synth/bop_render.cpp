@@ -7,6 +7,7 @@
 #include <string>
 
 #include "pose6d/core/error.hpp"
+#include "pose6d/core/statistics.hpp"
 #include "pose6d/io/camera_json.hpp"
 #include "pose6d/io/image_io.hpp"
 #include "pose6d/io/ply.hpp"
@@ -106,13 +107,7 @@ DepthComparison compare_depth(const DepthImage& rendered, const DepthImage& meas
   }
   c.mean_abs_mm = sum / static_cast<double>(diffs.size());
   c.within_15mm = static_cast<double>(within) / static_cast<double>(diffs.size());
-  const std::size_t mid = diffs.size() / 2;
-  std::nth_element(diffs.begin(), diffs.begin() + static_cast<std::ptrdiff_t>(mid), diffs.end());
-  c.median_abs_mm = diffs[mid];
-  if (diffs.size() % 2 == 0) {
-    const double below = *std::max_element(diffs.begin(), diffs.begin() + static_cast<std::ptrdiff_t>(mid));
-    c.median_abs_mm = 0.5 * (c.median_abs_mm + below);
-  }
+  c.median_abs_mm = median(std::move(diffs));
   return c;
 }
 

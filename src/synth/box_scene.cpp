@@ -4,6 +4,7 @@
 #include <limits>
 
 #include "pose6d/core/error.hpp"
+#include "pose6d/core/param_check.hpp"
 
 namespace pose6d::synth {
 
@@ -45,14 +46,23 @@ double hit_box(const Eigen::Vector3d& origin, const Eigen::Vector3d& dir, const 
 
 }  // namespace
 
+void BoxSceneParams::validate() const {
+  const auto positive = [](double v) { return std::isfinite(v) && v > 0.0; };
+  require_param(positive(length_m), "BoxSceneParams.length_m", "finite and > 0", length_m);
+  require_param(positive(width_m), "BoxSceneParams.width_m", "finite and > 0", width_m);
+  require_param(positive(height_m), "BoxSceneParams.height_m", "finite and > 0", height_m);
+  require_param(std::isfinite(box_x_m), "BoxSceneParams.box_x_m", "finite", box_x_m);
+  require_param(std::isfinite(box_y_m), "BoxSceneParams.box_y_m", "finite", box_y_m);
+  require_param(std::isfinite(box_yaw_rad), "BoxSceneParams.box_yaw_rad", "finite", box_yaw_rad);
+  require_param(positive(camera_distance_m), "BoxSceneParams.camera_distance_m", "finite and > 0", camera_distance_m);
+  require_param(camera_pitch_rad > 0 && camera_pitch_rad <= M_PI / 2, "BoxSceneParams.camera_pitch_rad", "in (0, pi/2]",
+                camera_pitch_rad);
+  require_param(std::isfinite(camera_azimuth_rad), "BoxSceneParams.camera_azimuth_rad", "finite", camera_azimuth_rad);
+  camera.validate();
+}
+
 BoxScene make_box_scene(const BoxSceneParams& p) {
-  p.camera.validate();
-  if (!(p.length_m > 0 && p.width_m > 0 && p.height_m > 0 && p.camera_distance_m > 0)) {
-    throw InvalidArgument("make_box_scene: box sizes and camera distance must be > 0");
-  }
-  if (!(p.camera_pitch_rad > 0 && p.camera_pitch_rad <= M_PI / 2)) {
-    throw InvalidArgument("make_box_scene: camera pitch must be in (0, pi/2] radians");
-  }
+  p.validate();
   const int w = p.camera.width > 0 ? p.camera.width : 640;
   const int h = p.camera.height > 0 ? p.camera.height : 480;
 

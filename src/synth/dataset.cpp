@@ -1,6 +1,5 @@
 #include "pose6d/synth/dataset.hpp"
 
-#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -10,11 +9,12 @@
 #include <string>
 
 #include "pose6d/core/error.hpp"
+#include "pose6d/core/param_check.hpp"
+#include "pose6d/core/stopwatch.hpp"
 #include "pose6d/io/camera_json.hpp"
 #include "pose6d/io/image_io.hpp"
 #include "pose6d/io/json_file.hpp"
 #include "pose6d/io/ply.hpp"
-#include "pose6d/synth/mask_png.hpp"
 #include "random.hpp"
 
 namespace pose6d::synth {
@@ -23,26 +23,13 @@ namespace fs = std::filesystem;
 
 namespace {
 
-using Clock = std::chrono::steady_clock;
-
-double ms_since(Clock::time_point start) {
-  return std::chrono::duration<double, std::milli>(Clock::now() - start).count();
-}
-
 void require(bool ok, const std::string& what) {
   if (!ok) throw InvalidArgument(what);
 }
 
 void validate(const std::vector<ObjectModel>& models, const SynthParams& p) {
   require(!models.empty(), "synth: no object models");
-  require(p.scenes >= 1, "synth: scenes must be >= 1, got " + std::to_string(p.scenes));
-  require(p.images_per_scene >= 1, "synth: images_per_scene must be >= 1, got " + std::to_string(p.images_per_scene));
-  p.camera.validate();
-  require(p.camera.width > 0 && p.camera.height > 0, "synth: camera width and height must be > 0");
-  require(!p.split.empty() && p.split.find('/') == std::string::npos && p.split != "." && p.split != "..",
-          "synth: split must be a plain folder name, got '" + p.split + "'");
-  require(std::isfinite(p.target_min_visib_fract) && p.target_min_visib_fract >= 0.0 && p.target_min_visib_fract <= 1.0,
-          "synth: target_min_visib_fract must be in [0, 1]");
+  p.validate();
   for (const ObjectModel& m : models) require(m.obj_id >= 1, "synth: model obj_id must be >= 1");
 }
 
@@ -55,6 +42,26 @@ TriangleMesh in_millimetres(const TriangleMesh& mesh) {
 }  // namespace
 
 const char* layout_name(LayoutKind kind) { return kind == LayoutKind::tabletop ? "tabletop" : "single"; }
+
+void SynthParams::validate() const {
+  require_param(scenes >= 1, "SynthParams.scenes", ">= 1", scenes);
+  require_param(images_per_scene >= 1, "SynthParams.images_per_scene", ">= 1", images_per_scene);
+  require_param(layout == LayoutKind::tabletop || layout == LayoutKind::single, "SynthParams.layout", "tabletop or single",
+                static_cast<int>(layout));
+  camera.validate();
+  require_param(camera.width > 0, "SynthParams.camera.width", "> 0 (the image size)", camera.width);
+  require_param(camera.height > 0, "SynthParams.camera.height", "> 0 (the image size)", camera.height);
+  if (split.empty() || split.find('/') != std::string::npos || split == "." || split == "..") {
+    throw_bad_param("SynthParams.split", "a plain folder name", "'" + split + "'");
+  }
+  require_param(target_min_visib_fract >= 0.0 && target_min_visib_fract <= 1.0, "SynthParams.target_min_visib_fract",
+                "in [0, 1]", target_min_visib_fract);
+  sensor.validate();
+  tabletop.validate();
+  single.validate();
+  gt_info.validate();
+  render.validate();
+}
 
 FrameGenerator::FrameGenerator(const std::vector<ObjectModel>& models, const SynthParams& params)
     : models_(models), params_(params), renderer_(params.render), sensor_(params.sensor), gt_info_(params.gt_info, params.render) {
@@ -88,7 +95,7 @@ void FrameGenerator::make(int scene_id, int im_id, SynthFrame& frame, bool with_
     objects_.push_back(o);
   };
 
-  auto start = Clock::now();
+  Stopwatch watch;
   std::optional<SupportPlane> plane;
   if (params_.layout == LayoutKind::tabletop) {
     const TabletopScene& scene = tabletop_scene(scene_id);
@@ -103,18 +110,18 @@ void FrameGenerator::make(int scene_id, int im_id, SynthFrame& frame, bool with_
     frame.T_world_cam = Eigen::Isometry3d::Identity();
     add(models_[index], sample_single_pose(models_[index], camera, params_.single, params_.seed, scene_id, im_id));
   }
-  timings_.layout_ms += ms_since(start);
+  timings_.layout_ms += watch.ms();
 
-  start = Clock::now();
+  watch.restart();
   renderer_.render(camera, objects_, plane, frame.render);
-  timings_.render_ms += ms_since(start);
+  timings_.render_ms += watch.ms();
 
-  start = Clock::now();
+  watch.restart();
   sensor_.simulate(frame.render.depth, camera,
                    detail::stream_seed(params_.seed, detail::kPurposeSensor, static_cast<std::uint64_t>(scene_id),
                                        static_cast<std::uint64_t>(im_id)),
                    frame.depth);
-  timings_.sensor_ms += ms_since(start);
+  timings_.sensor_ms += watch.ms();
 
   frame.info.clear();
   if (!with_gt_info || !params_.write_masks) {
@@ -122,17 +129,17 @@ void FrameGenerator::make(int scene_id, int im_id, SynthFrame& frame, bool with_
     frame.masks_visib.clear();
   }
   if (with_gt_info) {
-    start = Clock::now();
+    watch.restart();
     gt_info_.compute(camera, objects_, frame.depth, frame.info, params_.write_masks ? &frame.masks : nullptr,
                      params_.write_masks ? &frame.masks_visib : nullptr);
-    timings_.gt_info_ms += ms_since(start);
+    timings_.gt_info_ms += watch.ms();
   }
 }
 
 SynthSummary write_synthetic_dataset(const std::string& out_dir, const std::vector<ObjectModel>& models,
                                      const SynthParams& params,
                                      const std::function<void(const SynthProgress&)>& progress) {
-  const auto t0 = Clock::now();
+  const Stopwatch run_time;
   validate(models, params);
   require(!out_dir.empty(), "synth: out_dir is empty");
   std::error_code ec;
@@ -167,16 +174,16 @@ SynthSummary write_synthetic_dataset(const std::string& out_dir, const std::vect
     std::map<int, std::vector<io::GtInfo>> infos;
     for (int i = 0; i < params.images_per_scene; ++i) {
       generator.make(s, i, frame, true);
-      const auto start = Clock::now();
+      const Stopwatch watch;
       io::write_png16(dataset.image_path(params.split, s, "depth", i), frame.depth);
       if (rgb) io::write_color(dataset.image_path(params.split, s, "rgb", i), frame.render.color);
       if (params.write_masks) {
         for (std::size_t k = 0; k < frame.gt.size(); ++k) {
-          write_mask_png(dataset.mask_path(params.split, s, i, static_cast<int>(k), false), frame.masks[k]);
-          write_mask_png(dataset.mask_path(params.split, s, i, static_cast<int>(k), true), frame.masks_visib[k]);
+          io::write_mask_png(dataset.mask_path(params.split, s, i, static_cast<int>(k), false), frame.masks[k]);
+          io::write_mask_png(dataset.mask_path(params.split, s, i, static_cast<int>(k), true), frame.masks_visib[k]);
         }
       }
-      summary.timings.write_ms += ms_since(start);
+      summary.timings.write_ms += watch.ms();
 
       io::SceneCamera cam;
       cam.camera = params.camera;
@@ -198,14 +205,14 @@ SynthSummary write_synthetic_dataset(const std::string& out_dir, const std::vect
       if (progress) progress({summary.images, total});
     }
     if (params.layout == LayoutKind::tabletop) summary.left_out += generator.tabletop_scene(s).left_out;
-    const auto start = Clock::now();
+    const Stopwatch watch;
     io::write_scene_camera(dataset.scene_camera_path(params.split, s), cameras);
     io::write_scene_gt(dataset.scene_gt_path(params.split, s), gts);
     io::write_scene_gt_info(dataset.scene_gt_info_path(params.split, s), infos);
-    summary.timings.write_ms += ms_since(start);
+    summary.timings.write_ms += watch.ms();
   }
 
-  const auto start = Clock::now();
+  const Stopwatch watch;
   fs::create_directories(dataset.models_dir(), ec);
   if (ec) throw IoError(dataset.models_dir(), "cannot create folder: " + ec.message());
   std::map<int, io::ModelInfo> infos;
@@ -237,7 +244,7 @@ SynthSummary write_synthetic_dataset(const std::string& out_dir, const std::vect
   if (!primitives.empty()) io::write_json_file((fs::path(dataset.models_dir()) / "primitives.json").string(), primitives);
   io::write_camera_json(dataset.camera_path(), params.camera);
   io::write_targets(dataset.targets_path(), targets);
-  summary.timings.write_ms += ms_since(start);
+  summary.timings.write_ms += watch.ms();
 
   const SynthTimings& t = generator.timings();
   summary.timings.layout_ms = t.layout_ms;
@@ -251,7 +258,7 @@ SynthSummary write_synthetic_dataset(const std::string& out_dir, const std::vect
       summary.bytes += e.file_size();
     }
   }
-  summary.seconds = std::chrono::duration<double>(Clock::now() - t0).count();
+  summary.seconds = run_time.seconds();
   return summary;
 }
 

@@ -7,6 +7,7 @@
 #include <string>
 
 #include "pose6d/core/error.hpp"
+#include "pose6d/core/param_check.hpp"
 
 namespace pose6d::synth {
 
@@ -30,15 +31,17 @@ bool same_camera(const CameraIntrinsics& a, const CameraIntrinsics& b) {
 
 }  // namespace
 
+void GtInfoParams::validate() const {
+  require_param(std::isfinite(delta_mm) && delta_mm >= 0.0, "GtInfoParams.delta_mm", "finite and >= 0", delta_mm);
+}
+
 GtInfoCalculator::GtInfoCalculator(const GtInfoParams& params, const RenderParams& render)
     : params_(params), renderer_([&render] {
         RenderParams r = render;
         r.shade = false;
         return r;
       }()) {
-  if (!std::isfinite(params_.delta_mm) || params_.delta_mm < 0.0) {
-    throw InvalidArgument("gt_info: delta_mm must be finite and >= 0, got " + std::to_string(params_.delta_mm));
-  }
+  params_.validate();
   ray_camera_.width = 0;
   ray_camera_.height = 0;
 }

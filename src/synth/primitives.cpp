@@ -6,6 +6,7 @@
 #include <string>
 
 #include "pose6d/core/error.hpp"
+#include "pose6d/core/param_check.hpp"
 #include "random.hpp"
 
 namespace pose6d::synth {
@@ -356,11 +357,13 @@ PrimitiveShape sample_primitive(PrimitiveKind kind, std::uint64_t seed) {
   throw InvalidArgument("sample_primitive: unknown kind");
 }
 
+void PrimitiveMeshParams::validate() const {
+  require_param(cylinder_segments >= 8 && cylinder_segments % 4 == 0, "PrimitiveMeshParams.cylinder_segments",
+                "a multiple of 4 and >= 8", cylinder_segments);
+}
+
 TriangleMesh primitive_mesh(const PrimitiveShape& shape, const PrimitiveMeshParams& params) {
-  if (params.cylinder_segments < 8 || params.cylinder_segments % 4 != 0) {
-    throw InvalidArgument("primitive_mesh: cylinder_segments must be a multiple of 4 and >= 8, got " +
-                          std::to_string(params.cylinder_segments));
-  }
+  params.validate();
   if (shape.parts.empty()) throw InvalidArgument("primitive_mesh: shape has no parts");
   TriangleMesh mesh;
   for (const PrimitivePart& part : shape.parts) {

@@ -8,6 +8,7 @@
 #include <utility>
 
 #include "pose6d/core/error.hpp"
+#include "pose6d/core/param_check.hpp"
 #include "pose6d/core/rotation.hpp"
 #include "pose6d/io/bop.hpp"
 
@@ -758,14 +759,14 @@ struct Renderer::Scratch {
   }
 };
 
+void RenderParams::validate() const {
+  require_param(std::isfinite(near_m) && near_m > 0.0, "RenderParams.near_m", "finite and > 0", near_m);
+  if (!(far_m > near_m)) throw_bad_param("RenderParams.far_m", "> near_m = " + param_value_text(near_m), param_value_text(far_m));
+  require_param(ambient >= 0.0 && ambient <= 1.0, "RenderParams.ambient", "in [0, 1]", ambient);
+}
+
 Renderer::Renderer(const RenderParams& params) : params_(params), scratch_(std::make_unique<Scratch>()) {
-  if (!std::isfinite(params.near_m) || params.near_m <= 0.0) {
-    fail("near_m must be finite and > 0, got " + std::to_string(params.near_m));
-  }
-  if (!(params.far_m > params.near_m)) fail("far_m must be > near_m, got " + std::to_string(params.far_m));
-  if (!(params.ambient >= 0.0 && params.ambient <= 1.0)) {
-    fail("ambient must be in [0, 1], got " + std::to_string(params.ambient));
-  }
+  params_.validate();
 }
 
 Renderer::~Renderer() = default;

@@ -5,6 +5,7 @@
 
 #include "geometry2d.hpp"
 #include "pose6d/core/error.hpp"
+#include "pose6d/core/param_check.hpp"
 #include "pose6d/core/rotation.hpp"
 #include "random.hpp"
 
@@ -18,19 +19,43 @@ void require(bool ok, const std::string& what) {
   if (!ok) throw InvalidArgument(what);
 }
 
-bool finite_range(double lo, double hi) { return std::isfinite(lo) && std::isfinite(hi) && lo <= hi; }
-
-void validate(const TabletopParams& p) {
-  require(p.objects >= 1, "tabletop: objects must be >= 1, got " + std::to_string(p.objects));
-  require(std::isfinite(p.area_half_extent_m) && p.area_half_extent_m > 0.0, "tabletop: area_half_extent_m must be finite and > 0");
-  require(std::isfinite(p.min_gap_m) && p.min_gap_m >= 0.0, "tabletop: min_gap_m must be finite and >= 0");
-  require(p.max_tries >= 1, "tabletop: max_tries must be >= 1");
-  require(finite_range(p.distance_min_m, p.distance_max_m) && p.distance_min_m > 0.0,
-          "tabletop: need 0 < distance_min_m <= distance_max_m");
-  require(finite_range(p.pitch_min_rad, p.pitch_max_rad) && p.pitch_min_rad > 0.0 && p.pitch_max_rad < 0.5 * kPi,
-          "tabletop: need 0 < pitch_min_rad <= pitch_max_rad < pi/2");
-  require(std::isfinite(p.look_at_jitter_m) && p.look_at_jitter_m >= 0.0, "tabletop: look_at_jitter_m must be finite and >= 0");
+// A range [min, max] of finite values: `max_field` must be finite and >= the (already checked) min.
+void require_max(const char* max_field, const char* min_name, double min, double max) {
+  if (!(std::isfinite(max) && max >= min)) {
+    throw_bad_param(max_field, std::string("finite and >= ") + min_name + " = " + param_value_text(min), param_value_text(max));
+  }
 }
+
+}  // namespace
+
+void TabletopParams::validate() const {
+  require_param(objects >= 1, "TabletopParams.objects", ">= 1", objects);
+  require_param(std::isfinite(area_half_extent_m) && area_half_extent_m > 0.0, "TabletopParams.area_half_extent_m",
+                "finite and > 0", area_half_extent_m);
+  require_param(std::isfinite(min_gap_m) && min_gap_m >= 0.0, "TabletopParams.min_gap_m", "finite and >= 0", min_gap_m);
+  require_param(max_tries >= 1, "TabletopParams.max_tries", ">= 1", max_tries);
+  require_param(std::isfinite(distance_min_m) && distance_min_m > 0.0, "TabletopParams.distance_min_m", "finite and > 0",
+                distance_min_m);
+  require_max("TabletopParams.distance_max_m", "distance_min_m", distance_min_m, distance_max_m);
+  require_param(pitch_min_rad > 0.0 && pitch_min_rad < 0.5 * kPi, "TabletopParams.pitch_min_rad", "in (0, pi/2)",
+                pitch_min_rad);
+  require_param(pitch_max_rad < 0.5 * kPi, "TabletopParams.pitch_max_rad", "< pi/2", pitch_max_rad);
+  require_max("TabletopParams.pitch_max_rad", "pitch_min_rad", pitch_min_rad, pitch_max_rad);
+  require_param(std::isfinite(look_at_jitter_m) && look_at_jitter_m >= 0.0, "TabletopParams.look_at_jitter_m",
+                "finite and >= 0", look_at_jitter_m);
+}
+
+void SingleParams::validate() const {
+  require_param(std::isfinite(x_min_m), "SingleParams.x_min_m", "finite", x_min_m);
+  require_max("SingleParams.x_max_m", "x_min_m", x_min_m, x_max_m);
+  require_param(std::isfinite(y_min_m), "SingleParams.y_min_m", "finite", y_min_m);
+  require_max("SingleParams.y_max_m", "y_min_m", y_min_m, y_max_m);
+  require_param(std::isfinite(z_min_m) && z_min_m > 0.0, "SingleParams.z_min_m", "finite and > 0", z_min_m);
+  require_max("SingleParams.z_max_m", "z_min_m", z_min_m, z_max_m);
+  require_param(max_tries >= 1, "SingleParams.max_tries", ">= 1", max_tries);
+}
+
+namespace {
 
 Eigen::Matrix3d rot_z(double a) { return Eigen::AngleAxisd(a, Eigen::Vector3d::UnitZ()).toRotationMatrix(); }
 
@@ -82,7 +107,7 @@ Eigen::Matrix3d uniform_rotation(detail::Rng& rng) {
 
 TabletopScene make_tabletop_scene(const std::vector<ObjectModel>& models, const TabletopParams& params,
                                   std::uint64_t seed, int scene_id) {
-  validate(params);
+  params.validate();
   require(!models.empty(), "tabletop: no models");
   std::vector<std::vector<Eigen::Vector3d>> hulls(models.size());
   for (std::size_t m = 0; m < models.size(); ++m) {
@@ -150,7 +175,7 @@ TabletopScene make_tabletop_scene(const std::vector<ObjectModel>& models, const 
 
 Eigen::Isometry3d sample_tabletop_camera(const TabletopScene& scene, const TabletopParams& params, std::uint64_t seed,
                                          int scene_id, int im_id) {
-  validate(params);
+  params.validate();
   detail::Rng rng(detail::stream_seed(seed, detail::kPurposeCamera, static_cast<std::uint64_t>(scene_id),
                                       static_cast<std::uint64_t>(im_id)));
   Eigen::Vector3d target = Eigen::Vector3d::Zero();
@@ -186,10 +211,7 @@ SupportPlane table_in_camera(const Eigen::Isometry3d& T_world_cam) {
 
 Eigen::Isometry3d sample_single_pose(const ObjectModel& model, const CameraIntrinsics& camera, const SingleParams& params,
                                      std::uint64_t seed, int scene_id, int im_id) {
-  require(finite_range(params.x_min_m, params.x_max_m), "single: need finite x_min_m <= x_max_m");
-  require(finite_range(params.y_min_m, params.y_max_m), "single: need finite y_min_m <= y_max_m");
-  require(finite_range(params.z_min_m, params.z_max_m) && params.z_min_m > 0.0, "single: need 0 < z_min_m <= z_max_m");
-  require(params.max_tries >= 1, "single: max_tries must be >= 1");
+  params.validate();
   camera.validate();
   require(!params.require_in_view || (camera.width > 0 && camera.height > 0),
           "single: require_in_view needs a camera of known size");

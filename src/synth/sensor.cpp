@@ -10,6 +10,7 @@
 #include <Eigen/Core>
 
 #include "pose6d/core/error.hpp"
+#include "pose6d/core/param_check.hpp"
 #include "random.hpp"
 
 namespace pose6d::synth {
@@ -23,35 +24,60 @@ void require(bool ok, const std::string& what) {
 }
 
 bool finite_positive(double v) { return std::isfinite(v) && v > 0.0; }
-bool probability(double v) { return std::isfinite(v) && v >= 0.0 && v <= 1.0; }
+bool finite_non_negative(double v) { return std::isfinite(v) && v >= 0.0; }
+bool unit_interval(double v) { return std::isfinite(v) && v >= 0.0 && v <= 1.0; }
 
-void validate(const SensorParams& p) {
-  const D435Params& d = p.d435;
-  require(finite_positive(d.baseline_m), "d435: baseline_m must be finite and > 0");
-  require(std::isfinite(d.depth_hfov_rad) && d.depth_hfov_rad > 0.0 && d.depth_hfov_rad < 3.0, "d435: depth_hfov_rad must be in (0, 3)");
-  require(d.depth_xres_px >= 1, "d435: depth_xres_px must be >= 1");
-  require(std::isfinite(d.subpixel_rms_px) && d.subpixel_rms_px >= 0.0, "d435: subpixel_rms_px must be finite and >= 0");
-  require(std::isfinite(d.disparity_step_px) && d.disparity_step_px >= 0.0, "d435: disparity_step_px must be finite and >= 0");
-  require(std::isfinite(d.lateral_sigma_px) && d.lateral_sigma_px >= 0.0 && d.lateral_sigma_px <= 1.0,
-          "d435: lateral_sigma_px must be in [0, 1]");
-  require(finite_positive(d.edge_jump_rel), "d435: edge_jump_rel must be finite and > 0");
-  require(probability(d.edge_hole_probability), "d435: edge_hole_probability must be in [0, 1]");
-  require(probability(d.flying_pixel_probability), "d435: flying_pixel_probability must be in [0, 1]");
-  require(std::isfinite(d.grazing_start_rad) && std::isfinite(d.grazing_full_rad) && d.grazing_start_rad >= 0.0 &&
-              d.grazing_start_rad < d.grazing_full_rad && d.grazing_full_rad <= kHalfPi,
-          "d435: need 0 <= grazing_start_rad < grazing_full_rad <= pi/2");
-  require(std::isfinite(d.min_depth_m) && d.min_depth_m >= 0.0 && std::isfinite(d.max_depth_m) && d.min_depth_m < d.max_depth_m,
-          "d435: need 0 <= min_depth_m < max_depth_m, both finite");
-  const KinectParams& k = p.kinect;
-  require(finite_positive(k.inverse_depth_step_per_m), "kinect: inverse_depth_step_per_m must be finite and > 0");
-  require(std::isfinite(k.disparity_sigma_units) && k.disparity_sigma_units >= 0.0, "kinect: disparity_sigma_units must be finite and >= 0");
-  require(std::isfinite(k.projector_offset_m), "kinect: projector_offset_m must be finite");
-  require(std::isfinite(k.lateral_sigma_px) && k.lateral_sigma_px >= 0.0 && k.lateral_sigma_px <= 1.0,
-          "kinect: lateral_sigma_px must be in [0, 1]");
-  require(finite_positive(k.edge_jump_rel), "kinect: edge_jump_rel must be finite and > 0");
-  require(std::isfinite(k.min_depth_m) && k.min_depth_m >= 0.0 && std::isfinite(k.max_depth_m) && k.min_depth_m < k.max_depth_m,
-          "kinect: need 0 <= min_depth_m < max_depth_m, both finite");
+// min_depth_m >= 0 and max_depth_m above it, both finite: the range both sensors share.
+void require_depth_range(const char* min_field, const char* max_field, double min_m, double max_m) {
+  require_param(finite_non_negative(min_m), min_field, "finite and >= 0", min_m);
+  if (!(std::isfinite(max_m) && max_m > min_m)) {
+    throw_bad_param(max_field, std::string("finite and > min_depth_m = ") + param_value_text(min_m), param_value_text(max_m));
+  }
 }
+
+}  // namespace
+
+void D435Params::validate() const {
+  require_param(finite_positive(baseline_m), "D435Params.baseline_m", "finite and > 0", baseline_m);
+  require_param(std::isfinite(depth_hfov_rad) && depth_hfov_rad > 0.0 && depth_hfov_rad < 3.0, "D435Params.depth_hfov_rad",
+                "in (0, 3)", depth_hfov_rad);
+  require_param(depth_xres_px >= 1, "D435Params.depth_xres_px", ">= 1", depth_xres_px);
+  require_param(finite_non_negative(subpixel_rms_px), "D435Params.subpixel_rms_px", "finite and >= 0", subpixel_rms_px);
+  require_param(finite_non_negative(disparity_step_px), "D435Params.disparity_step_px", "finite and >= 0", disparity_step_px);
+  require_param(unit_interval(lateral_sigma_px), "D435Params.lateral_sigma_px", "in [0, 1]", lateral_sigma_px);
+  require_param(finite_positive(edge_jump_rel), "D435Params.edge_jump_rel", "finite and > 0", edge_jump_rel);
+  require_param(unit_interval(edge_hole_probability), "D435Params.edge_hole_probability", "in [0, 1]", edge_hole_probability);
+  require_param(unit_interval(flying_pixel_probability), "D435Params.flying_pixel_probability", "in [0, 1]",
+                flying_pixel_probability);
+  require_param(std::isfinite(grazing_full_rad) && grazing_full_rad > 0.0 && grazing_full_rad <= kHalfPi,
+                "D435Params.grazing_full_rad", "in (0, pi/2]", grazing_full_rad);
+  if (!(std::isfinite(grazing_start_rad) && grazing_start_rad >= 0.0 && grazing_start_rad < grazing_full_rad)) {
+    throw_bad_param("D435Params.grazing_start_rad", "in [0, grazing_full_rad = " + param_value_text(grazing_full_rad) + ")",
+                    param_value_text(grazing_start_rad));
+  }
+  require_depth_range("D435Params.min_depth_m", "D435Params.max_depth_m", min_depth_m, max_depth_m);
+}
+
+void KinectParams::validate() const {
+  require_param(finite_positive(inverse_depth_step_per_m), "KinectParams.inverse_depth_step_per_m", "finite and > 0",
+                inverse_depth_step_per_m);
+  require_param(finite_non_negative(disparity_sigma_units), "KinectParams.disparity_sigma_units", "finite and >= 0",
+                disparity_sigma_units);
+  require_param(std::isfinite(projector_offset_m), "KinectParams.projector_offset_m", "finite", projector_offset_m);
+  require_param(unit_interval(lateral_sigma_px), "KinectParams.lateral_sigma_px", "in [0, 1]", lateral_sigma_px);
+  require_param(finite_positive(edge_jump_rel), "KinectParams.edge_jump_rel", "finite and > 0", edge_jump_rel);
+  require_depth_range("KinectParams.min_depth_m", "KinectParams.max_depth_m", min_depth_m, max_depth_m);
+}
+
+void SensorParams::validate() const {
+  const int k = static_cast<int>(kind);
+  require_param(kind == SensorKind::none || kind == SensorKind::d435 || kind == SensorKind::kinect, "SensorParams.kind",
+                "none, d435 or kinect", k);
+  d435.validate();
+  kinect.validate();
+}
+
+namespace {
 
 void check_input(const Image<float>& depth, const CameraIntrinsics& camera) {
   camera.validate();
@@ -120,7 +146,7 @@ struct SensorSimulator::Scratch {
 };
 
 SensorSimulator::SensorSimulator(const SensorParams& params) : params_(params), scratch_(std::make_unique<Scratch>()) {
-  validate(params_);
+  params_.validate();
   scratch_->jitter = Jitter(params_.kind == SensorKind::kinect ? params_.kinect.lateral_sigma_px : params_.d435.lateral_sigma_px);
 }
 SensorSimulator::~SensorSimulator() = default;

@@ -7,6 +7,7 @@
 
 #include "geometry2d.hpp"
 #include "pose6d/core/error.hpp"
+#include "pose6d/core/param_check.hpp"
 
 namespace pose6d::synth {
 
@@ -329,17 +330,17 @@ Eigen::Vector3d mesh_centre_of_mass(const TriangleMesh& mesh) {
   return surface / area;
 }
 
+void StablePoseParams::validate() const {
+  require_param(std::isfinite(min_stability_angle_rad) && min_stability_angle_rad >= 0.0,
+                "StablePoseParams.min_stability_angle_rad", "finite and >= 0", min_stability_angle_rad);
+  require_param(facet_merge_angle_rad >= 0.0 && facet_merge_angle_rad < 1.5, "StablePoseParams.facet_merge_angle_rad",
+                "in [0, 1.5)", facet_merge_angle_rad);
+  require_param(std::isfinite(contact_tolerance_m) && contact_tolerance_m > 0.0, "StablePoseParams.contact_tolerance_m",
+                "finite and > 0", contact_tolerance_m);
+}
+
 std::vector<StablePose> stable_poses(const TriangleMesh& mesh, const StablePoseParams& params) {
-  if (!std::isfinite(params.min_stability_angle_rad) || params.min_stability_angle_rad < 0.0) {
-    throw InvalidArgument("stable_poses: min_stability_angle_rad must be finite and >= 0");
-  }
-  if (!std::isfinite(params.facet_merge_angle_rad) || params.facet_merge_angle_rad < 0.0 ||
-      params.facet_merge_angle_rad >= 1.5) {
-    throw InvalidArgument("stable_poses: facet_merge_angle_rad must be in [0, 1.5)");
-  }
-  if (!std::isfinite(params.contact_tolerance_m) || !(params.contact_tolerance_m > 0.0)) {
-    throw InvalidArgument("stable_poses: contact_tolerance_m must be finite and > 0");
-  }
+  params.validate();
   const std::vector<Eigen::Vector3d> points = vertices_of(mesh);
   const ConvexHull hull = convex_hull(points, hull_tolerance(points));
   const Eigen::Vector3d com = mesh_centre_of_mass(mesh);

@@ -182,3 +182,20 @@ TEST(Overlay, CloudViewsShowPlaneObjectAndBoxAtTheRequestedSize) {
   test::expect_error<InvalidArgument>([&] { io::render_cloud_view(cloud, labels, {}, io::CloudView::top, params); },
                                       {"margins"});
 }
+
+TEST(Overlay, CloudViewParamsNameTheBadField) {
+  EXPECT_NO_THROW(io::CloudViewParams().validate());
+  io::CloudViewParams p;
+  p.margin_px = -1;
+  test::expect_error<InvalidArgument>([&] { p.validate(); }, {"CloudViewParams.margin_px must be >= 0, got -1"});
+  p = io::CloudViewParams();
+  p.height = 49;  // margins of 24 px leave no pixel
+  test::expect_error<InvalidArgument>([&] { p.validate(); }, {"CloudViewParams.height must be > 2 margin_px + 1 = 49", "got 49"});
+  p = io::CloudViewParams();
+  p.object_point_px = 0;
+  test::expect_error<InvalidArgument>([&] { p.validate(); }, {"CloudViewParams.object_point_px must be >= 1, got 0"});
+  p = io::CloudViewParams();
+  p.T_view_cam.translation().x() = std::nan("");
+  test::expect_error<InvalidArgument>([&] { io::render_cloud_view(PointCloud(), {}, {}, io::CloudView::side, p); },
+                                      {"CloudViewParams.T_view_cam must be finite"});
+}

@@ -20,6 +20,10 @@ struct VsdParams {
   double delta_m = 0.015;
   // Misalignment tolerances tau, fractions of the object diameter: np.arange(0.05, 0.51, 0.05).
   std::vector<double> taus{0.05, 0.1, 0.15000000000000002, 0.2, 0.25, 0.3, 0.35000000000000003, 0.4, 0.45, 0.5};
+
+  // Throws InvalidArgument naming the field: delta_m finite and >= 0, taus non-empty with every
+  // value finite and > 0.
+  void validate() const;
 };
 
 // One VSD error per tau, each in [0, 1]. depth_test_m is the test depth image in metres (0 = no
@@ -30,8 +34,8 @@ struct VsdParams {
 //   visib_est = ((D_est - D_test <= delta or D_test = 0) and D_est > 0) or (visib_gt and D_est > 0)
 //   e(tau)    = (#{inter : |D_gt - D_est| / diameter >= tau} + #union - #inter) / #union, 1 if the
 //               union is empty.
-// Throws InvalidArgument for a depth image whose size is not the camera's, a diameter not > 0, and
-// whatever Renderer::render_depth refuses (a pose that is not a rotation within 0.02, ...).
+// Throws InvalidArgument for a depth image whose size is not the camera's, a diameter not > 0, what
+// params.validate() rejects, and whatever Renderer::render_depth refuses (a pose that is not a rotation within 0.02, ...).
 std::vector<double> vsd_errors(const Eigen::Isometry3d& T_est, const Eigen::Isometry3d& T_gt,
                                const Image<float>& depth_test_m, const CameraIntrinsics& camera,
                                const TriangleMesh& mesh, double diameter_m, synth::Renderer& renderer,

@@ -1,5 +1,6 @@
 #pragma once
-// Image files through OpenCV's codecs: 16-bit depth (PNG, TIFF), 8-bit colour (PNG, JPEG, TIFF).
+// Image files through OpenCV's codecs: 16-bit depth (PNG, TIFF), 8-bit colour (PNG, JPEG, TIFF),
+// 8-bit single-channel masks (PNG).
 #include <cstdint>
 #include <string>
 #include <string_view>
@@ -27,5 +28,14 @@ ColorImage read_color_from_memory(std::string_view bytes, const std::string& sou
 void write_png16(const std::string& path, const Image<std::uint16_t>& image);
 // 8-bit RGB (PNG or JPEG by extension).
 void write_color(const std::string& path, const ColorImage& image);
+// 8-bit single-channel PNG, values written as they are: BOP's mask/ and mask_visib/ images (0 or
+// 255, as the BOP toolkit's calc_gt_masks.py writes them). A 16-bit mask would read back wrong in
+// common loaders (OpenCV's IMREAD_GRAYSCALE scales 16-bit 255 down to 0) and an RGB one has the
+// wrong shape, hence this third writer. Encoded with zlib's run-length strategy at its fastest
+// level with PNG's Sub filter (IMWRITE_PNG_STRATEGY_RLE): a mask is long runs of one value, a few
+// kB per 640x480 mask. The same mask gives the same bytes.
+// Throws InvalidArgument (naming the file) for an empty or multi-channel image, IoError when the
+// file cannot be written.
+void write_mask_png(const std::string& path, const Image<std::uint8_t>& mask);
 
 }  // namespace pose6d::io

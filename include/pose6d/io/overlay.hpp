@@ -1,7 +1,7 @@
 #pragma once
 // Pictures of located objects: each object's axes and 3D box drawn on the colour image (or on a
 // greyscale rendering of the depth), and orthographic side and top views of the cloud with the
-// boxes, like seed 000's Figures 2-4. Plain functions on images, cameras and boxes, independent of
+// boxes, like [PlaneIso]'s Figures 2-4. Plain functions on images, cameras and boxes, independent of
 // any estimator: whatever gives a pose and a box can be drawn.
 //
 // A box is centred at its pose's origin with its edges along the pose's axes: length along x,
@@ -76,6 +76,10 @@ struct CloudViewParams {
   int object_point_px = 2;   // objects' points are drawn as squares this wide (others: 1 pixel)
   bool draw_axes = true;     // each box's axes, as in draw_boxes
   bool scale_bar = true;     // a 10 cm (or 1 m) bar at the bottom left
+
+  // Throws InvalidArgument naming the field: margin_px >= 0, width and height > 2 margin_px + 1
+  // (room for the margins and a point), object_point_px >= 1, T_view_cam finite.
+  void validate() const;
 };
 
 // An orthographic view of a cloud (camera frame, invalid points skipped) with the boxes. labels is
@@ -83,7 +87,7 @@ struct CloudViewParams {
 // locator's label image). The picture is fitted, one scale for both axes, to the points labelled
 // non-zero and the boxes (to every point when nothing is labelled); where several points fall on
 // one pixel the one nearest the viewer is drawn. Throws InvalidArgument if labels has another size
-// than the cloud or the picture is smaller than its margins.
+// than the cloud, or what params.validate() rejects.
 ColorImage render_cloud_view(const PointCloud& cloud, const std::vector<std::uint16_t>& labels,
                              const std::vector<OverlayBox>& boxes, CloudView view, const CloudViewParams& params = {});
 

@@ -24,6 +24,10 @@ struct BoxSceneParams {
   double camera_pitch_rad = 1.0;   // elevation of the camera above the floor (pi/2 = straight down)
   double camera_azimuth_rad = -1.9;  // direction from the box to the camera, about world z
   CameraIntrinsics camera;       // D435 defaults
+
+  // Throws InvalidArgument naming the field: sizes and camera_distance_m finite and > 0,
+  // camera_pitch_rad in (0, pi/2], positions and angles finite; or what camera.validate() rejects.
+  void validate() const;
 };
 
 struct BoxScene {
@@ -35,8 +39,7 @@ struct BoxScene {
   std::uint32_t floor_pixels = 0;   // pixels whose ray hits the floor first
 };
 
-// Deterministic (no randomness). Throws InvalidArgument for non-positive sizes or distance, a pitch
-// outside (0, pi/2], or an invalid camera.
+// Deterministic (no randomness). Throws what params.validate() throws.
 BoxScene make_box_scene(const BoxSceneParams& params = {});
 
 }  // namespace pose6d::synth

@@ -44,7 +44,7 @@ struct SynthParams {
   LayoutKind layout = LayoutKind::tabletop;
   SensorParams sensor;        // default: none (exact depth)
   std::uint64_t seed = 0;
-  CameraIntrinsics camera;    // default: RealSense D435 640x480 (seed 000); width, height > 0
+  CameraIntrinsics camera;    // default: RealSense D435 640x480 ([PlaneIso]); width, height > 0
   TabletopParams tabletop;
   SingleParams single;
   GtInfoParams gt_info;
@@ -52,6 +52,11 @@ struct SynthParams {
   std::string split = "test";  // the folder of the scenes
   bool write_masks = true;     // mask/ and mask_visib/
   double target_min_visib_fract = 0.1;  // BOP19 targets: instances at least 10 % visible
+
+  // Throws InvalidArgument naming the field: scenes, images_per_scene >= 1; a valid camera with
+  // width, height > 0; split a plain folder name (no '/', not "." or ".."); target_min_visib_fract
+  // in [0, 1]; and what the nested structs' validate() reject.
+  void validate() const;
 };
 
 // One image in memory: what the files of one image hold.

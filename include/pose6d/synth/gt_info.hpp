@@ -26,12 +26,16 @@ namespace pose6d::synth {
 
 struct GtInfoParams {
   double delta_mm = 15.0;  // calc_gt_info.py's 'delta': tolerance of the visibility test, mm (>= 0)
+
+  // Throws InvalidArgument unless delta_mm is finite and >= 0.
+  void validate() const;
 };
 
 // Per object, in the order given: the info and, when the pointers are set, the two masks (0 / 255,
 // the image's size). Holds a renderer and scratch images; not thread-safe.
 class GtInfoCalculator {
  public:
+  // Throws what params.validate() and render.validate() throw.
   explicit GtInfoCalculator(const GtInfoParams& params = {}, const RenderParams& render = {});
 
   // `measured`: the image's depth in raw units of camera.depth_scale (what depth/ holds); `camera`:

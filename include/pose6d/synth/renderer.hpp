@@ -78,6 +78,10 @@ struct RenderParams {
   bool shade = true;             // false: leave RenderedFrame::color untouched (depth and ids only)
   double ambient = 0.3;          // share of the light that does not depend on the angle, in [0, 1]
   bool normals = false;          // true: fill RenderedFrame::normal (render() only, not render_depth)
+
+  // Throws InvalidArgument naming the field: near_m finite and > 0, far_m > near_m (may be
+  // infinite), ambient in [0, 1].
+  void validate() const;
 };
 
 struct RenderedFrame {
@@ -94,8 +98,7 @@ struct RenderedFrame {
 // buffers have grown to size. Not thread-safe: use one Renderer per thread.
 class Renderer {
  public:
-  // Throws InvalidArgument for near_m not finite and > 0, far_m not > near_m, or ambient outside
-  // [0, 1].
+  // Throws what params.validate() throws.
   explicit Renderer(const RenderParams& params = {});
   ~Renderer();
   Renderer(Renderer&&) noexcept;

@@ -65,6 +65,12 @@ struct D435Params {
   bool occlusion_holes = true;        // the left-right check (right imager at +x, baseline_m away)
   double min_depth_m = 0.28;  // D435 datasheet: minimum depth distance ~28 cm at full resolution
   double max_depth_m = 10.0;  // D435 datasheet: maximum range ~10 m
+
+  // Throws InvalidArgument naming the field: baseline_m, edge_jump_rel > 0; depth_hfov_rad in
+  // (0, 3); depth_xres_px >= 1; subpixel_rms_px, disparity_step_px >= 0; lateral_sigma_px in [0, 1]
+  // (the jitter is clamped to 2 pixels); the probabilities in [0, 1]; 0 <= grazing_start_rad <
+  // grazing_full_rad <= pi/2; 0 <= min_depth_m < max_depth_m; all finite.
+  void validate() const;
 };
 
 struct KinectParams {
@@ -77,19 +83,27 @@ struct KinectParams {
   double edge_jump_rel = 0.02;        // depth edges (where the lateral noise acts), as D435Params
   double min_depth_m = 0.5;           // the range Khoshelham & Oude Elberink analyse, 0.5 to 5 m
   double max_depth_m = 5.0;
+
+  // Throws InvalidArgument naming the field: inverse_depth_step_per_m, edge_jump_rel > 0;
+  // disparity_sigma_units >= 0; lateral_sigma_px in [0, 1]; projector_offset_m any;
+  // 0 <= min_depth_m < max_depth_m; all finite.
+  void validate() const;
 };
 
 struct SensorParams {
   SensorKind kind = SensorKind::none;
   D435Params d435;
   KinectParams kinect;
+
+  // Throws InvalidArgument for a kind that is none of the three, or what d435.validate() or
+  // kinect.validate() reject (both are checked, whichever kind is chosen).
+  void validate() const;
 };
 
 // Keeps scratch buffers, so frame after frame allocates nothing. Not thread-safe.
 class SensorSimulator {
  public:
-  // Throws InvalidArgument naming the parameter for a value out of its domain (not finite,
-  // probabilities outside [0, 1], grazing_start_rad >= grazing_full_rad, min >= max depth, ...).
+  // Throws what params.validate() throws.
   explicit SensorSimulator(const SensorParams& params = {});
   ~SensorSimulator();
   SensorSimulator(SensorSimulator&&) noexcept;

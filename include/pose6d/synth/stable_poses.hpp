@@ -47,6 +47,10 @@ struct StablePoseParams {
   // A facet touches the table with the corners of its triangles and with any other hull corner
   // within this of its supporting plane; the centre of mass must lie over the polygon they span.
   double contact_tolerance_m = 1e-6;
+
+  // Throws InvalidArgument naming the field: min_stability_angle_rad finite and >= 0,
+  // facet_merge_angle_rad in [0, 1.5), contact_tolerance_m finite and > 0.
+  void validate() const;
 };
 
 struct StablePose {

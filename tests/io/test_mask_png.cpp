@@ -1,4 +1,5 @@
-// The 8-bit mask PNG writer, checked by decoding its files with OpenCV (through io::read_color).
+// The 8-bit mask PNG writer, checked by decoding its files with OpenCV (through io::read_color) and
+// with the PNG header read byte by byte (8-bit greyscale, not RGB or 16-bit).
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -7,11 +8,10 @@
 
 #include "pose6d/core/error.hpp"
 #include "pose6d/io/image_io.hpp"
-#include "pose6d/synth/mask_png.hpp"
 #include "test_support.hpp"
 
 using namespace pose6d;
-using namespace pose6d::synth;
+using namespace pose6d::io;
 using pose6d::test::expect_error;
 using pose6d::test::TempDir;
 
@@ -29,6 +29,13 @@ void expect_round_trip(const Image<std::uint8_t>& mask, const std::string& path)
     }
   }
   EXPECT_EQ(wrong, 0) << path;
+  // IHDR (PNG specification, ISO/IEC 15948 section 11.2.2): bytes 24 and 25 of the file are the bit
+  // depth and the colour type; 8 and 0 = 8-bit greyscale, what BOP's mask readers expect.
+  const std::string bytes = pose6d::test::read_text(path);
+  ASSERT_GT(bytes.size(), 26u);
+  EXPECT_EQ(bytes.substr(12, 4), "IHDR");
+  EXPECT_EQ(static_cast<int>(static_cast<unsigned char>(bytes[24])), 8) << path;
+  EXPECT_EQ(static_cast<int>(static_cast<unsigned char>(bytes[25])), 0) << path;
 }
 
 }  // namespace
@@ -54,8 +61,8 @@ TEST(MaskPng, DecodesToTheSameMaskWithAnyDecoder) {
   expect_round_trip(ramp, dir.file("ramp.png"));
   expect_round_trip(Image<std::uint8_t>(1, 1, 1, 255), dir.file("one.png"));
   expect_round_trip(Image<std::uint8_t>(640, 480, 1, 0), dir.file("empty.png"));
-  // Small: a 640x480 mask in a few kB, not the 300 kB of its pixels (fixed Huffman codes and
-  // 258-byte matches put an empty mask at 3.6 kB).
+  // Small: a 640x480 mask in a few kB, not the 300 kB of its pixels (zlib's run-length strategy
+  // codes a row of one value in a handful of bytes).
   EXPECT_LT(std::filesystem::file_size(dir.file("blobs.png")), 30000u);
   EXPECT_LT(std::filesystem::file_size(dir.file("empty.png")), 5000u);
 }
