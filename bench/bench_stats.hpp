@@ -9,9 +9,9 @@
 
 namespace pose6d::bench {
 
-inline double median(const std::vector<double>& v) { return v.empty() ? std::nan("") : pose6d::median(v); }
+inline double median_or_nan(const std::vector<double>& v) { return v.empty() ? std::nan("") : pose6d::median(v); }
 
-inline double quantile(const std::vector<double>& v, double q) {
+inline double quantile_or_nan(const std::vector<double>& v, double q) {
   return v.empty() ? std::nan("") : pose6d::quantile(v, q);
 }
 

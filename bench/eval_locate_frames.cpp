@@ -24,7 +24,7 @@
 
 namespace {
 
-using pose6d::bench::median;
+using pose6d::bench::median_or_nan;
 
 int usage() {
   std::fprintf(stderr,
@@ -83,7 +83,7 @@ int main(int argc, char** argv) {
       const pose6d::LocateTimings& t = result.timings;
       nlohmann::json frame = {{"depth", paths[f]},
                               {"camera", paths[f + 1]},
-                              {"median_ms", median(times)},
+                              {"median_ms", median_or_nan(times)},
                               {"times_ms", times},
                               {"stages_ms", {{"deproject", t.deproject_ms}, {"plane", t.plane_ms}, {"removal", t.removal_ms},
                                              {"cluster", t.cluster_ms}, {"pose", t.pose_ms}}},

@@ -39,8 +39,8 @@ using namespace pose6d;
 
 namespace {
 
-using pose6d::bench::median;
-using pose6d::bench::quantile;
+using pose6d::bench::median_or_nan;
+using pose6d::bench::quantile_or_nan;
 
 constexpr double kDeg = 180.0 / M_PI;
 
@@ -151,10 +151,10 @@ int main(int argc, char** argv) {
   std::string json = "{\"frames\": " + std::to_string(frames) + ", \"sensor\": \"" + sensor + "\", \"methods\": [";
   for (std::size_t k = 0; k < methods.size(); ++k) {
     const Errors& e = errors[k];
-    const double t = median(e.time_ms), c = median(e.centre_mm), c90 = quantile(e.centre_mm, 0.9);
-    const double y = median(e.yaw_deg), y90 = quantile(e.yaw_deg, 0.9), n = median(e.normal_deg);
+    const double t = median_or_nan(e.time_ms), c = median_or_nan(e.centre_mm), c90 = quantile_or_nan(e.centre_mm, 0.9);
+    const double y = median_or_nan(e.yaw_deg), y90 = quantile_or_nan(e.yaw_deg, 0.9), n = median_or_nan(e.normal_deg);
     std::printf("| %s | %s | %.2f | %.2f / %.2f | %.2f / %+.2f | %.2f / %.2f | %.3f | %d |\n", methods[k].name,
-                methods[k].with_size ? "yes" : "no", t, c, c90, median(e.planar_mm), median(e.vertical_mm), y, y90, n, e.misses);
+                methods[k].with_size ? "yes" : "no", t, c, c90, median_or_nan(e.planar_mm), median_or_nan(e.vertical_mm), y, y90, n, e.misses);
     char buf[512];
     std::snprintf(buf, sizeof buf,
                   "%s{\"preset\": \"%s\", \"size_given\": %s, \"time_ms\": %.4f, \"centre_mm\": %.4f, \"centre_p90_mm\": %.4f, "

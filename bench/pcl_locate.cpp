@@ -44,7 +44,7 @@
 
 namespace {
 
-using pose6d::bench::median;
+using pose6d::bench::median_or_nan;
 
 using Cloud = pcl::PointCloud<pcl::PointXYZ>;
 
@@ -174,7 +174,7 @@ int main(int argc, char** argv) {
       }
       nlohmann::json frame = {{"depth", paths[f]},
                               {"camera", paths[f + 1]},
-                              {"median_ms", median(times)},
+                              {"median_ms", median_or_nan(times)},
                               {"times_ms", times},
                               {"plane_inliers", result.plane_inliers},
                               {"clusters", result.clusters},
