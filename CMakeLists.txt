@@ -54,7 +54,7 @@ if(POSE6D_WITH_TORCH)
 endif()
 
 # The library: one folder per stage of the data flow (docs/architecture.md).
-set(POSE6D_STAGES core io geometry synth segment estimate refine evaluate)
+set(POSE6D_STAGES core io geometry model synth segment estimate refine evaluate)
 set(POSE6D_SOURCES)
 foreach(stage IN LISTS POSE6D_STAGES)
   file(GLOB stage_sources CONFIGURE_DEPENDS "${CMAKE_SOURCE_DIR}/src/${stage}/*.cpp")

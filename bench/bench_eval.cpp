@@ -5,7 +5,7 @@
 // - BM_ScoreMegaPoseWithAddsAuc: the same plus ADD-S of every object for its AUC;
 // - BM_LoadLmoAndResults: reading the dataset (models_eval, ground truth) and the CSV;
 // - BM_AddsSymmetricObjects/point_tree vs /kdtree_nanoflann: the ADD-S of the 216 evaluated estimates
-//   of the symmetric objects (eggbox, glue), with the evaluate stage's k-d tree and with
+//   of the symmetric objects (eggbox, glue), with the models' geometry::ExactPointTree and with
 //   pose6d::KdTree (nanoflann, float) plus the radius search that makes its answer exact.
 #include <benchmark/benchmark.h>
 
@@ -85,7 +85,7 @@ std::vector<AddsCase> symmetric_cases() {
   const Evaluation ev = evaluate_results(data, rows);
   std::vector<AddsCase> cases;
   for (const TargetOutcome& o : ev.outcomes) {
-    if (o.line == 0 || !data.objects.at(o.obj_id).model.symmetric() || std::isinf(o.adds_m)) continue;
+    if (o.line == 0 || !data.models.at(o.obj_id).symmetric() || std::isinf(o.adds_m)) continue;
     const auto row = std::find(rows.lines.begin(), rows.lines.end(), o.line) - rows.lines.begin();
     const io::BopResult& r = rows.rows[static_cast<std::size_t>(row)];
     Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
@@ -99,21 +99,21 @@ std::vector<AddsCase> symmetric_cases() {
 
 // ADD-S with pose6d::KdTree over the model points (model frame): the float nearest neighbour,
 // then a radius search around it for any point that double precision finds closer.
-double adds_with_kdtree(const AddsCase& c, const ObjectModel& model, const KdTree& tree) {
+double adds_with_kdtree(const AddsCase& c, const model::ObjectModel& model, const KdTree& tree) {
   const Eigen::Matrix3d A_inv = c.T_est.linear().inverse();
   const double s_min = c.T_est.linear().jacobiSvd().singularValues()(2);
   double sum = 0.0;
-  for (const Eigen::Vector3d& x : model.points) {
+  for (const Eigen::Vector3d& x : model.eval_points) {
     const Eigen::Vector3d p = c.T_gt * x;
     const Eigen::Vector3f q = (A_inv * (p - c.T_est.translation())).cast<float>();
-    double best = (c.T_est * model.points[tree.nearest(q).index] - p).norm();
+    double best = (c.T_est * model.eval_points[tree.nearest(q).index] - p).norm();
     const double radius = best / s_min;
     for (const KdTree::Neighbour& n : tree.within(q, static_cast<float>(radius + 1e-6 + 1e-6 * radius))) {
-      best = std::min(best, (c.T_est * model.points[n.index] - p).norm());
+      best = std::min(best, (c.T_est * model.eval_points[n.index] - p).norm());
     }
     sum += best;
   }
-  return sum / static_cast<double>(model.points.size());
+  return sum / static_cast<double>(model.eval_points.size());
 }
 
 void BM_AddsSymmetricObjects(benchmark::State& state) {
@@ -124,13 +124,13 @@ void BM_AddsSymmetricObjects(benchmark::State& state) {
   std::map<int, KdTree> trees;
   for (int id : {10, 11}) {
     std::vector<Eigen::Vector3f> points;
-    for (const Eigen::Vector3d& x : data.objects.at(id).model.points) points.push_back(x.cast<float>());
+    for (const Eigen::Vector3d& x : data.models.at(id).eval_points) points.push_back(x.cast<float>());
     trees.emplace(id, KdTree(points));
   }
   for (auto _ : state) {
     double sum = 0.0;
     for (const AddsCase& c : cases) {
-      const ObjectModel& model = data.objects.at(c.obj_id).model;
+      const model::ObjectModel& model = data.models.at(c.obj_id);
       sum += kdtree ? adds_with_kdtree(c, model, trees.at(c.obj_id)) : adds_error(c.T_est, c.T_gt, model);
     }
     benchmark::DoNotOptimize(sum);

@@ -14,7 +14,7 @@
 #include "pose6d/io/pcd.hpp"
 #include "pose6d/synth/box_scene.hpp"
 #include "pose6d/synth/dataset.hpp"
-#include "pose6d/synth/object_model.hpp"
+#include "pose6d/synth/synth_object.hpp"
 #include "pose6d/synth/primitives.hpp"
 
 namespace {
@@ -45,8 +45,8 @@ const pose6d::synth::SynthFrame& d435_frame() {
   static const pose6d::synth::SynthFrame frame = [] {
     using namespace pose6d::synth;
     const PrimitiveShape shape = sample_primitive(PrimitiveKind::cuboid, 3);
-    std::vector<ObjectModel> models;
-    models.push_back(make_object_model(1, "cuboid", primitive_mesh(shape), primitive_symmetries(shape)));
+    std::vector<SynthObject> models;
+    models.push_back(make_synth_object(pose6d::model::make_object_model(1, "cuboid", primitive_mesh(shape), primitive_symmetries(shape))));
     SynthParams sp;
     sp.tabletop.objects = 1;
     sp.tabletop.distance_min_m = 0.8;

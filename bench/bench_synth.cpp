@@ -20,7 +20,7 @@
 
 #include "pose6d/io/ply.hpp"
 #include "pose6d/synth/dataset.hpp"
-#include "pose6d/synth/object_model.hpp"
+#include "pose6d/synth/synth_object.hpp"
 #include "pose6d/synth/sensor.hpp"
 
 using namespace pose6d;
@@ -30,14 +30,14 @@ namespace {
 
 using pose6d::bench::shared_data;
 
-const std::vector<ObjectModel>* lmo_models() {
-  static const std::vector<ObjectModel>* models = []() -> const std::vector<ObjectModel>* {
+const std::vector<SynthObject>* lmo_models() {
+  static const std::vector<SynthObject>* models = []() -> const std::vector<SynthObject>* {
     try {
-      auto* m = new std::vector<ObjectModel>();
+      auto* m = new std::vector<SynthObject>();
       for (int id : {1, 5, 6, 8, 9}) {
         char name[64];
         std::snprintf(name, sizeof name, "lmo/models/obj_%06d.ply", id);
-        m->push_back(make_object_model(id, name, io::read_ply_mesh(shared_data(name), 0.001)));
+        m->push_back(make_synth_object(model::make_object_model(id, name, io::read_ply_mesh(shared_data(name), 0.001))));
       }
       return m;
     } catch (const std::exception& e) {
@@ -48,8 +48,8 @@ const std::vector<ObjectModel>* lmo_models() {
   return models;
 }
 
-const std::vector<ObjectModel>& primitive_models() {
-  static const std::vector<ObjectModel> models = make_primitive_models(1);
+const std::vector<SynthObject>& primitive_models() {
+  static const std::vector<SynthObject> models = make_primitive_objects(1);
   return models;
 }
 
@@ -57,7 +57,7 @@ SensorKind sensor_of(std::int64_t arg) {
   return arg == 0 ? SensorKind::none : arg == 1 ? SensorKind::d435 : SensorKind::kinect;
 }
 
-void run_frames(benchmark::State& state, const std::vector<ObjectModel>& models, bool gt_info, bool normals = false) {
+void run_frames(benchmark::State& state, const std::vector<SynthObject>& models, bool gt_info, bool normals = false) {
   SynthParams params;
   params.render.shade = state.range(0) != 0;
   params.render.normals = normals;

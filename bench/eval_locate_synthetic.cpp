@@ -32,7 +32,7 @@
 #include "pose6d/estimate/plane_locator.hpp"
 #include "pose6d/evaluate/box_error.hpp"
 #include "pose6d/synth/dataset.hpp"
-#include "pose6d/synth/object_model.hpp"
+#include "pose6d/synth/synth_object.hpp"
 #include "pose6d/synth/primitives.hpp"
 
 using namespace pose6d;
@@ -104,10 +104,10 @@ int main(int argc, char** argv) {
     // A fresh box every frame: the cube and the cuboid of Table C.1 in turn.
     const synth::PrimitiveKind kind = f % 2 == 0 ? synth::PrimitiveKind::cuboid : synth::PrimitiveKind::cube;
     const synth::PrimitiveShape shape = synth::sample_primitive(kind, seed * 1000003ull + static_cast<std::uint64_t>(f));
-    std::vector<synth::ObjectModel> models;
-    models.push_back(synth::make_object_model(1, synth::primitive_name(kind), synth::primitive_mesh(shape),
-                                              synth::primitive_symmetries(shape)));
-    const Eigen::Vector3d size = models[0].info.size;
+    std::vector<synth::SynthObject> models;
+    models.push_back(synth::make_synth_object(model::make_object_model(
+        1, synth::primitive_name(kind), synth::primitive_mesh(shape), synth::primitive_symmetries(shape))));
+    const Eigen::Vector3d size = models[0].model->bbox_size;
     synth::FrameGenerator generator(models, sp);
     synth::SynthFrame frame;
     generator.make(f, 0, frame, false);

@@ -32,7 +32,7 @@
 
 #include "pose6d/estimate/plane_locator.hpp"
 #include "pose6d/synth/dataset.hpp"
-#include "pose6d/synth/object_model.hpp"
+#include "pose6d/synth/synth_object.hpp"
 
 using namespace pose6d;
 
@@ -127,7 +127,7 @@ int main(int argc, char** argv) {
   sp.sensor.kind = synth::SensorKind::d435;
   sp.render.shade = false;
   sp.seed = seed;
-  const std::vector<synth::ObjectModel> models = synth::make_primitive_models(seed);
+  const std::vector<synth::SynthObject> models = synth::make_primitive_objects(seed);
   std::vector<Frame> made(static_cast<std::size_t>(distinct));
   {
     synth::FrameGenerator generator(models, sp);

@@ -28,7 +28,7 @@
 #include "pose6d/io/overlay.hpp"
 #include "pose6d/synth/box_scene.hpp"
 #include "pose6d/synth/dataset.hpp"
-#include "pose6d/synth/object_model.hpp"
+#include "pose6d/synth/synth_object.hpp"
 #include "pose6d/synth/primitives.hpp"
 #include <nlohmann/json.hpp>
 #include <fstream>
@@ -105,15 +105,15 @@ void run_box_demo(const std::string& out_dir) {
 }
 
 // Three boxes of Table C.1's sizes: a cuboid, a cube, another cuboid.
-std::vector<synth::ObjectModel> demo_boxes(std::uint64_t seed) {
-  std::vector<synth::ObjectModel> models;
+std::vector<synth::SynthObject> demo_boxes(std::uint64_t seed) {
+  std::vector<synth::SynthObject> models;
   const synth::PrimitiveKind kinds[] = {synth::PrimitiveKind::cuboid, synth::PrimitiveKind::cube, synth::PrimitiveKind::cuboid};
   for (int k = 0; k < 3; ++k) {
     const synth::PrimitiveShape shape = synth::sample_primitive(kinds[k], seed * 7919u + static_cast<std::uint64_t>(k));
     synth::PrimitiveMeshParams mesh;
     mesh.color = synth::kPrimitiveColors[k == 1 ? 0 : 1 + static_cast<std::size_t>(k)];
-    models.push_back(synth::make_object_model(k + 1, synth::primitive_name(kinds[k]), synth::primitive_mesh(shape, mesh),
-                                              synth::primitive_symmetries(shape)));
+    models.push_back(synth::make_synth_object(model::make_object_model(
+        k + 1, synth::primitive_name(kinds[k]), synth::primitive_mesh(shape, mesh), synth::primitive_symmetries(shape))));
   }
   return models;
 }
@@ -127,7 +127,7 @@ double yaw_on_table_deg(const Eigen::Isometry3d& T_world_obj, const Eigen::Vecto
 
 void run_tabletop_demo(const std::string& out_dir, std::uint64_t seed) {
   std::filesystem::create_directories(out_dir);
-  const std::vector<synth::ObjectModel> models = demo_boxes(seed);
+  const std::vector<synth::SynthObject> models = demo_boxes(seed);
   synth::SynthParams sp;
   sp.scenes = 1;
   sp.images_per_scene = 1;
@@ -158,9 +158,9 @@ void run_tabletop_demo(const std::string& out_dir, std::uint64_t seed) {
   std::printf("ground truth (world frame on the table, z up; each box's frame at its centre):\n");
   nlohmann::json gt_json = nlohmann::json::array();
   for (std::size_t k = 0; k < frame.gt.size(); ++k) {
-    const synth::ObjectModel& m = models[static_cast<std::size_t>(frame.gt[k].obj_id - 1)];
+    const model::ObjectModel& m = *models[static_cast<std::size_t>(frame.gt[k].obj_id - 1)].model;
     const Eigen::Isometry3d T_world_obj = frame.T_world_cam * frame.gt[k].T_cam_obj;
-    const Eigen::Vector3d t = T_world_obj.translation(), size = m.info.size;
+    const Eigen::Vector3d t = T_world_obj.translation(), size = m.bbox_size;
     const double visib = k < frame.info.size() ? frame.info[k].visib_fract : 0.0;
     const RestingFootprint f = resting_footprint(T_world_obj, size, Eigen::Vector3d::UnitZ());
     std::printf("  #%zu %-6s %3.0f x %3.0f x %3.0f mm (length x width on the table x height)  at (%+.3f, %+.3f, %+.3f) m"
@@ -202,8 +202,8 @@ void run_tabletop_demo(const std::string& out_dir, std::uint64_t seed) {
         const double d = (frame.gt[g].T_cam_obj.translation() - o.T_cam_obj.translation()).norm();
         if (d < best_d) best_d = d, best = g;
       }
-      const synth::ObjectModel& m = models[static_cast<std::size_t>(frame.gt[best].obj_id - 1)];
-      const RestingFootprint truth = resting_footprint(frame.gt[best].T_cam_obj, m.info.size, up_cam);
+      const model::ObjectModel& m = *models[static_cast<std::size_t>(frame.gt[best].obj_id - 1)].model;
+      const RestingFootprint truth = resting_footprint(frame.gt[best].T_cam_obj, m.bbox_size, up_cam);
       std::printf("  object %zu: %5zu points, %3.0f x %3.0f x %3.0f mm -> ground truth #%zu: centre error %.1f mm, "
                   "yaw error %.2f deg\n",
                   k + 1, o.points, o.length * 1e3, o.width * 1e3, o.height * 1e3, best + 1, best_d * 1e3,

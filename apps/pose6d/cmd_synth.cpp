@@ -9,7 +9,8 @@
 #include "pose6d/core/error.hpp"
 #include "pose6d/io/camera_json.hpp"
 #include "pose6d/synth/dataset.hpp"
-#include "pose6d/synth/object_model.hpp"
+#include "pose6d/model/model_database.hpp"
+#include "pose6d/synth/synth_object.hpp"
 
 namespace pose6d::cli {
 
@@ -48,15 +49,15 @@ void run_synth(const SynthOptions& o) {
     }
   }
 
-  std::vector<synth::ObjectModel> models;
+  std::vector<synth::SynthObject> models;
   if (o.objects == "primitives") {
     synth::PrimitiveSetParams primitives;
     primitives.variants = o.variants;
-    models = synth::make_primitive_models(o.seed, primitives);
+    models = synth::make_primitive_objects(o.seed, primitives);
   } else {
-    synth::ModelDirectoryParams dir;
+    model::ModelDatabaseParams dir;
     dir.scale = o.model_scale;
-    models = synth::load_model_directory(o.objects, dir);
+    models = synth::make_synth_objects(model::load_model_directory(o.objects, dir));
   }
 
   const ProgressBar progress("synth", params.scenes * params.images_per_scene, "images");
@@ -68,11 +69,11 @@ void run_synth(const SynthOptions& o) {
               params.camera.width, params.camera.height, synth::layout_name(params.layout),
               synth::sensor_name(params.sensor.kind), static_cast<unsigned long long>(o.seed));
   std::printf("  %d model(s):\n", s.models);
-  for (const synth::ObjectModel& m : models) {
-    const std::string what = m.primitive ? m.primitive->describe() : m.name;
-    std::printf("    obj %d  %-58s diameter %.1f mm, %zu stable pose(s), %zu+%zu symmetries\n", m.obj_id, what.c_str(),
-                m.info.diameter * 1e3, m.stable_poses.size(), m.info.symmetries_discrete.size(),
-                m.info.symmetries_continuous.size());
+  for (const synth::SynthObject& m : models) {
+    const std::string what = m.primitive ? m.primitive->describe() : m.model->name;
+    std::printf("    obj %d  %-58s diameter %.1f mm, %zu stable pose(s), %zu+%zu symmetries\n", m.obj_id(), what.c_str(),
+                m.model->diameter_m * 1e3, m.stable_poses.size(), m.model->symmetries.discrete.size(),
+                m.model->symmetries.continuous.size());
   }
   std::printf("  %d instance(s), mean visib_fract %.3f, %d target(s) with visib_fract >= %.2f", s.instances,
               s.mean_visib_fract, s.targets, params.target_min_visib_fract);

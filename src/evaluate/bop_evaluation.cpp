@@ -16,7 +16,6 @@
 #include "pose6d/core/rotation.hpp"
 #include "pose6d/io/camera_json.hpp"
 #include "pose6d/io/image_io.hpp"
-#include "pose6d/io/ply.hpp"
 
 namespace pose6d::evaluate {
 
@@ -162,8 +161,7 @@ struct Group {
 
 void compute_errors(Group& group, const std::vector<io::BopResult>& rows, const EvaluationData& data,
                     synth::Renderer* renderer, const Image<float>* depth_m, std::vector<std::string>& warnings) {
-  const EvaluationObject& object = data.objects.at(group.obj_id);
-  const ObjectModel& model = object.model;
+  const model::ObjectModel& model = data.models.at(group.obj_id);
   const double d = model.diameter_m;
   // eval_calc_scores.py normalises MSPD by the image width: errors times 640 / width.
   const double mspd_factor = 640.0 / data.image_width;
@@ -183,12 +181,12 @@ void compute_errors(Group& group, const std::vector<io::BopResult>& rows, const 
         x.adds_m = std::numeric_limits<double>::quiet_NaN();
       }
       x.add_s_m = model.symmetric() ? x.adds_m : (spheres_overlap ? add_error(T_est, T_gt, model) : kInf);
-      x.rt = rotation_translation_error(T_est, T_gt, model.symmetries);
+      x.rt = rotation_translation_error(T_est, T_gt, model.symmetry_transforms);
       if (renderer == nullptr) continue;
       x.vsd.assign(data.params.vsd.taus.size(), 1.0);
       if (!sphere_projections_overlap(0.5 * d, T_est.translation(), T_gt.translation())) continue;
       try {
-        x.vsd = vsd_errors(T_est, T_gt, *depth_m, group.image->camera, object.mesh, d, *renderer, data.params.vsd);
+        x.vsd = vsd_errors(T_est, T_gt, *depth_m, group.image->camera, model.mesh, d, *renderer, data.params.vsd);
       } catch (const InvalidArgument& error) {
         // The renderer refuses a linear part that is not a rotation: such a row keeps the worst VSD.
         warnings.push_back("VSD of scene " + std::to_string(group.image->scene_id) + " image " +
@@ -360,21 +358,11 @@ EvaluationData load_evaluation_data(const std::string& dataset_dir, const Evalua
   data.targets = io::read_targets(targets_file);
 
   // Objects: models_eval and its models_info.json (eval_calc_errors.py loads model_type "eval").
-  const std::map<int, io::ModelInfo> infos = io::read_models_info(dataset.models_info_path(true));
-  for (const auto& [obj_id, info] : infos) {
-    TriangleMesh mesh = io::read_ply_mesh(dataset.model_path(obj_id, true), 1.0);  // mm, as stored (float)
-    std::vector<Eigen::Vector3d> points;
-    points.reserve(mesh.vertices.size());
-    for (Eigen::Vector3f& v : mesh.vertices) {
-      points.push_back(v.cast<double>() / 1000.0);
-      v *= 0.001f;  // the rendering mesh in metres
-    }
-    EvaluationObject object;
-    object.model =
-        make_object_model(std::move(points), info.diameter, symmetry_transformations(info, params.max_symmetry_step));
-    object.mesh = std::move(mesh);
-    data.objects.emplace(obj_id, std::move(object));
-  }
+  // No surface samples: the errors do not use them.
+  model::ModelDatabaseParams model_params;
+  model_params.model.surface_points = 0;
+  model_params.model.max_symmetry_step = params.max_symmetry_step;
+  data.models = model::load_bop_models(dataset.models_dir(true), model_params);
 
   // Ground truth of the split; cameras and visibility of the target scenes.
   std::set<int> target_scenes;
@@ -416,7 +404,7 @@ EvaluationData load_evaluation_data(const std::string& dataset_dir, const Evalua
     if (data.images.count({t.scene_id, t.im_id}) == 0) {
       throw FormatError(targets_file, where + ": the " + params.split + " split has no such scene");
     }
-    if (data.objects.count(t.obj_id) == 0) {
+    if (!data.models.contains(t.obj_id)) {
       throw FormatError(targets_file, where + ": object " + std::to_string(t.obj_id) + " has no model in " +
                                           dataset.models_dir(true));
     }
@@ -480,7 +468,7 @@ Evaluation evaluate_results(const EvaluationData& data, const ResultRows& result
       unknown_image.add(results.lines[i]);
       continue;
     }
-    if (data.objects.count(r.obj_id) == 0) {
+    if (!data.models.contains(r.obj_id)) {
       unknown_object.add(results.lines[i]);
       continue;
     }
@@ -497,7 +485,7 @@ Evaluation evaluate_results(const EvaluationData& data, const ResultRows& result
 
   Tally all = make_tally(0, p, data.vsd);
   std::map<int, Tally> per_object;
-  for (const auto& entry : data.objects) per_object.emplace(entry.first, make_tally(entry.first, p, data.vsd));
+  for (int obj_id : data.models.ids()) per_object.emplace(obj_id, make_tally(obj_id, p, data.vsd));
 
   // Targets image by image (the validity of step 4 looks at all targets of an image).
   std::map<ImageKey, std::map<int, int>> image_targets;  // image -> object -> inst_count
@@ -529,7 +517,7 @@ Evaluation evaluate_results(const EvaluationData& data, const ResultRows& result
       if (rows.size() > static_cast<std::size_t>(std::max(inst_count, 0)))
         rows.resize(static_cast<std::size_t>(std::max(inst_count, 0)));
       group.rows = rows;
-      group.diameter_m = data.objects.at(obj_id).model.diameter_m;
+      group.diameter_m = data.models.at(obj_id).diameter_m;
       for (std::size_t r : rows) group.scores.push_back(results.rows[r].score);
       ev.rows_evaluated += static_cast<long>(rows.size());
 

@@ -6,7 +6,6 @@
 #include <limits>
 #include <string>
 
-#include "point_tree.hpp"
 #include "pose6d/core/error.hpp"
 #include "pose6d/core/rotation.hpp"
 
@@ -60,70 +59,50 @@ double closest_distance_brute_force(const Eigen::Isometry3d& T_est, const std::v
 
 }  // namespace
 
-ObjectModel make_object_model(std::vector<Eigen::Vector3d> points, double diameter_m,
-                              std::vector<Eigen::Isometry3d> symmetries) {
-  if (points.empty()) throw InvalidArgument("make_object_model: the model has no points");
-  if (!std::isfinite(diameter_m) || diameter_m <= 0.0) {
-    throw InvalidArgument("make_object_model: the diameter must be finite and > 0, got " + std::to_string(diameter_m));
-  }
-  if (symmetries.empty())
-    throw InvalidArgument("make_object_model: the symmetry list is empty (it starts with the identity)");
-  for (std::size_t i = 0; i < points.size(); ++i) {
-    if (!points[i].allFinite())
-      throw InvalidArgument("make_object_model: point " + std::to_string(i) + " is not finite");
-  }
-  ObjectModel model;
-  model.points_tree = std::make_shared<const PointTree>(points);
-  model.points = std::move(points);
-  model.diameter_m = diameter_m;
-  model.symmetries = std::move(symmetries);
-  return model;
-}
-
-double add_error(const Eigen::Isometry3d& T_est, const Eigen::Isometry3d& T_gt, const ObjectModel& model) {
+double add_error(const Eigen::Isometry3d& T_est, const Eigen::Isometry3d& T_gt, const model::ObjectModel& model) {
   // T_est x - T_gt x = (R_est - R_gt) x + (t_est - t_gt): one product per point.
   const Eigen::Matrix3d D = T_est.linear() - T_gt.linear();
   const Eigen::Vector3d d = T_est.translation() - T_gt.translation();
   double sum = 0.0;
-  for (const Eigen::Vector3d& x : model.points) sum += (D * x + d).norm();
-  return sum / static_cast<double>(model.points.size());
+  for (const Eigen::Vector3d& x : model.eval_points) sum += (D * x + d).norm();
+  return sum / static_cast<double>(model.eval_points.size());
 }
 
-double adds_error(const Eigen::Isometry3d& T_est, const Eigen::Isometry3d& T_gt, const ObjectModel& model) {
+double adds_error(const Eigen::Isometry3d& T_est, const Eigen::Isometry3d& T_gt, const model::ObjectModel& model) {
   const Eigen::Vector3d s = T_est.linear().jacobiSvd().singularValues();  // descending
-  if (s(2) > 0.5 * s(0)) return model.points_tree->mean_closest_distance(T_est, T_gt);
+  if (s(2) > 0.5 * s(0)) return model.eval_tree->mean_closest_distance(T_est, T_gt);
   double sum = 0.0;
-  for (const Eigen::Vector3d& x : model.points) sum += closest_distance_brute_force(T_est, model.points, T_gt * x);
-  return sum / static_cast<double>(model.points.size());
+  for (const Eigen::Vector3d& x : model.eval_points) sum += closest_distance_brute_force(T_est, model.eval_points, T_gt * x);
+  return sum / static_cast<double>(model.eval_points.size());
 }
 
-double add_s_error(const Eigen::Isometry3d& T_est, const Eigen::Isometry3d& T_gt, const ObjectModel& model) {
+double add_s_error(const Eigen::Isometry3d& T_est, const Eigen::Isometry3d& T_gt, const model::ObjectModel& model) {
   return model.symmetric() ? adds_error(T_est, T_gt, model) : add_error(T_est, T_gt, model);
 }
 
-double mssd_error(const Eigen::Isometry3d& T_est, const Eigen::Isometry3d& T_gt, const ObjectModel& model) {
+double mssd_error(const Eigen::Isometry3d& T_est, const Eigen::Isometry3d& T_gt, const model::ObjectModel& model) {
   double best = kNaN;
-  for (std::size_t k = 0; k < model.symmetries.size(); ++k) {
-    const Eigen::Isometry3d T_gt_sym = T_gt * model.symmetries[k];
+  for (std::size_t k = 0; k < model.symmetry_transforms.size(); ++k) {
+    const Eigen::Isometry3d T_gt_sym = T_gt * model.symmetry_transforms[k];
     const Eigen::Matrix3d D = T_est.linear() - T_gt_sym.linear();
     const Eigen::Vector3d d = T_est.translation() - T_gt_sym.translation();
     double max2 = 0.0;
-    for (const Eigen::Vector3d& x : model.points) max2 = std::max(max2, (D * x + d).squaredNorm());
+    for (const Eigen::Vector3d& x : model.eval_points) max2 = std::max(max2, (D * x + d).squaredNorm());
     keep_smaller(best, std::sqrt(max2), k == 0);
   }
   return best;
 }
 
 double mspd_error(const Eigen::Isometry3d& T_est, const Eigen::Isometry3d& T_gt, const CameraIntrinsics& camera,
-                  const ObjectModel& model) {
+                  const model::ObjectModel& model) {
   camera.validate();  // fx = 0 would project every point onto the principal point: MSPD 0 for any pose
-  const std::vector<Eigen::Vector2d> uv_est = projected(T_est, camera, model.points);
+  const std::vector<Eigen::Vector2d> uv_est = projected(T_est, camera, model.eval_points);
   double best = kNaN;
-  for (std::size_t k = 0; k < model.symmetries.size(); ++k) {
-    const Eigen::Isometry3d T_gt_sym = T_gt * model.symmetries[k];
+  for (std::size_t k = 0; k < model.symmetry_transforms.size(); ++k) {
+    const Eigen::Isometry3d T_gt_sym = T_gt * model.symmetry_transforms[k];
     MaxWithNaN max;
-    for (std::size_t i = 0; i < model.points.size(); ++i) {
-      max.add((uv_est[i] - project(camera, T_gt_sym * model.points[i])).norm());
+    for (std::size_t i = 0; i < model.eval_points.size(); ++i) {
+      max.add((uv_est[i] - project(camera, T_gt_sym * model.eval_points[i])).norm());
     }
     keep_smaller(best, max.result(), k == 0);
   }
@@ -131,17 +110,17 @@ double mspd_error(const Eigen::Isometry3d& T_est, const Eigen::Isometry3d& T_gt,
 }
 
 double projection_error(const Eigen::Isometry3d& T_est, const Eigen::Isometry3d& T_gt, const CameraIntrinsics& camera,
-                        const ObjectModel& model) {
+                        const model::ObjectModel& model) {
   camera.validate();  // fx = 0 would project every point onto the principal point: MSPD 0 for any pose
-  const std::vector<Eigen::Vector2d> uv_est = projected(T_est, camera, model.points);
+  const std::vector<Eigen::Vector2d> uv_est = projected(T_est, camera, model.eval_points);
   double best = kNaN;
-  for (std::size_t k = 0; k < model.symmetries.size(); ++k) {
-    const Eigen::Isometry3d T_gt_sym = T_gt * model.symmetries[k];
+  for (std::size_t k = 0; k < model.symmetry_transforms.size(); ++k) {
+    const Eigen::Isometry3d T_gt_sym = T_gt * model.symmetry_transforms[k];
     double sum = 0.0;
-    for (std::size_t i = 0; i < model.points.size(); ++i) {
-      sum += (uv_est[i] - project(camera, T_gt_sym * model.points[i])).norm();
+    for (std::size_t i = 0; i < model.eval_points.size(); ++i) {
+      sum += (uv_est[i] - project(camera, T_gt_sym * model.eval_points[i])).norm();
     }
-    keep_smaller(best, sum / static_cast<double>(model.points.size()), k == 0);
+    keep_smaller(best, sum / static_cast<double>(model.eval_points.size()), k == 0);
   }
   return best;
 }

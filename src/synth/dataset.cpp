@@ -33,7 +33,7 @@ void require(bool ok, const std::string& what) {
   if (!ok) throw InvalidArgument(what);
 }
 
-void validate(const std::vector<ObjectModel>& models, const SynthParams& p) {
+void validate(const std::vector<SynthObject>& models, const SynthParams& p) {
   require(!models.empty(), "synth: no object models");
   require(p.scenes >= 1, "synth: scenes must be >= 1, got " + std::to_string(p.scenes));
   require(p.images_per_scene >= 1, "synth: images_per_scene must be >= 1, got " + std::to_string(p.images_per_scene));
@@ -43,7 +43,7 @@ void validate(const std::vector<ObjectModel>& models, const SynthParams& p) {
           "synth: split must be a plain folder name, got '" + p.split + "'");
   require(std::isfinite(p.target_min_visib_fract) && p.target_min_visib_fract >= 0.0 && p.target_min_visib_fract <= 1.0,
           "synth: target_min_visib_fract must be in [0, 1]");
-  for (const ObjectModel& m : models) require(m.obj_id >= 1, "synth: model obj_id must be >= 1");
+  for (const SynthObject& m : models) require(m.model && m.obj_id() >= 1, "synth: model obj_id must be >= 1");
 }
 
 TriangleMesh in_millimetres(const TriangleMesh& mesh) {
@@ -56,7 +56,7 @@ TriangleMesh in_millimetres(const TriangleMesh& mesh) {
 
 const char* layout_name(LayoutKind kind) { return kind == LayoutKind::tabletop ? "tabletop" : "single"; }
 
-FrameGenerator::FrameGenerator(const std::vector<ObjectModel>& models, const SynthParams& params)
+FrameGenerator::FrameGenerator(const std::vector<SynthObject>& models, const SynthParams& params)
     : models_(models), params_(params), renderer_(params.render), sensor_(params.sensor), gt_info_(params.gt_info, params.render) {
   validate(models_, params_);
 }
@@ -77,7 +77,7 @@ void FrameGenerator::make(int scene_id, int im_id, SynthFrame& frame, bool with_
   frame.im_id = im_id;
   frame.gt.clear();
   objects_.clear();
-  auto add = [this, &frame](const ObjectModel& model, const Eigen::Isometry3d& T_cam_obj) {
+  auto add = [this, &frame](const model::ObjectModel& model, const Eigen::Isometry3d& T_cam_obj) {
     frame.gt.push_back({model.obj_id, T_cam_obj});
     RenderObject o;
     o.mesh = &model.mesh;
@@ -94,14 +94,14 @@ void FrameGenerator::make(int scene_id, int im_id, SynthFrame& frame, bool with_
     const TabletopScene& scene = tabletop_scene(scene_id);
     frame.T_world_cam = sample_tabletop_camera(scene, params_.tabletop, params_.seed, scene_id, im_id);
     const Eigen::Isometry3d T_cam_world = frame.T_world_cam.inverse();
-    for (const PlacedObject& o : scene.objects) add(models_[o.model], T_cam_world * o.T_world_obj);
+    for (const PlacedObject& o : scene.objects) add(*models_[o.model].model, T_cam_world * o.T_world_obj);
     plane = table_in_camera(frame.T_world_cam);
   } else {
     const std::size_t index = (static_cast<std::size_t>(scene_id) * static_cast<std::size_t>(params_.images_per_scene) +
                                static_cast<std::size_t>(im_id)) %
                               models_.size();
     frame.T_world_cam = Eigen::Isometry3d::Identity();
-    add(models_[index], sample_single_pose(models_[index], camera, params_.single, params_.seed, scene_id, im_id));
+    add(*models_[index].model, sample_single_pose(models_[index], camera, params_.single, params_.seed, scene_id, im_id));
   }
   timings_.layout_ms += ms_since(start);
 
@@ -129,7 +129,7 @@ void FrameGenerator::make(int scene_id, int im_id, SynthFrame& frame, bool with_
   }
 }
 
-SynthSummary write_synthetic_dataset(const std::string& out_dir, const std::vector<ObjectModel>& models,
+SynthSummary write_synthetic_dataset(const std::string& out_dir, const std::vector<SynthObject>& models,
                                      const SynthParams& params,
                                      const std::function<void(const SynthProgress&)>& progress) {
   const auto t0 = Clock::now();
@@ -210,9 +210,9 @@ SynthSummary write_synthetic_dataset(const std::string& out_dir, const std::vect
   if (ec) throw IoError(dataset.models_dir(), "cannot create folder: " + ec.message());
   std::map<int, io::ModelInfo> infos;
   nlohmann::json primitives = nlohmann::json::object();
-  for (const ObjectModel& m : models) {
-    io::write_ply(dataset.model_path(m.obj_id), in_millimetres(m.mesh));
-    infos[m.obj_id] = m.info;
+  for (const SynthObject& m : models) {
+    io::write_ply(dataset.model_path(m.obj_id()), in_millimetres(m.model->mesh));
+    infos[m.obj_id()] = model::model_info(*m.model);
     if (m.primitive) {
       nlohmann::json parts = nlohmann::json::array();
       for (const PrimitivePart& p : m.primitive->parts) {
@@ -220,7 +220,7 @@ SynthSummary write_synthetic_dataset(const std::string& out_dir, const std::vect
                          {"centre_mm", {p.centre_m.x() * 1e3, p.centre_m.y() * 1e3, p.centre_m.z() * 1e3}},
                          {"size_mm", {p.size_m.x() * 1e3, p.size_m.y() * 1e3, p.size_m.z() * 1e3}}});
       }
-      primitives[std::to_string(m.obj_id)] = {
+      primitives[std::to_string(m.obj_id())] = {
           {"kind", primitive_name(m.primitive->kind)}, {"description", m.primitive->describe()}, {"parts", parts}};
     }
   }
@@ -229,9 +229,9 @@ SynthSummary write_synthetic_dataset(const std::string& out_dir, const std::vect
   // there; ours are exact already, so the same files.
   fs::create_directories(dataset.models_dir(true), ec);
   if (ec) throw IoError(dataset.models_dir(true), "cannot create folder: " + ec.message());
-  for (const ObjectModel& m : models) {
-    fs::copy_file(dataset.model_path(m.obj_id), dataset.model_path(m.obj_id, true), fs::copy_options::overwrite_existing, ec);
-    if (ec) throw IoError(dataset.model_path(m.obj_id, true), "cannot write: " + ec.message());
+  for (const SynthObject& m : models) {
+    fs::copy_file(dataset.model_path(m.obj_id()), dataset.model_path(m.obj_id(), true), fs::copy_options::overwrite_existing, ec);
+    if (ec) throw IoError(dataset.model_path(m.obj_id(), true), "cannot write: " + ec.message());
   }
   io::write_models_info(dataset.models_info_path(true), infos);
   if (!primitives.empty()) io::write_json_file((fs::path(dataset.models_dir()) / "primitives.json").string(), primitives);

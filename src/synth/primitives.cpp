@@ -374,8 +374,8 @@ TriangleMesh primitive_mesh(const PrimitiveShape& shape, const PrimitiveMeshPara
   return mesh;
 }
 
-Symmetries primitive_symmetries(const PrimitiveShape& shape) {
-  Symmetries result;
+model::Symmetries primitive_symmetries(const PrimitiveShape& shape) {
+  model::Symmetries result;
   const bool all_axial_cylinders = !shape.parts.empty() && std::all_of(shape.parts.begin(), shape.parts.end(), [](const PrimitivePart& p) {
     return p.type == PrimitivePart::Type::cylinder && std::abs(p.centre_m.x()) <= kMatchTolerance_m &&
            std::abs(p.centre_m.y()) <= kMatchTolerance_m;

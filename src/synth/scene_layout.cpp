@@ -80,20 +80,20 @@ Eigen::Matrix3d uniform_rotation(detail::Rng& rng) {
 
 }  // namespace
 
-TabletopScene make_tabletop_scene(const std::vector<ObjectModel>& models, const TabletopParams& params,
+TabletopScene make_tabletop_scene(const std::vector<SynthObject>& models, const TabletopParams& params,
                                   std::uint64_t seed, int scene_id) {
   validate(params);
   require(!models.empty(), "tabletop: no models");
   std::vector<std::vector<Eigen::Vector3d>> hulls(models.size());
   for (std::size_t m = 0; m < models.size(); ++m) {
-    require(!models[m].stable_poses.empty(), "tabletop: model " + std::to_string(models[m].obj_id) + " has no stable pose");
+    require(!models[m].stable_poses.empty(), "tabletop: model " + std::to_string(models[m].obj_id()) + " has no stable pose");
     if (!models[m].hull.empty()) {
       hulls[m] = models[m].hull;
       continue;
     }
     std::vector<Eigen::Vector3d> points;
-    points.reserve(models[m].mesh.vertices.size());
-    for (const Eigen::Vector3f& v : models[m].mesh.vertices) points.push_back(v.cast<double>());
+    points.reserve(models[m].model->mesh.vertices.size());
+    for (const Eigen::Vector3f& v : models[m].model->mesh.vertices) points.push_back(v.cast<double>());
     hulls[m] = convex_hull(points, 1e-9).vertices;
   }
 
@@ -110,7 +110,7 @@ TabletopScene make_tabletop_scene(const std::vector<ObjectModel>& models, const 
     const std::size_t pick = static_cast<std::size_t>(rng.below(pool.size()));
     const std::size_t m = pool[pick];
     pool.erase(pool.begin() + static_cast<std::ptrdiff_t>(pick));
-    const ObjectModel& model = models[m];
+    const SynthObject& model = models[m];
 
     bool done = false;
     for (int attempt = 0; attempt < params.max_tries && !done; ++attempt) {
@@ -132,10 +132,10 @@ TabletopScene make_tabletop_scene(const std::vector<ObjectModel>& models, const 
       if (!free) continue;
       // Resting on the table: the lowest vertex at z = 0.
       double lowest = INFINITY;
-      for (const Eigen::Vector3f& v : model.mesh.vertices) lowest = std::min(lowest, (R * v.cast<double>()).z());
+      for (const Eigen::Vector3f& v : model.model->mesh.vertices) lowest = std::min(lowest, (R * v.cast<double>()).z());
       PlacedObject placed;
       placed.model = m;
-      placed.obj_id = model.obj_id;
+      placed.obj_id = model.obj_id();
       placed.T_world_obj.linear() = R;
       placed.T_world_obj.translation() = Eigen::Vector3d(xy.x(), xy.y(), -lowest);
       scene.objects.push_back(placed);
@@ -184,7 +184,7 @@ SupportPlane table_in_camera(const Eigen::Isometry3d& T_world_cam) {
   return plane;
 }
 
-Eigen::Isometry3d sample_single_pose(const ObjectModel& model, const CameraIntrinsics& camera, const SingleParams& params,
+Eigen::Isometry3d sample_single_pose(const SynthObject& object, const CameraIntrinsics& camera, const SingleParams& params,
                                      std::uint64_t seed, int scene_id, int im_id) {
   require(finite_range(params.x_min_m, params.x_max_m), "single: need finite x_min_m <= x_max_m");
   require(finite_range(params.y_min_m, params.y_max_m), "single: need finite y_min_m <= y_max_m");
@@ -197,8 +197,8 @@ Eigen::Isometry3d sample_single_pose(const ObjectModel& model, const CameraIntri
                                       static_cast<std::uint64_t>(im_id)));
   for (int attempt = 0; attempt < params.max_tries; ++attempt) {
     Eigen::Matrix3d R;
-    if (model.primitive) {
-      const EulerRange r = table_c2_rotation_range(model.primitive->kind);
+    if (object.primitive) {
+      const EulerRange r = table_c2_rotation_range(object.primitive->kind);
       EulerXYZ e;
       e.phi = rng.uniform(r.phi_min, r.phi_max);
       e.theta = rng.uniform(r.theta_min, r.theta_max);

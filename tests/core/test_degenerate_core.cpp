@@ -20,7 +20,7 @@
 #include "pose6d/geometry/voxel_grid.hpp"
 #include "pose6d/refine/pose_filter.hpp"
 #include "pose6d/synth/gt_info.hpp"
-#include "pose6d/synth/object_model.hpp"
+#include "pose6d/model/object_model.hpp"
 #include "pose6d/synth/primitives.hpp"
 #include "pose6d/synth/renderer.hpp"
 #include "pose6d/synth/sensor.hpp"
@@ -111,10 +111,10 @@ TEST(DegenerateCore, NonOrthonormalRotationIsRefusedWhereARotationIsRequired) {
   // pose_error.hpp: BOP results are not orthonormal to their last digits): ADD of 2 R against R is
   // the mean distance of the model points from the origin, exactly.
   const std::vector<Eigen::Vector3d> points{{0.1, 0, 0}, {0, 0.2, 0}, {0, 0, -0.3}};
-  const evaluate::ObjectModel model = evaluate::make_object_model(points, 0.5);
+  const model::ObjectModel point_model = model::make_point_model(points, 0.5);
   Eigen::Isometry3d doubled = in_front();
   doubled.linear() *= 2.0;
-  EXPECT_NEAR(evaluate::add_error(doubled, in_front(), model), 0.2, 1e-12);
+  EXPECT_NEAR(evaluate::add_error(doubled, in_front(), point_model), 0.2, 1e-12);
   // The rotation distance of such a pair is a finite angle in [0, pi] (from R_a^T R_b as given).
   const double angle = rotation_distance(doubled, in_front());
   EXPECT_TRUE(angle >= 0.0 && angle <= M_PI) << angle;
@@ -124,10 +124,10 @@ TEST(DegenerateCore, ModelWithZeroFacesDrawsNothingAndIsRefusedAsADatasetModel) 
   TriangleMesh no_faces = cube_mesh();
   no_faces.faces.clear();
   no_faces.normals.clear();
-  expect_error<InvalidArgument>([&] { synth::make_object_model(1, "flat", no_faces); },
+  expect_error<InvalidArgument>([&] { model::make_object_model(1, "flat", no_faces); },
                                 {"model 1 (flat): mesh has no faces"});
   const TriangleMesh nothing;
-  expect_error<InvalidArgument>([&] { synth::make_object_model(2, "empty", nothing); },
+  expect_error<InvalidArgument>([&] { model::make_object_model(2, "empty", nothing); },
                                 {"model 2 (empty): mesh has no faces"});
 
   // The renderer draws nothing for it (and for a mesh without vertices), beside a real object.
@@ -168,8 +168,8 @@ TEST(DegenerateCore, ModelWithZeroFacesDrawsNothingAndIsRefusedAsADatasetModel) 
     for (double e : vsd) EXPECT_EQ(e, 1.0);
   }
   // The pose errors need points: a model without any is refused.
-  expect_error<InvalidArgument>([] { evaluate::make_object_model({}, 0.1); },
-                                {"make_object_model: the model has no points"});
+  expect_error<InvalidArgument>([] { model::make_point_model({}, 0.1); },
+                                {"make_point_model: the model has no points"});
 }
 
 TEST(DegenerateCore, GeometryOfIdenticalCollinearAndNonFinitePoints) {

@@ -8,7 +8,6 @@
 
 #include "pose6d/core/mesh.hpp"
 #include "pose6d/io/ply.hpp"
-#include "pose6d/synth/object_model.hpp"
 #include "pose6d/synth/primitives.hpp"
 #include "test_support.hpp"
 

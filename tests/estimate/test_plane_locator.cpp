@@ -11,7 +11,7 @@
 #include "pose6d/geometry/depth_projection.hpp"
 #include "pose6d/synth/box_scene.hpp"
 #include "pose6d/synth/dataset.hpp"
-#include "pose6d/synth/object_model.hpp"
+#include "pose6d/synth/synth_object.hpp"
 #include "pose6d/synth/primitives.hpp"
 
 using namespace pose6d;
@@ -181,8 +181,9 @@ TEST(PlaneLocator, MeetsIssue4TargetsOnNoisyD435Boxes) {
   for (int f = 0; f < 20; ++f) {
     const auto kind = f % 2 ? synth::PrimitiveKind::cube : synth::PrimitiveKind::cuboid;
     const synth::PrimitiveShape shape = synth::sample_primitive(kind, 500 + static_cast<std::uint64_t>(f));
-    std::vector<synth::ObjectModel> models;
-    models.push_back(synth::make_object_model(1, "box", synth::primitive_mesh(shape), synth::primitive_symmetries(shape)));
+    std::vector<synth::SynthObject> models;
+    models.push_back(synth::make_synth_object(
+        model::make_object_model(1, "box", synth::primitive_mesh(shape), synth::primitive_symmetries(shape))));
     synth::FrameGenerator generator(models, sp);
     synth::SynthFrame frame;
     generator.make(f, 0, frame, false);

@@ -8,13 +8,17 @@
 
 #include "pose6d/core/error.hpp"
 #include "pose6d/evaluate/pose_error.hpp"
-#include "pose6d/evaluate/symmetry.hpp"
+#include "pose6d/model/symmetry.hpp"
 #include "pose6d/io/bop.hpp"
 #include "pose6d/io/ply.hpp"
 #include "test_support.hpp"
 
 namespace pose6d::evaluate {
 namespace {
+
+using model::make_point_model;
+using model::ObjectModel;
+using model::symmetry_transformations;
 
 Eigen::Isometry3d pose(const Eigen::Matrix3d& R, const Eigen::Vector3d& t) {
   Eigen::Isometry3d T = Eigen::Isometry3d::Identity();

@@ -17,7 +17,7 @@
 #include "pose6d/segment/plane.hpp"
 #include "pose6d/segment/sampling.hpp"
 #include "pose6d/synth/dataset.hpp"
-#include "pose6d/synth/object_model.hpp"
+#include "pose6d/synth/synth_object.hpp"
 #include "pose6d/synth/primitives.hpp"
 #include "scenes.hpp"
 
@@ -302,7 +302,7 @@ TEST(Determinism, PlaneLocatorOnASyntheticD435FrameAnyThreads) {
   sp.sensor.kind = synth::SensorKind::d435;
   sp.render.shade = false;
   sp.seed = 21;
-  const std::vector<synth::ObjectModel> models = synth::make_primitive_models(21);
+  const std::vector<synth::SynthObject> models = synth::make_primitive_objects(21);
   synth::FrameGenerator generator(models, sp);
   synth::SynthFrame frame;
   generator.make(0, 0, frame, false);

@@ -29,8 +29,8 @@ namespace fs = std::filesystem;
 
 namespace {
 
-const std::vector<ObjectModel>& primitives() {
-  static const std::vector<ObjectModel> models = make_primitive_models(1);
+const std::vector<SynthObject>& primitives() {
+  static const std::vector<SynthObject> models = make_primitive_objects(1);
   return models;
 }
 
@@ -81,11 +81,12 @@ TEST(Dataset, EveryFileReadsBackWithTheBopReaders) {
   EXPECT_EQ(io::read_models_info(ds.models_info_path(true)).size(), 7u);
   for (int id = 1; id <= 7; ++id)
     EXPECT_EQ(fs::file_size(ds.model_path(id, true)), fs::file_size(ds.model_path(id))) << id;
-  for (const ObjectModel& m : primitives()) {
+  for (const SynthObject& o : primitives()) {
+    const model::ObjectModel& m = *o.model;
     const io::ModelInfo& info = models_info.at(m.obj_id);
-    EXPECT_NEAR(info.diameter, m.info.diameter, 1e-9);
-    EXPECT_EQ(info.symmetries_discrete.size(), m.info.symmetries_discrete.size());
-    EXPECT_EQ(info.symmetries_continuous.size(), m.info.symmetries_continuous.size());
+    EXPECT_NEAR(info.diameter, m.diameter_m, 1e-9);
+    EXPECT_EQ(info.symmetries_discrete.size(), m.symmetries.discrete.size());
+    EXPECT_EQ(info.symmetries_continuous.size(), m.symmetries.continuous.size());
     // The model file is in millimetres.
     const TriangleMesh mesh = io::read_ply_mesh(ds.model_path(m.obj_id), 0.001);
     ASSERT_EQ(mesh.vertices.size(), m.mesh.vertices.size());
@@ -207,20 +208,20 @@ TEST(Dataset, SingleLayoutShowsEachModelInTurn) {
 
 TEST(Dataset, ModelFolderObjectsKeepTheirIdsAndSymmetries) {
   POSE6D_REQUIRE_DATA();
-  const std::vector<ObjectModel> lmo = load_model_directory(shared_data("lmo/models"));
+  const model::ModelDatabase lmo = model::load_model_directory(shared_data("lmo/models"));
   std::vector<int> ids;
-  for (const ObjectModel& m : lmo) ids.push_back(m.obj_id);
+  for (const model::ObjectModel& m : lmo) ids.push_back(m.obj_id);
   EXPECT_EQ(ids, (std::vector<int>{1, 5, 6, 8, 9, 10, 11, 12}));
-  EXPECT_EQ(lmo[5].info.symmetries_discrete.size(), 1u);  // the eggbox
-  ModelDirectoryParams metres;
+  EXPECT_EQ(lmo.at(10).symmetries.discrete.size(), 1u);  // the eggbox
+  model::ModelDatabaseParams metres;
   metres.scale = 1.0;
-  const std::vector<ObjectModel> ycb = load_model_directory(shared_data("meshes/ycb"), metres);
+  const std::vector<SynthObject> ycb = make_synth_objects(model::load_model_directory(shared_data("meshes/ycb"), metres));
   ASSERT_EQ(ycb.size(), 2u);
-  EXPECT_EQ(ycb[0].name, "004_sugar_box_textured.obj");
-  EXPECT_EQ(ycb[0].obj_id, 1);
-  EXPECT_NEAR(ycb[0].info.size.z(), 0.176, 0.001);  // the sugar box is 17.6 cm tall
+  EXPECT_EQ(ycb[0].model->name, "004_sugar_box_textured.obj");
+  EXPECT_EQ(ycb[0].obj_id(), 1);
+  EXPECT_NEAR(ycb[0].model->bbox_size.z(), 0.176, 0.001);  // the sugar box is 17.6 cm tall
   // Read as millimetres the box would be 0.2 mm across: refused, with the fix in the message.
-  expect_error<InvalidArgument>([] { load_model_directory(shared_data("meshes/ycb")); }, {"004_sugar_box", "wrong units", "scale"});
+  expect_error<InvalidArgument>([] { model::load_model_directory(shared_data("meshes/ycb")); }, {"004_sugar_box", "wrong units", "scale"});
   // A tabletop dataset of real models.
   TempDir dir;
   SynthParams p;
@@ -246,5 +247,5 @@ TEST(Dataset, RefusesANonEmptyFolderAndBadParameters) {
   p.split = "../x";
   expect_error<InvalidArgument>([&] { write_synthetic_dataset(dir.file("new"), primitives(), p); }, {"split"});
   expect_error<InvalidArgument>([&] { write_synthetic_dataset(dir.file("new"), {}, small(SensorKind::none, 0)); }, {"no object models"});
-  expect_error<IoError>([] { load_model_directory("/nonexistent/models"); }, {"/nonexistent/models"});
+  expect_error<IoError>([] { model::load_model_directory("/nonexistent/models"); }, {"/nonexistent/models"});
 }

@@ -10,7 +10,7 @@
 #include <vector>
 
 #include "pose6d/synth/dataset.hpp"
-#include "pose6d/synth/object_model.hpp"
+#include "pose6d/synth/synth_object.hpp"
 #include "pose6d/synth/scene_layout.hpp"
 
 using namespace pose6d;
@@ -22,8 +22,8 @@ bool same_bits(const Eigen::Isometry3d& a, const Eigen::Isometry3d& b) {
   return std::memcmp(a.matrix().data(), b.matrix().data(), 16 * sizeof(double)) == 0;
 }
 
-const std::vector<ObjectModel>& primitives() {
-  static const std::vector<ObjectModel> models = make_primitive_models(3);
+const std::vector<SynthObject>& primitives() {
+  static const std::vector<SynthObject> models = make_primitive_objects(3);
   return models;
 }
 
@@ -40,16 +40,16 @@ SynthParams d435_tabletop(std::uint64_t seed) {
 TEST(DeterminismSynth, PrimitiveModelsSameSeedSameMeshesOtherSeedOtherSizes) {
   PrimitiveSetParams params;
   params.variants = 2;
-  const std::vector<ObjectModel> a = make_primitive_models(41, params), b = make_primitive_models(41, params);
-  const std::vector<ObjectModel> c = make_primitive_models(42, params);
+  const std::vector<SynthObject> a = make_primitive_objects(41, params), b = make_primitive_objects(41, params);
+  const std::vector<SynthObject> c = make_primitive_objects(42, params);
   ASSERT_EQ(a.size(), 14u);
   ASSERT_EQ(b.size(), a.size());
   int differing = 0;
   for (std::size_t k = 0; k < a.size(); ++k) {
-    EXPECT_EQ(a[k].mesh.vertices, b[k].mesh.vertices) << k;
-    EXPECT_EQ(a[k].mesh.faces, b[k].mesh.faces) << k;
-    EXPECT_EQ(a[k].info.diameter, b[k].info.diameter) << k;
-    differing += a[k].mesh.vertices != c[k].mesh.vertices ? 1 : 0;
+    EXPECT_EQ(a[k].model->mesh.vertices, b[k].model->mesh.vertices) << k;
+    EXPECT_EQ(a[k].model->mesh.faces, b[k].model->mesh.faces) << k;
+    EXPECT_EQ(a[k].model->diameter_m, b[k].model->diameter_m) << k;
+    differing += a[k].model->mesh.vertices != c[k].model->mesh.vertices ? 1 : 0;
   }
   EXPECT_GE(differing, 10);  // the fixed-size rows of Table C.1 may coincide; most sizes do not
 }

@@ -10,7 +10,8 @@
 
 #include "pose6d/core/error.hpp"
 #include "pose6d/io/bop.hpp"
-#include "pose6d/synth/object_model.hpp"
+#include "pose6d/model/model_database.hpp"
+#include "pose6d/synth/synth_object.hpp"
 #include "pose6d/synth/primitives.hpp"
 #include "pose6d/synth/stable_poses.hpp"
 #include "test_support.hpp"
@@ -346,7 +347,7 @@ TEST(Primitives, BadSizesAreNamedInvalidArguments) {
 
 TEST(ModelInfo, DiameterAndBoxAsTheBopToolkitComputesThem) {
   const TriangleMesh cube = primitive_mesh(make_cube(0.06));
-  const io::ModelInfo info = model_info(cube);
+  const io::ModelInfo info = model::model_info(model::make_object_model(1, "cube", cube));
   EXPECT_NEAR(info.diameter, 0.06 * std::sqrt(3.0), 1e-8);  // the space diagonal, between vertices
   EXPECT_NEAR((info.min - Eigen::Vector3d::Constant(-0.03)).norm(), 0.0, 1e-8);
   EXPECT_NEAR((info.size - Eigen::Vector3d::Constant(0.06)).norm(), 0.0, 1e-8);
@@ -367,22 +368,23 @@ TEST(ModelInfo, DiameterAndBoxAsTheBopToolkitComputesThem) {
       brute = std::max(brute, (cloud.vertices[i].cast<double>() - cloud.vertices[j].cast<double>()).norm());
     }
   }
-  EXPECT_DOUBLE_EQ(mesh_diameter(cloud), brute);
+  EXPECT_DOUBLE_EQ(model::mesh_diameter(cloud), brute);
 }
 
 TEST(ModelInfo, LmoDiametersMatchTheBopModelsInfo) {
   POSE6D_REQUIRE_DATA();
   const std::map<int, io::ModelInfo> bop = io::read_models_info(shared_data("lmo/models/models_info.json"));
-  ModelDirectoryParams params;  // BOP models: mm
-  const std::vector<ObjectModel> models = load_model_directory(shared_data("lmo/models"), params);
+  model::ModelDatabaseParams params;  // BOP models: mm
+  const std::vector<SynthObject> models = make_synth_objects(model::load_model_directory(shared_data("lmo/models"), params));
   ASSERT_EQ(models.size(), 8u);
-  for (const ObjectModel& m : models) {
+  for (const SynthObject& o : models) {
+    const model::ObjectModel& m = *o.model;
     const io::ModelInfo& ref = bop.at(m.obj_id);
-    EXPECT_NEAR(m.info.diameter, ref.diameter, 2e-5) << "obj " << m.obj_id;  // 0.02 mm: the file's rounding
-    EXPECT_NEAR((m.info.min - ref.min).norm(), 0.0, 2e-5) << "obj " << m.obj_id;
-    EXPECT_NEAR((m.info.size - ref.size).norm(), 0.0, 2e-5) << "obj " << m.obj_id;
+    EXPECT_NEAR(m.diameter_m, ref.diameter, 2e-5) << "obj " << m.obj_id;  // 0.02 mm: the file's rounding
+    EXPECT_NEAR((m.bbox_min - ref.min).norm(), 0.0, 2e-5) << "obj " << m.obj_id;
+    EXPECT_NEAR((m.bbox_size - ref.size).norm(), 0.0, 2e-5) << "obj " << m.obj_id;
     // The eggbox and the glue keep their declared symmetries.
-    EXPECT_EQ(m.info.symmetries_discrete.size(), ref.symmetries_discrete.size()) << "obj " << m.obj_id;
-    EXPECT_FALSE(m.stable_poses.empty()) << "obj " << m.obj_id;
+    EXPECT_EQ(m.symmetries.discrete.size(), ref.symmetries_discrete.size()) << "obj " << m.obj_id;
+    EXPECT_FALSE(o.stable_poses.empty()) << "obj " << m.obj_id;
   }
 }

@@ -7,7 +7,7 @@
 
 #include "pose6d/core/error.hpp"
 #include "pose6d/core/rotation.hpp"
-#include "pose6d/synth/object_model.hpp"
+#include "pose6d/synth/synth_object.hpp"
 #include "pose6d/synth/scene_layout.hpp"
 #include "test_support.hpp"
 
@@ -19,8 +19,8 @@ namespace {
 
 constexpr double kPi = 3.14159265358979323846;
 
-const std::vector<ObjectModel>& primitives() {
-  static const std::vector<ObjectModel> models = make_primitive_models(3);
+const std::vector<SynthObject>& primitives() {
+  static const std::vector<SynthObject> models = make_primitive_objects(3);
   return models;
 }
 
@@ -60,7 +60,7 @@ std::vector<Eigen::Vector3d> fill(const PrimitiveShape& shape, int n) {
 }  // namespace
 
 TEST(Tabletop, ObjectsRestOnTheTableOnAFacetWithoutInterpenetrating) {
-  const std::vector<ObjectModel>& models = primitives();
+  const std::vector<SynthObject>& models = primitives();
   TabletopParams params;
   params.objects = 7;
   params.area_half_extent_m = 0.14;  // crowded: 7 objects of 9-17 cm
@@ -71,25 +71,25 @@ TEST(Tabletop, ObjectsRestOnTheTableOnAFacetWithoutInterpenetrating) {
     EXPECT_EQ(static_cast<int>(s.objects.size()) + s.left_out, params.objects);
     placed += static_cast<int>(s.objects.size());
     for (const PlacedObject& o : s.objects) {
-      const ObjectModel& m = models[o.model];
-      EXPECT_EQ(o.obj_id, m.obj_id);
+      const SynthObject& m = models[o.model];
+      EXPECT_EQ(o.obj_id, m.obj_id());
       EXPECT_TRUE(is_rotation(o.T_world_obj.linear(), 1e-9));
       // Lowest vertex on the table, and at least three vertices, not on one line, touching it.
       double lowest = INFINITY;
       std::vector<Eigen::Vector3d> contact;
-      for (const Eigen::Vector3f& v : m.mesh.vertices) lowest = std::min(lowest, (o.T_world_obj * v.cast<double>()).z());
-      for (const Eigen::Vector3f& v : m.mesh.vertices) {
+      for (const Eigen::Vector3f& v : m.model->mesh.vertices) lowest = std::min(lowest, (o.T_world_obj * v.cast<double>()).z());
+      for (const Eigen::Vector3f& v : m.model->mesh.vertices) {
         const Eigen::Vector3d w = o.T_world_obj * v.cast<double>();
         if (w.z() < lowest + 1e-4) contact.push_back(w);
       }
-      EXPECT_NEAR(lowest, 0.0, 1e-4) << m.name;
+      EXPECT_NEAR(lowest, 0.0, 1e-4) << m.model->name;
       double area = 0.0;
       for (std::size_t i = 2; i < contact.size(); ++i) {
         area = std::max(area, (contact[1] - contact[0]).cross(contact[i] - contact[0]).norm());
       }
-      EXPECT_GT(area, 1e-6) << m.name << ": resting on an edge or a point";
+      EXPECT_GT(area, 1e-6) << m.model->name << ": resting on an edge or a point";
       // The centre of mass above the contact area: no part of the object below the table.
-      EXPECT_GT((o.T_world_obj * mesh_centre_of_mass(m.mesh)).z(), 0.005);
+      EXPECT_GT((o.T_world_obj * mesh_centre_of_mass(m.model->mesh)).z(), 0.005);
     }
     // No point inside one solid lies inside another (shrunk by 0.2 mm for the meshes' rounding).
     for (std::size_t a = 0; a < s.objects.size(); ++a) {
@@ -109,7 +109,7 @@ TEST(Tabletop, ObjectsRestOnTheTableOnAFacetWithoutInterpenetrating) {
 }
 
 TEST(Tabletop, ArrangementsAreSeededAndUseDistinctModelsFirst) {
-  const std::vector<ObjectModel>& models = primitives();
+  const std::vector<SynthObject>& models = primitives();
   TabletopParams params;
   const TabletopScene a = make_tabletop_scene(models, params, 5, 0);
   const TabletopScene b = make_tabletop_scene(models, params, 5, 0);
@@ -129,7 +129,7 @@ TEST(Tabletop, ArrangementsAreSeededAndUseDistinctModelsFirst) {
 }
 
 TEST(Tabletop, CameraLooksAtTheObjectsFromTheSampledDistanceAndPitch) {
-  const std::vector<ObjectModel>& models = primitives();
+  const std::vector<SynthObject>& models = primitives();
   TabletopParams params;
   const TabletopScene scene = make_tabletop_scene(models, params, 9, 0);
   Eigen::Vector3d mean = Eigen::Vector3d::Zero();
@@ -170,10 +170,10 @@ TEST(Tabletop, CameraLooksAtTheObjectsFromTheSampledDistanceAndPitch) {
 }
 
 TEST(SingleLayout, PosesFollowSeed001RangesAndTableC2) {
-  const std::vector<ObjectModel>& models = primitives();
+  const std::vector<SynthObject>& models = primitives();
   const CameraIntrinsics camera;
   SingleParams params;
-  for (const ObjectModel& m : models) {
+  for (const SynthObject& m : models) {
     const EulerRange r = table_c2_rotation_range(m.primitive->kind);
     for (int im = 0; im < 60; ++im) {
       const Eigen::Isometry3d T = sample_single_pose(m, camera, params, 1, 0, im);
@@ -198,7 +198,7 @@ TEST(SingleLayout, PosesFollowSeed001RangesAndTableC2) {
 }
 
 TEST(SingleLayout, AModelThatIsNoPrimitiveGetsAnyRotation) {
-  ObjectModel m = primitives()[0];
+  SynthObject m = primitives()[0];
   m.primitive.reset();
   double max_angle = 0.0;
   for (int im = 0; im < 100; ++im) {
@@ -209,7 +209,7 @@ TEST(SingleLayout, AModelThatIsNoPrimitiveGetsAnyRotation) {
 }
 
 TEST(Layout, BadParametersAreNamedInvalidArguments) {
-  const std::vector<ObjectModel>& models = primitives();
+  const std::vector<SynthObject>& models = primitives();
   TabletopParams p;
   p.objects = 0;
   expect_error<InvalidArgument>([&] { make_tabletop_scene(models, p, 0, 0); }, {"objects"});

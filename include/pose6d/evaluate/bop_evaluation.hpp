@@ -46,9 +46,10 @@
 #include "pose6d/core/mesh.hpp"
 #include "pose6d/evaluate/pose_error.hpp"
 #include "pose6d/evaluate/scores.hpp"
-#include "pose6d/evaluate/symmetry.hpp"
 #include "pose6d/evaluate/vsd.hpp"
 #include "pose6d/io/bop.hpp"
+#include "pose6d/model/model_database.hpp"
+#include "pose6d/model/symmetry.hpp"
 
 namespace pose6d::evaluate {
 
@@ -65,7 +66,7 @@ struct EvaluationParams {
   std::string targets_path;  // empty: <dataset>/test_targets_bop19.json
   // Which ground truth counts (see step 4 above); -1 is eval_bop19_pose.py's value.
   double visib_gt_min = -1.0;
-  double max_symmetry_step = kBopMaxSymmetryStep;                       // discretisation of continuous symmetries
+  double max_symmetry_step = model::kBopMaxSymmetryStep;                      // discretisation of continuous symmetries
   std::vector<double> mssd_thresholds = bop19_fraction_thresholds();    // fractions of the diameter
   std::vector<double> mspd_thresholds_px = bop19_mspd_thresholds_px();  // pixels at width 640
   // VSD is computed when every target image has a depth image (<scene>/depth/<im>.png) and
@@ -82,12 +83,6 @@ struct EvaluationParams {
   bool adds_auc = true;
   double adds_auc_max_m = 0.10;
   CmDegCriterion cm_deg;  // 5 cm, 5 degrees (seed 004 Table III)
-};
-
-// One object's data as the evaluation needs it.
-struct EvaluationObject {
-  ObjectModel model;  // models_eval vertices, diameter and symmetries of models_eval/models_info.json
-  TriangleMesh mesh;  // models_eval mesh in metres, for rendering (VSD)
 };
 
 // One target image: its camera and ground truth.
@@ -108,7 +103,10 @@ struct EvaluationData {
   std::vector<io::Target> targets;
   std::map<std::pair<int, int>, EvaluationImage> images;  // target images by (scene, image)
   std::set<std::pair<int, int>> dataset_images;           // every image of the split's scene_gt files
-  std::map<int, EvaluationObject> objects;                // by object id (models_eval)
+  // The objects as the BOP toolkit evaluates them (model type "eval"): models_eval/ loaded as the
+  // models folder (model::load_bop_models), so eval points and the mesh VSD renders are both its
+  // meshes, diameter and symmetries its models_info.json.
+  model::ModelDatabase models;
   bool vsd = false;                                       // VSD is computed
   std::string vsd_reason;                                 // why not, when it is not
 };

@@ -1,62 +1,45 @@
 #pragma once
-// Pose errors: how far an estimated pose T_est is from the ground truth T_gt, for one object model.
+// Pose errors: how far an estimated pose T_est is from the ground truth T_gt, for one object model
+// (model::ObjectModel: its eval_points, diameter_m, symmetry_transforms and eval_tree).
 // Every function takes poses T_cam_obj (x_cam = R x_model + t, metres) and returns metres, pixels
 // or degrees as its name says. The definitions are those of the BOP toolkit
 // (bop_toolkit_lib/pose_error.py), cited at each function; where one departs from the toolkit, the
 // comment says how and why.
 //
 // Symmetry: MSSD, MSPD, the 2D projection error and the rotation/translation pair take the minimum
-// over the model's symmetry transformations S (symmetry_transformations in symmetry.hpp), so an
+// over the model's symmetry transformations S (model::symmetry_transformations), so an
 // estimate T_gt * S scores exactly like T_gt itself. ADD-S is symmetry-aware by construction
 // (closest points), and ADD(-S) picks it for models that declare a symmetry.
 //
 // Rotations are used as they are, not re-orthonormalised (io::kBopRotationTolerance explains why
 // the BOP ground truth is not orthonormal to its last digits).
 #include <Eigen/Geometry>
-#include <memory>
 #include <vector>
 
 #include "pose6d/core/camera.hpp"
+#include "pose6d/model/object_model.hpp"
 
 namespace pose6d::evaluate {
 
-class PointTree;  // the closest-point search of ADD-S (src/evaluate/point_tree.hpp)
-
-// An object model as the pose errors see it.
-struct ObjectModel {
-  std::vector<Eigen::Vector3d> points;  // model frame, metres (BOP: the models_eval vertices)
-  double diameter_m = 0.0;              // largest distance between two model points (models_info)
-  // Symmetry transformations, the identity first (symmetry_transformations()).
-  std::vector<Eigen::Isometry3d> symmetries{Eigen::Isometry3d::Identity()};
-  // A k-d tree over `points` for the closest-point searches of ADD-S (make_object_model builds it).
-  std::shared_ptr<const PointTree> points_tree;
-
-  bool symmetric() const { return symmetries.size() > 1; }
-};
-
-// Builds the model and its k-d tree. Throws InvalidArgument for no points, a non-finite point, a
-// diameter not finite and > 0, or an empty symmetry list.
-ObjectModel make_object_model(std::vector<Eigen::Vector3d> points, double diameter_m,
-                              std::vector<Eigen::Isometry3d> symmetries = {Eigen::Isometry3d::Identity()});
-
-// ADD, the average distance of model points (Hinterstoisser et al., ACCV'12; pose_error.add; seed
-// 002 eq. 4.1): mean over the points x of |T_est x - T_gt x|, metres.
-double add_error(const Eigen::Isometry3d& T_est, const Eigen::Isometry3d& T_gt, const ObjectModel& model);
+// ADD, the average distance of model points ([Hinterstoisser12]; pose_error.add; [Deep3DPose]
+// eq. 4.1): mean over the points x of |T_est x - T_gt x|, metres.
+double add_error(const Eigen::Isometry3d& T_est, const Eigen::Isometry3d& T_gt, const model::ObjectModel& model);
 
 // ADD-S, the average closest-point distance (pose_error.adi): mean over the points x of
-// min over y of |T_est y - T_gt x|, metres. Exact: the model's k-d tree prunes with bounds that hold
-// for any invertible linear part and compares double-precision camera-frame distances (an R far
-// from a rotation, smallest singular value below half the largest, is searched point by point).
-double adds_error(const Eigen::Isometry3d& T_est, const Eigen::Isometry3d& T_gt, const ObjectModel& model);
+// min over y of |T_est y - T_gt x|, metres. Exact: the model's eval_tree (geometry::ExactPointTree)
+// prunes with bounds that hold for any invertible linear part and compares double-precision
+// camera-frame distances (an R far from a rotation, smallest singular value below half the largest,
+// is searched point by point).
+double adds_error(const Eigen::Isometry3d& T_est, const Eigen::Isometry3d& T_gt, const model::ObjectModel& model);
 
 // ADD(-S): ADD-S when the model declares a symmetry, ADD otherwise (the BOP toolkit's "ad" error in
 // scripts/eval_calc_errors.py, which takes ADD-S for the dataset's symmetric objects; for LM-O those
 // are exactly the objects whose models_info declares a symmetry, 10 and 11).
-double add_s_error(const Eigen::Isometry3d& T_est, const Eigen::Isometry3d& T_gt, const ObjectModel& model);
+double add_s_error(const Eigen::Isometry3d& T_est, const Eigen::Isometry3d& T_gt, const model::ObjectModel& model);
 
 // MSSD, the maximum symmetry-aware surface distance (pose_error.mssd, BOP Challenge 2019):
 // min over S of max over x of |T_est x - T_gt S x|, metres.
-double mssd_error(const Eigen::Isometry3d& T_est, const Eigen::Isometry3d& T_gt, const ObjectModel& model);
+double mssd_error(const Eigen::Isometry3d& T_est, const Eigen::Isometry3d& T_gt, const model::ObjectModel& model);
 
 // MSPD, the maximum symmetry-aware projection distance (pose_error.mspd): min over S of max over x
 // of |pi(T_est x) - pi(T_gt S x)|, pixels, pi the pinhole projection of `camera` (its K only).
@@ -64,13 +47,13 @@ double mssd_error(const Eigen::Isometry3d& T_est, const Eigen::Isometry3d& T_gt,
 // propagates NaN; the minimum keeps the first value unless a later one is smaller, as Python's min).
 // Throws InvalidArgument for an invalid camera (CameraIntrinsics::validate), as projection_error.
 double mspd_error(const Eigen::Isometry3d& T_est, const Eigen::Isometry3d& T_gt, const CameraIntrinsics& camera,
-                  const ObjectModel& model);
+                  const model::ObjectModel& model);
 
 // The 2D projection error (Brachmann et al., CVPR'16; pose_error.proj): mean over x of
 // |pi(T_est x) - pi(T_gt S x)|, pixels, minimised over the symmetries S (the toolkit's proj has no
 // symmetries: with the identity alone this is exactly it).
 double projection_error(const Eigen::Isometry3d& T_est, const Eigen::Isometry3d& T_gt, const CameraIntrinsics& camera,
-                        const ObjectModel& model);
+                        const model::ObjectModel& model);
 
 // Rotation error, degrees in [0, 180]: the angle of R_gt^T R_est from its trace and its
 // antisymmetric part (pose6d::rotation_angle_between). For rotation matrices this is the toolkit's
@@ -91,7 +74,7 @@ struct RotationTranslationError {
 RotationTranslationError rotation_translation_error(const Eigen::Isometry3d& T_est, const Eigen::Isometry3d& T_gt,
                                                     const std::vector<Eigen::Isometry3d>& symmetries);
 
-// The n cm / n degree criterion (Shotton et al., CVPR'13; seed 004 Table III: "less than 5 cm and
+// The n cm / n degree criterion (Shotton et al., CVPR'13; [DGLL] Table III: "less than 5 cm and
 // 5 degrees"): both errors strictly below their limits.
 struct CmDegCriterion {
   double max_translation_m = 0.05;  // 5 cm

@@ -28,7 +28,7 @@
 #include "pose6d/core/camera.hpp"
 #include "pose6d/io/bop.hpp"
 #include "pose6d/synth/gt_info.hpp"
-#include "pose6d/synth/object_model.hpp"
+#include "pose6d/synth/synth_object.hpp"
 #include "pose6d/synth/renderer.hpp"
 #include "pose6d/synth/scene_layout.hpp"
 #include "pose6d/synth/sensor.hpp"
@@ -77,7 +77,7 @@ class FrameGenerator {
  public:
   // Throws InvalidArgument for no models, bad parameters (see SynthParams, the parameter structs),
   // or a camera without a size.
-  FrameGenerator(const std::vector<ObjectModel>& models, const SynthParams& params);
+  FrameGenerator(const std::vector<SynthObject>& models, const SynthParams& params);
 
   // The frame of (scene_id, im_id), ids >= 0. with_gt_info: also info and masks. Deterministic in
   // (models, params, scene_id, im_id), whatever was made before.
@@ -87,7 +87,7 @@ class FrameGenerator {
   const SynthTimings& timings() const { return timings_; }
 
  private:
-  const std::vector<ObjectModel>& models_;
+  const std::vector<SynthObject>& models_;
   SynthParams params_;
   Renderer renderer_;
   SensorSimulator sensor_;
@@ -119,7 +119,7 @@ struct SynthSummary {
 // Writes the dataset into out_dir, which must not exist or be an empty folder (so that no file of an
 // older dataset stays beside the new ones). `progress` is called after each image.
 // Throws InvalidArgument for bad parameters or a non-empty out_dir, IoError when writing fails.
-SynthSummary write_synthetic_dataset(const std::string& out_dir, const std::vector<ObjectModel>& models,
+SynthSummary write_synthetic_dataset(const std::string& out_dir, const std::vector<SynthObject>& models,
                                      const SynthParams& params,
                                      const std::function<void(const SynthProgress&)>& progress = {});
 

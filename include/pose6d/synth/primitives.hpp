@@ -30,7 +30,7 @@
 #include <vector>
 
 #include "pose6d/core/mesh.hpp"
-#include "pose6d/io/bop.hpp"
+#include "pose6d/model/symmetry.hpp"
 
 namespace pose6d::synth {
 
@@ -108,11 +108,7 @@ TriangleMesh primitive_mesh(const PrimitiveShape& shape, const PrimitiveMeshPara
 //   about z), more when sizes happen to coincide.
 // These are all the symmetries of such shapes: a symmetry maps the bounding box onto itself, and
 // every rotation that does so is in the cube group (or, with a continuous axis, in O(2) about it).
-struct Symmetries {
-  std::vector<Eigen::Isometry3d> discrete;
-  std::vector<io::ContinuousSymmetry> continuous;
-};
-Symmetries primitive_symmetries(const PrimitiveShape& shape);
+model::Symmetries primitive_symmetries(const PrimitiveShape& shape);
 
 // Table C.2 of seed 001: the rotation ranges of the single-object dataset, Euler X-Y-Z
 // (R = Rx(phi) Ry(theta) Rz(psi), seed 001 eq. 2.5), radians.

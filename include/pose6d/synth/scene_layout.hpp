@@ -20,7 +20,7 @@
 #include <vector>
 
 #include "pose6d/core/camera.hpp"
-#include "pose6d/synth/object_model.hpp"
+#include "pose6d/synth/synth_object.hpp"
 #include "pose6d/synth/renderer.hpp"
 
 namespace pose6d::synth {
@@ -58,7 +58,7 @@ struct TabletopScene {
 
 // Throws InvalidArgument for bad parameters, no models, or a model without stable poses.
 // Deterministic in (models, params, seed, scene_id).
-TabletopScene make_tabletop_scene(const std::vector<ObjectModel>& models, const TabletopParams& params,
+TabletopScene make_tabletop_scene(const std::vector<SynthObject>& models, const TabletopParams& params,
                                   std::uint64_t seed, int scene_id);
 
 // The camera of image im_id of a tabletop scene: T_world_cam (OpenCV axes: z along the line of sight,
@@ -82,7 +82,7 @@ struct SingleParams {
 
 // The pose T_cam_obj of the single object of image im_id. Throws InvalidArgument for bad ranges, an
 // invalid camera, or no pose in view within max_tries.
-Eigen::Isometry3d sample_single_pose(const ObjectModel& model, const CameraIntrinsics& camera, const SingleParams& params,
+Eigen::Isometry3d sample_single_pose(const SynthObject& object, const CameraIntrinsics& camera, const SingleParams& params,
                                      std::uint64_t seed, int scene_id, int im_id);
 
 }  // namespace pose6d::synth

@@ -1,11 +1,11 @@
-#include "pose6d/evaluate/symmetry.hpp"
+#include "pose6d/model/symmetry.hpp"
 
 #include <cmath>
 #include <string>
 
 #include "pose6d/core/error.hpp"
 
-namespace pose6d::evaluate {
+namespace pose6d::model {
 
 namespace {
 
@@ -25,18 +25,24 @@ Eigen::Matrix3d rotation_about(const Eigen::Vector3d& axis, double angle) {
 
 }  // namespace
 
+Symmetries symmetries_of(const io::ModelInfo& info) { return {info.symmetries_discrete, info.symmetries_continuous}; }
+
 std::vector<Eigen::Isometry3d> symmetry_transformations(const io::ModelInfo& info, double max_step) {
+  return symmetry_transformations(symmetries_of(info), max_step);
+}
+
+std::vector<Eigen::Isometry3d> symmetry_transformations(const Symmetries& symmetries, double max_step) {
   if (!std::isfinite(max_step) || max_step <= 0.0) {
     throw InvalidArgument("symmetry_transformations: max_step must be finite and > 0, got " + std::to_string(max_step));
   }
   std::vector<Eigen::Isometry3d> discrete{Eigen::Isometry3d::Identity()};
-  discrete.insert(discrete.end(), info.symmetries_discrete.begin(), info.symmetries_discrete.end());
+  discrete.insert(discrete.end(), symmetries.discrete.begin(), symmetries.discrete.end());
 
   // (pi * diameter) / (max_step * diameter): the farthest vertex travels at most max_step * diameter.
   const int steps = static_cast<int>(std::ceil(M_PI / max_step));
   const double step = 2.0 * M_PI / steps;
   std::vector<Eigen::Isometry3d> continuous;
-  for (const io::ContinuousSymmetry& symmetry : info.symmetries_continuous) {
+  for (const io::ContinuousSymmetry& symmetry : symmetries.continuous) {
     if (!(symmetry.axis.norm() > 0.0))
       throw InvalidArgument("symmetry_transformations: a continuous symmetry axis has zero length");
     for (int k = 0; k < steps; ++k) {
@@ -61,4 +67,4 @@ std::vector<Eigen::Isometry3d> symmetry_transformations(const io::ModelInfo& inf
   return all;
 }
 
-}  // namespace pose6d::evaluate
+}  // namespace pose6d::model

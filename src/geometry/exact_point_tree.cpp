@@ -1,4 +1,4 @@
-#include "point_tree.hpp"
+#include "pose6d/geometry/exact_point_tree.hpp"
 
 #include <Eigen/SVD>
 #include <algorithm>
@@ -6,8 +6,11 @@
 #include <cmath>
 #include <limits>
 #include <numeric>
+#include <string>
 
-namespace pose6d::evaluate {
+#include "pose6d/core/error.hpp"
+
+namespace pose6d::geometry {
 
 namespace {
 
@@ -23,7 +26,12 @@ double box_distance2(const Eigen::Vector3d& lo, const Eigen::Vector3d& hi, const
 
 }  // namespace
 
-PointTree::PointTree(const std::vector<Eigen::Vector3d>& model_points) {
+ExactPointTree::ExactPointTree(const std::vector<Eigen::Vector3d>& model_points) {
+  if (model_points.empty()) throw InvalidArgument("ExactPointTree: no points to index");
+  for (std::size_t i = 0; i < model_points.size(); ++i) {
+    if (!model_points[i].allFinite())
+      throw InvalidArgument("ExactPointTree: point " + std::to_string(i) + " is not finite");
+  }
   std::vector<std::uint32_t> order(model_points.size());
   std::iota(order.begin(), order.end(), 0u);
   build(order, model_points, 0, static_cast<std::uint32_t>(order.size()));
@@ -32,8 +40,8 @@ PointTree::PointTree(const std::vector<Eigen::Vector3d>& model_points) {
 }
 
 // Splits at the median of the widest axis of the bounding box.
-std::int32_t PointTree::build(std::vector<std::uint32_t>& order, const std::vector<Eigen::Vector3d>& model_points,
-                              std::uint32_t begin, std::uint32_t end) {
+std::int32_t ExactPointTree::build(std::vector<std::uint32_t>& order, const std::vector<Eigen::Vector3d>& model_points,
+                                   std::uint32_t begin, std::uint32_t end) {
   Node node;
   node.begin = begin;
   node.end = end;
@@ -57,7 +65,7 @@ std::int32_t PointTree::build(std::vector<std::uint32_t>& order, const std::vect
   return id;
 }
 
-double PointTree::mean_closest_distance(const Eigen::Isometry3d& T_est, const Eigen::Isometry3d& T_gt) const {
+double ExactPointTree::mean_closest_distance(const Eigen::Isometry3d& T_est, const Eigen::Isometry3d& T_gt) const {
   const Eigen::Matrix3d& A = T_est.linear();
   const Eigen::Vector3d& b = T_est.translation();
   // A model-frame box at distance r from q = A^-1 (p - b) holds no estimated point closer to p than
@@ -122,4 +130,4 @@ double PointTree::mean_closest_distance(const Eigen::Isometry3d& T_est, const Ei
   return sum / static_cast<double>(n);
 }
 
-}  // namespace pose6d::evaluate
+}  // namespace pose6d::geometry

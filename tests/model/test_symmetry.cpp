@@ -4,11 +4,11 @@
 #include <cmath>
 
 #include "pose6d/core/error.hpp"
-#include "pose6d/evaluate/symmetry.hpp"
+#include "pose6d/model/symmetry.hpp"
 #include "pose6d/io/bop.hpp"
 #include "test_support.hpp"
 
-namespace pose6d::evaluate {
+namespace pose6d::model {
 namespace {
 
 Eigen::Isometry3d rotation_about(const Eigen::Vector3d& axis, double angle) {
@@ -85,4 +85,4 @@ TEST(Symmetry, LmoEggboxAndGlueDeclareOneDiscreteSymmetryEach) {
 }
 
 }  // namespace
-}  // namespace pose6d::evaluate
+}  // namespace pose6d::model
