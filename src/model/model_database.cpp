@@ -173,7 +173,13 @@ ModelDatabase load_bop_models(const std::string& path, const ModelDatabaseParams
       return make_object_model(obj_id, bop_file_name(obj_id), std::move(mesh.mesh), std::move(mesh.points),
                                info.diameter, symmetries_of(info), params.model);
     });
-    // The box of the file against the mesh's: the same within rounding, or the entry is not this mesh's.
+    // The box of the file against the mesh's: the same within rounding, or the entry is not this
+    // mesh's. An entry without a box (size 0: the toolkit itself reads only diameter and symmetries)
+    // is not checked.
+    if (info.size == Eigen::Vector3d::Zero()) {
+      database.add(std::move(model));
+      continue;
+    }
     const double gap = std::max((model.bbox_min - info.min).cwiseAbs().maxCoeff(),
                                 (model.bbox_size - info.size).cwiseAbs().maxCoeff());
     if (!(gap <= params.box_tolerance * info.diameter)) {

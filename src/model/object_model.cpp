@@ -67,8 +67,8 @@ std::vector<Eigen::Vector3d> vertices_of(const TriangleMesh& mesh) {
 }
 
 // The checks every mesh model passes, with the model named in the message.
-void check_mesh(const std::string& where, const TriangleMesh& mesh) {
-  if (mesh.faces.empty()) throw InvalidArgument(where + ": mesh has no faces");
+void check_mesh(const std::string& where, const TriangleMesh& mesh, bool need_faces) {
+  if (need_faces && mesh.faces.empty()) throw InvalidArgument(where + ": mesh has no faces");
   for (std::size_t i = 0; i < mesh.vertices.size(); ++i) {
     if (!mesh.vertices[i].allFinite())
       throw InvalidArgument(where + ": mesh vertex " + std::to_string(i) + " is not finite");
@@ -86,7 +86,7 @@ ObjectModel make_object_model(int obj_id, std::string name, TriangleMesh mesh, c
                               const ModelParams& params) {
   const std::string where = "model " + std::to_string(obj_id) + " (" + name + ")";
   if (obj_id < 1) throw InvalidArgument("make_object_model: obj_id must be >= 1, got " + std::to_string(obj_id));
-  check_mesh(where, mesh);
+  check_mesh(where, mesh, true);
   const double diameter = mesh_diameter(mesh);
   if (!(diameter > 0.0)) throw InvalidArgument(where + ": mesh has zero size");
   std::vector<Eigen::Vector3d> points = vertices_of(mesh);
@@ -98,7 +98,8 @@ ObjectModel make_object_model(int obj_id, std::string name, TriangleMesh mesh, s
   params.validate();
   const std::string where = "model " + std::to_string(obj_id) + " (" + name + ")";
   if (obj_id < 1) throw InvalidArgument("make_object_model: obj_id must be >= 1, got " + std::to_string(obj_id));
-  check_mesh(where, mesh);
+  check_mesh(where, mesh, false);
+  if (mesh.vertices.empty()) throw InvalidArgument(where + ": mesh has no vertices");
   if (!std::isfinite(diameter_m) || !(diameter_m > 0.0))
     throw InvalidArgument(where + ": the diameter must be finite and > 0, got " + std::to_string(diameter_m));
   if (eval_points.empty()) throw InvalidArgument(where + ": no eval points");
@@ -118,7 +119,9 @@ ObjectModel make_object_model(int obj_id, std::string name, TriangleMesh mesh, s
   try {
     model.symmetry_transforms = symmetry_transformations(symmetries, params.max_symmetry_step);
     model.eval_tree = std::make_shared<const geometry::ExactPointTree>(eval_points);
-    model.surface = sample_surface(mesh, static_cast<std::size_t>(params.surface_points), params.surface_seed);
+    // A point set without faces (BOP models_eval may be one) has no surface to sample.
+    if (!mesh.faces.empty())
+      model.surface = sample_surface(mesh, static_cast<std::size_t>(params.surface_points), params.surface_seed);
   } catch (const InvalidArgument& e) {
     throw InvalidArgument(where + ": " + e.what());
   }

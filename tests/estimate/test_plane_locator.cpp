@@ -191,7 +191,7 @@ TEST(PlaneLocator, MeetsIssue4TargetsOnNoisyD435Boxes) {
     locator.locate(frame.depth, sp.camera, frame.T_world_cam, {}, r);
     ASSERT_TRUE(r.ok()) << "frame " << f << ": " << r.message;
     const Eigen::Vector3d up = frame.T_world_cam.linear().transpose() * Eigen::Vector3d::UnitZ();
-    const RestingFootprint truth = resting_footprint(frame.gt[0].T_cam_obj, models[0].info.size, up);
+    const RestingFootprint truth = resting_footprint(frame.gt[0].T_cam_obj, models[0].model->bbox_size, up);
     const LocatedObject& o = r.objects[0];
     centre.push_back((o.T_cam_obj.translation() - frame.gt[0].T_cam_obj.translation()).norm());
     yaw.push_back(footprint_yaw_error_deg(o.T_cam_obj.linear().col(0), truth, up));

@@ -8,6 +8,7 @@
 
 #include "pose6d/core/error.hpp"
 #include "pose6d/evaluate/pose_error.hpp"
+#include "pose6d/model/object_model.hpp"
 #include "pose6d/model/symmetry.hpp"
 #include "pose6d/io/bop.hpp"
 #include "pose6d/io/ply.hpp"
@@ -82,7 +83,7 @@ double adds_brute_force(const Eigen::Isometry3d& T_est, const Eigen::Isometry3d&
 
 TEST(PoseErrorByHand, CubeShiftedAndTurned) {
   const double a = 0.05;
-  const ObjectModel cube = make_object_model(cube_corners(a), 2 * a * std::sqrt(3.0));
+  const ObjectModel cube = make_point_model(cube_corners(a), 2 * a * std::sqrt(3.0));
   const Eigen::Isometry3d T_gt = pose(Eigen::Matrix3d::Identity(), {0, 0, 1});
   // Shifted 1 cm along x: every corner moves 1 cm.
   const Eigen::Isometry3d shifted = pose(Eigen::Matrix3d::Identity(), {0.01, 0, 1});
@@ -103,7 +104,7 @@ TEST(PoseErrorByHand, CubeShiftedAndTurned) {
 
 TEST(PoseErrorByHand, AddsOnTwoPoints) {
   // Points 0 and 1 m along x. Estimate shifted by s along x: its points are s and 1 + s.
-  const ObjectModel two = make_object_model({{0, 0, 0}, {1, 0, 0}}, 1.0);
+  const ObjectModel two = make_point_model({{0, 0, 0}, {1, 0, 0}}, 1.0);
   const Eigen::Isometry3d T_gt = Eigen::Isometry3d::Identity();
   // s = 0.3: closest to 0 is 0.3 (0.3), closest to 1 is 1.3 (0.3): ADD-S 0.3, ADD 0.3.
   EXPECT_DOUBLE_EQ(adds_error(pose(Eigen::Matrix3d::Identity(), {0.3, 0, 0}), T_gt, two), 0.3);
@@ -112,20 +113,20 @@ TEST(PoseErrorByHand, AddsOnTwoPoints) {
   EXPECT_DOUBLE_EQ(adds_error(s06, T_gt, two), 0.5);
   EXPECT_DOUBLE_EQ(add_error(s06, T_gt, two), 0.6);
   EXPECT_DOUBLE_EQ(add_s_error(s06, T_gt, two), 0.6);  // no symmetry declared: ADD
-  const ObjectModel two_symmetric = make_object_model(
+  const ObjectModel two_symmetric = make_point_model(
       {{0, 0, 0}, {1, 0, 0}}, 1.0, {Eigen::Isometry3d::Identity(), pose(rot({0, 0, 1}, M_PI), {1, 0, 0})});
   EXPECT_DOUBLE_EQ(add_s_error(s06, T_gt, two_symmetric), 0.5);  // symmetric: ADD-S
 }
 
 TEST(PoseErrorByHand, MspdAndProjectionErrorInPixels) {
   // fx = fy = 100, principal point 0: a point at depth z shifted by 1 cm along x moves 1 / z px.
-  const ObjectModel m = make_object_model({{0, 0, 1}, {0, 0, 2}}, 1.0);
+  const ObjectModel m = make_point_model({{0, 0, 1}, {0, 0, 2}}, 1.0);
   const Eigen::Isometry3d T_gt = Eigen::Isometry3d::Identity();
   const Eigen::Isometry3d shifted = pose(Eigen::Matrix3d::Identity(), {0.01, 0, 0});
   EXPECT_DOUBLE_EQ(mspd_error(shifted, T_gt, camera_100px(), m), 1.0);         // max(1, 0.5)
   EXPECT_DOUBLE_EQ(projection_error(shifted, T_gt, camera_100px(), m), 0.75);  // mean(1, 0.5)
   // A point projected from z = 0 makes MSPD NaN, as numpy's max does.
-  const ObjectModel at_centre = make_object_model({{0, 0, 0}, {0, 0, 1}}, 1.0);
+  const ObjectModel at_centre = make_point_model({{0, 0, 0}, {0, 0, 1}}, 1.0);
   EXPECT_TRUE(std::isnan(mspd_error(shifted, T_gt, camera_100px(), at_centre)));
   // A camera with fx = 0 would project every point onto the principal point (MSPD 0 for any pose):
   // it is refused.
@@ -141,11 +142,11 @@ TEST(PoseErrorByHand, MssdIsTheLargestPointDistanceAndMinimumOverSymmetries) {
   const Eigen::Isometry3d T_gt = Eigen::Isometry3d::Identity();
   const Eigen::Isometry3d half = pose(rot({0, 0, 1}, M_PI), Eigen::Vector3d::Zero());
   // Without symmetry: the half turn moves the points by 0.2 and 0.4: MSSD 0.4, ADD 0.3.
-  const ObjectModel plain = make_object_model(pts, 0.3);
+  const ObjectModel plain = make_point_model(pts, 0.3);
   EXPECT_NEAR(mssd_error(half, T_gt, plain), 0.4, 1e-15);
   EXPECT_NEAR(add_error(half, T_gt, plain), 0.3, 1e-15);
   // With the half turn declared a symmetry, the estimate is exact.
-  const ObjectModel symmetric = make_object_model(pts, 0.3, {Eigen::Isometry3d::Identity(), half});
+  const ObjectModel symmetric = make_point_model(pts, 0.3, {Eigen::Isometry3d::Identity(), half});
   EXPECT_EQ(mssd_error(T_gt * half, T_gt, symmetric), 0.0);
 }
 
@@ -170,17 +171,17 @@ TEST(PoseErrorByHand, CmDegIsStrictlyBelowBothLimits) {
 }
 
 TEST(PoseErrorByHand, BadModelsAreNamedErrors) {
-  test::expect_error<InvalidArgument>([] { make_object_model({}, 1.0); }, {"no points"});
-  test::expect_error<InvalidArgument>([] { make_object_model({{0, 0, 0}}, 0.0); }, {"diameter"});
-  test::expect_error<InvalidArgument>([] { make_object_model({{0, 0, std::nan("")}}, 1.0); }, {"point 0"});
-  test::expect_error<InvalidArgument>([] { make_object_model({{0, 0, 0}}, 1.0, {}); }, {"symmetry"});
+  test::expect_error<InvalidArgument>([] { make_point_model({}, 1.0); }, {"no points"});
+  test::expect_error<InvalidArgument>([] { make_point_model({{0, 0, 0}}, 0.0); }, {"diameter"});
+  test::expect_error<InvalidArgument>([] { make_point_model({{0, 0, std::nan("")}}, 1.0); }, {"point 0"});
+  test::expect_error<InvalidArgument>([] { make_point_model({{0, 0, 0}}, 1.0, {}); }, {"symmetry"});
 }
 
 // ---------------------------------------------------------------------------------------------
 // Properties.
 
 TEST(PoseErrorProperties, IdenticalPosesScoreExactlyZero) {
-  const ObjectModel m = make_object_model(random_points(500, 1, 0.1), 0.35);
+  const ObjectModel m = make_point_model(random_points(500, 1, 0.1), 0.35);
   // A non-orthonormal ground truth as in LM-O: used as it is, still exactly zero against itself.
   Eigen::Isometry3d T = kGt;
   T.linear() *= 1.0047;
@@ -199,14 +200,14 @@ TEST(PoseErrorProperties, AnEstimateRotatedByADeclaredSymmetryScoresAsExact) {
   // The cube with its four quarter turns about z declared.
   std::vector<Eigen::Isometry3d> turns;
   for (int k = 0; k < 4; ++k) turns.push_back(quarter_turn_z(k));
-  const ObjectModel cube = make_object_model(cube_corners(0.05), 0.1 * std::sqrt(3.0), turns);
+  const ObjectModel cube = make_point_model(cube_corners(0.05), 0.1 * std::sqrt(3.0), turns);
   const CameraIntrinsics camera = camera_100px();
   for (int k = 1; k < 4; ++k) {
     const Eigen::Isometry3d T_est = kGt * turns[k];
     EXPECT_EQ(mssd_error(T_est, kGt, cube), 0.0) << k;
     EXPECT_EQ(mspd_error(T_est, kGt, camera, cube), 0.0) << k;
     EXPECT_EQ(projection_error(T_est, kGt, camera, cube), 0.0) << k;
-    const RotationTranslationError rt = rotation_translation_error(T_est, kGt, cube.symmetries);
+    const RotationTranslationError rt = rotation_translation_error(T_est, kGt, cube.symmetry_transforms);
     EXPECT_EQ(rt.rotation_deg, 0.0) << k;
     EXPECT_EQ(rt.translation_m, 0.0) << k;
     EXPECT_TRUE(meets_cm_deg(rt));
@@ -222,12 +223,12 @@ TEST(PoseErrorProperties, LmoEggboxDeclaredSymmetryScoresAsExact) {
   const TriangleMesh mesh = io::read_ply_mesh(test::shared_data("lmo/models_eval/obj_000010.ply"), 0.001);
   std::vector<Eigen::Vector3d> points;
   for (const auto& v : mesh.vertices) points.push_back(v.cast<double>());
-  const ObjectModel eggbox = make_object_model(points, info.diameter, symmetry_transformations(info));
-  ASSERT_EQ(eggbox.symmetries.size(), 2u);
-  const Eigen::Isometry3d T_est = kGt * eggbox.symmetries[1];  // turned 180 degrees about z
+  const ObjectModel eggbox = make_point_model(points, info.diameter, symmetry_transformations(info));
+  ASSERT_EQ(eggbox.symmetry_transforms.size(), 2u);
+  const Eigen::Isometry3d T_est = kGt * eggbox.symmetry_transforms[1];  // turned 180 degrees about z
   EXPECT_EQ(mssd_error(T_est, kGt, eggbox), 0.0);
   EXPECT_EQ(mspd_error(T_est, kGt, CameraIntrinsics{}, eggbox), 0.0);
-  EXPECT_EQ(rotation_translation_error(T_est, kGt, eggbox.symmetries).rotation_deg, 0.0);
+  EXPECT_EQ(rotation_translation_error(T_est, kGt, eggbox.symmetry_transforms).rotation_deg, 0.0);
   // The mesh is only nearly symmetric: ADD-S is small (2.1 mm) but not zero, plain ADD is large.
   EXPECT_LT(adds_error(T_est, kGt, eggbox), 0.003);
   EXPECT_GT(adds_error(T_est, kGt, eggbox), 0.0);
@@ -236,7 +237,7 @@ TEST(PoseErrorProperties, LmoEggboxDeclaredSymmetryScoresAsExact) {
 
 TEST(PoseErrorProperties, ErrorsGrowAsExpectedWithKnownPerturbations) {
   const double a = 0.05;
-  const ObjectModel cube = make_object_model(cube_corners(a), 2 * a * std::sqrt(3.0));
+  const ObjectModel cube = make_point_model(cube_corners(a), 2 * a * std::sqrt(3.0));
   double previous_add = 0.0;
   for (double d : {0.001, 0.01, 0.05}) {
     // A translation by d along any direction moves every point by d.
@@ -260,7 +261,7 @@ TEST(PoseErrorProperties, ErrorsGrowAsExpectedWithKnownPerturbations) {
 
 TEST(PoseErrorProperties, AddsEqualsTheBruteForceDefinition) {
   const std::vector<Eigen::Vector3d> pts = random_points(700, 7, 0.08);
-  const ObjectModel m = make_object_model(pts, 0.28);
+  const ObjectModel m = make_point_model(pts, 0.28);
   std::mt19937 rng(3);
   std::normal_distribution<double> n(0.0, 1.0);
   for (int i = 0; i < 20; ++i) {

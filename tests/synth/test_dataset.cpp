@@ -121,7 +121,7 @@ TEST(Dataset, EveryFileReadsBackWithTheBopReaders) {
         const Eigen::Isometry3d T_world_obj = T_world_cam * g.T_cam_obj;
         // Resting on the table z = 0 of the world frame the camera poses are given in.
         double lowest = INFINITY;
-        for (const Eigen::Vector3f& v : primitives()[static_cast<std::size_t>(g.obj_id - 1)].mesh.vertices) {
+        for (const Eigen::Vector3f& v : primitives()[static_cast<std::size_t>(g.obj_id - 1)].model->mesh.vertices) {
           lowest = std::min(lowest, (T_world_obj * v.cast<double>()).z());
         }
         EXPECT_NEAR(lowest, 0.0, 1e-4);

@@ -228,7 +228,7 @@ TEST(Primitives, EveryKindIsCentredOnItsBoundingBoxWithStackedPartsTouching) {
 TEST(Primitives, DeclaredDiscreteSymmetriesMapEveryVertexOntoAVertex) {
   for (const PrimitiveShape& s : samples_of_every_kind(3)) {
     const TriangleMesh mesh = primitive_mesh(s);
-    const Symmetries sym = primitive_symmetries(s);
+    const model::Symmetries sym = primitive_symmetries(s);
     for (const Eigen::Isometry3d& S : sym.discrete) {
       EXPECT_LT(vertex_mismatch(mesh, S), 1e-6) << s.describe() << "\n" << S.matrix();
     }
@@ -253,7 +253,7 @@ TEST(Primitives, DeclaredSymmetriesAreAllTheCubeGroupRotationsThatLeaveTheMeshIn
       {PrimitiveKind::i_beam, {3, 0}},         {PrimitiveKind::two_cuboids, {1, 0}}, {PrimitiveKind::two_cylinders, {0, 1}},
       {PrimitiveKind::cuboid_cylinder, {1, 0}}};
   for (const PrimitiveShape& s : samples_of_every_kind(3)) {
-    const Symmetries sym = primitive_symmetries(s);
+    const model::Symmetries sym = primitive_symmetries(s);
     const auto [discrete, continuous] = expected_counts.at(s.kind);
     EXPECT_EQ(sym.discrete.size(), discrete) << s.describe();
     ASSERT_EQ(sym.continuous.size(), continuous) << s.describe();
@@ -283,7 +283,7 @@ TEST(Primitives, ContinuousSymmetryKeepsEveryVertexOnTheSurface) {
   for (PrimitiveKind kind : {PrimitiveKind::cylinder, PrimitiveKind::two_cylinders}) {
     const PrimitiveShape s = sample_primitive(kind, 4);
     const TriangleMesh mesh = primitive_mesh(s, params);
-    const Symmetries sym = primitive_symmetries(s);
+    const model::Symmetries sym = primitive_symmetries(s);
     ASSERT_EQ(sym.continuous.size(), 1u);
     EXPECT_EQ(sym.continuous[0].axis, Eigen::Vector3d::UnitZ());
     EXPECT_EQ(sym.continuous[0].offset, Eigen::Vector3d::Zero());
@@ -387,4 +387,35 @@ TEST(ModelInfo, LmoDiametersMatchTheBopModelsInfo) {
     EXPECT_EQ(m.symmetries.discrete.size(), ref.symmetries_discrete.size()) << "obj " << m.obj_id;
     EXPECT_FALSE(o.stable_poses.empty()) << "obj " << m.obj_id;
   }
+}
+
+TEST(PrimitiveObjects, ModelsBuiltFromTheMeshesInMemory) {
+  const std::vector<SynthObject> objects = make_primitive_objects(5);
+  ASSERT_EQ(objects.size(), 7u);
+  const model::ModelDatabase db = database_of(objects);
+  EXPECT_EQ(db.ids(), (std::vector<int>{1, 2, 3, 4, 5, 6, 7}));
+  for (const SynthObject& o : objects) {
+    const model::ObjectModel& m = *o.model;
+    EXPECT_EQ(&db.at(m.obj_id), &m) << m.name;  // shared, not copied
+    ASSERT_TRUE(o.primitive) << m.name;
+    EXPECT_EQ(m.name, primitive_name(o.primitive->kind));
+    EXPECT_TRUE(m.closed) << m.name;
+    EXPECT_EQ(m.eval_points.size(), m.mesh.vertices.size()) << m.name;
+    EXPECT_EQ(m.surface.size(), 2048u) << m.name;
+    EXPECT_EQ(m.bbox_size, o.primitive->bbox_size_m()) << m.name;  // the shape's exact box
+    EXPECT_FALSE(o.stable_poses.empty()) << m.name;
+    // The symmetry transforms: the identity, then the declared discrete ones (box-like shapes) or
+    // 315 rotations about z per discrete element (shapes of cylinders).
+    const model::Symmetries declared = primitive_symmetries(*o.primitive);
+    const std::size_t expected = declared.continuous.empty() ? 1 + declared.discrete.size() : 315 * (1 + declared.discrete.size());
+    EXPECT_EQ(m.symmetry_transforms.size(), expected) << m.name;
+    EXPECT_TRUE(m.symmetric()) << m.name;  // every primitive has a symmetry
+  }
+  EXPECT_EQ(db.at(1).symmetry_transforms.size(), 24u);   // the cube group
+  EXPECT_EQ(db.at(3).symmetry_transforms.size(), 630u);  // the cylinder: about z, and flipped
+  expect_error<InvalidArgument>([] {
+    PrimitiveSetParams none;
+    none.variants = 0;
+    make_primitive_objects(1, none);
+  }, {"variants"});
 }

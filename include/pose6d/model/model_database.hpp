@@ -84,8 +84,8 @@ struct ModelDatabaseParams {
   // 0 < min < max.
   double min_diameter_m = 0.005;
   double max_diameter_m = 5.0;
-  // load_bop_models: the box of models_info.json must match the mesh's within this fraction of the
-  // diameter (>= 0): a larger gap means the entry describes another mesh or other units. 1 %: the
+  // load_bop_models: the box of models_info.json, when it gives one, must match the mesh's within this
+  // fraction of the diameter (>= 0): a larger gap means the entry describes another mesh or other units. 1 %: the
   // decimated LM-O models_eval meshes stay within 0.5 % of the box of models/ (the eggbox: 0.86 mm
   // of its 1.8 dm), which models_info.json describes.
   double box_tolerance = 0.01;
@@ -103,7 +103,8 @@ struct ModelDatabaseParams {
 // does, meshes and eval points both from there). Reads every object models_info.json lists:
 // obj_NNNNNN.ply in millimetres, converted to metres as the evaluation always has (vertices read
 // as stored, mesh = float * 0.001f, eval points = double / 1000), the diameter and symmetries from
-// models_info.json, the box from the mesh after checking models_info's against it; with a dataset
+// models_info.json, the box from the mesh after checking models_info's against it (when it has one;
+// a mesh without faces, a BOP point set, is accepted with no surface samples); with a dataset
 // root and models_eval/ present, the eval points are models_eval's vertices.
 // Throws IoError naming the path for a missing folder, models_info.json or model file (a listed
 // object without its .ply says so); FormatError for a malformed file, a non-finite vertex or a box

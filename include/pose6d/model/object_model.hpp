@@ -45,7 +45,7 @@ struct ObjectModel {
   // the identity first.
   std::vector<Eigen::Isometry3d> symmetry_transforms{Eigen::Isometry3d::Identity()};
   // Points sampled uniformly on the surface (area-weighted) with the unit normals of their faces,
-  // unorganised; ModelParams::surface_points of them (none when that is 0).
+  // unorganised; ModelParams::surface_points of them (none when that is 0 or the mesh has no faces).
   PointCloud surface;
   bool closed = false;  // is_closed_outward(mesh): the renderer may skip back faces
   // The exact closest-point search over eval_points that ADD-S uses; never null once built.
@@ -69,8 +69,10 @@ ObjectModel make_object_model(int obj_id, std::string name, TriangleMesh mesh, c
                               const ModelParams& params = {});
 
 // A model whose eval points and diameter are given (a BOP dataset's models_eval vertices and
-// models_info diameter); the box still comes from the mesh. Throws as the overload above, and for
-// no eval points, a non-finite one, or a diameter not finite and > 0.
+// models_info diameter); the box still comes from the mesh. A mesh without faces is accepted here
+// (a BOP point set: what the pose errors need, except VSD, which renders nothing of it); it gets no
+// surface samples and is not closed. Throws as the overload above (but for the faces), and for no
+// vertices, no eval points, a non-finite one, or a diameter not finite and > 0.
 ObjectModel make_object_model(int obj_id, std::string name, TriangleMesh mesh, std::vector<Eigen::Vector3d> eval_points,
                               double diameter_m, const Symmetries& symmetries, const ModelParams& params = {});
 
