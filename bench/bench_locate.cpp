@@ -1,6 +1,6 @@
 // The whole locate of one 640x480 frame (issue 4 target: median <= 2 ms on one core), with the
 // per-stage times averaged over the iterations as counters. Frames: a synthetic D435 tabletop (one
-// box of seed 001's sizes, the D435 noise model), the analytic demo box on a floor (noise-free),
+// box of [PointNetGrasp]'s sizes, the D435 noise model), the analytic demo box on a floor (noise-free),
 // and, when ../shared/data is there, the mOSD tabletop scene test0 (a real Kinect cloud, organised).
 // Each benchmark keeps one PlaneLocator and one LocateResult, as a frame loop would.
 // Run: taskset -c 1 build/bench/bench_locate --benchmark_repetitions=5 --benchmark_report_aggregates_only=true

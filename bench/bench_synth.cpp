@@ -6,7 +6,7 @@
 //
 // Objects: the real LM-O models 1, 5, 6, 8, 9 (ape, can, cat, driller, duck: 5.8k-22.8k vertices,
 // 11.7k-45.7k faces, 130k faces in all) from $POSE6D_SHARED_DATA (default ../shared/data beside the
-// checkout), resting on the table in their stable poses; seed 001's seven primitives for comparison.
+// checkout), resting on the table in their stable poses; [PointNetGrasp]'s seven primitives for comparison.
 // Run: build/bench/bench_synth --benchmark_repetitions=3 --benchmark_report_aggregates_only=true
 #include <benchmark/benchmark.h>
 

@@ -1,7 +1,7 @@
 // Accuracy and speed of the plane locator on synthetic tabletop frames (issue 4's accuracy targets
 // and its preset trade-off table).
 //
-// Frames: one box of seed 001's sizes (Table C.1: a cube or a cuboid, alternately, new sizes every
+// Frames: one box of [PointNetGrasp]'s sizes (Table C.1: a cube or a cuboid, alternately, new sizes every
 // frame) resting on a table in one of its stable poses at a random position and yaw, seen by a
 // 640x480 D435 from 0.5 to 1.5 m at a pitch of 30 to 89 degrees, with the D435 noise model (axial
 // noise growing with depth squared, lateral noise, edge and grazing-angle holes, flying pixels,

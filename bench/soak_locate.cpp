@@ -1,7 +1,7 @@
 // Soak test of the plane locator (issue 6): one process locating many synthetic D435 tabletop frames
 // in a row, as a robot's control loop would, watching resident memory and time per frame.
 //
-// Frames: `--distinct` different frames (seed 001's seven primitives, three per scene on a table, a
+// Frames: `--distinct` different frames ([PointNetGrasp]'s seven primitives, three per scene on a table, a
 // D435 with its noise model, each frame its own scene and camera: synth::FrameGenerator) are made
 // first, then located `--frames` times in turn by one PlaneLocator. Even frames reuse one
 // LocateResult (the frame-loop overload, which allocates nothing once warm), odd frames take a fresh

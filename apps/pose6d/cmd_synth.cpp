@@ -98,13 +98,13 @@ void add_synth_command(CLI::App& app) {
       "Example: pose6d synth --out synth_ds --scenes 2 --images 5 --sensor d435 --seed 7");
   cmd->add_option("--out", o->out, "folder to create (must not exist or be empty)")->required();
   cmd->add_option("--objects", o->objects,
-                  "'primitives' (seed 001's seven workpieces, sizes from Table C.1) or a folder of .ply/.obj models")
+                  "'primitives' ([PointNetGrasp]'s seven workpieces, sizes from Table C.1) or a folder of .ply/.obj models")
       ->capture_default_str();
   cmd->add_option("--scenes", o->scenes, "number of scenes")->check(CLI::PositiveNumber)->capture_default_str();
   cmd->add_option("--images", o->images, "images per scene")->check(CLI::PositiveNumber)->capture_default_str();
   cmd->add_option("--layout", o->layout,
                   "tabletop: objects resting on a table, one arrangement per scene, a camera per image;\n"
-                  "single: seed 001's dataset, one object per image at X, Y in [-0.5, 0.5] m, Z in [0.6, 1.0] m")
+                  "single: [PointNetGrasp]'s dataset, one object per image at X, Y in [-0.5, 0.5] m, Z in [0.6, 1.0] m")
       ->check(CLI::IsMember({"tabletop", "single"}))
       ->capture_default_str();
   cmd->add_option("--sensor", o->sensor, "depth noise model: none (exact), d435 (active stereo), kinect (Kinect v1)")

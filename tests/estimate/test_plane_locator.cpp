@@ -162,7 +162,7 @@ TEST(PlaneLocator, BadParametersAreErrors) {
 }
 
 TEST(PlaneLocator, MeetsIssue4TargetsOnNoisyD435Boxes) {
-  // Twenty synthetic D435 frames (noise, holes, flying pixels) of one box of seed 001's sizes on a
+  // Twenty synthetic D435 frames (noise, holes, flying pixels) of one box of [PointNetGrasp]'s sizes on a
   // table, cameras 0.5-1.5 m away at 30-89 degrees pitch: the medians of issue 4's targets (centre
   // <= 5 mm, yaw <= 1 degree, plane normal <= 0.5 degree), and the extents measured without a size
   // within 5 mm. bench/eval_locate_synthetic measures the same on 200 frames per preset.

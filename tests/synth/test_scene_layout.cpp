@@ -1,4 +1,4 @@
-// Tabletop arrangements, cameras, and seed 001's single-object poses.
+// Tabletop arrangements, cameras, and [PointNetGrasp]'s single-object poses.
 #include <gtest/gtest.h>
 
 #include <cmath>

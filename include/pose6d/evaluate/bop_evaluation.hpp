@@ -74,15 +74,15 @@ struct EvaluationParams {
   bool compute_vsd = true;
   VsdParams vsd;
   std::vector<double> vsd_thresholds = bop19_fraction_thresholds();
-  // ADD(-S): correct below this fraction of the diameter (seed 002, seed 004 section IV: 10 %) and
-  // the accuracy-vs-threshold curve (seed 002 Figures 4.5, 4.6) at these fractions.
+  // ADD(-S): correct below this fraction of the diameter ([Deep3DPose], [DGLL] section IV: 10 %) and
+  // the accuracy-vs-threshold curve ([Deep3DPose] Figures 4.5, 4.6) at these fractions.
   double add_s_threshold = 0.1;
   std::vector<double> add_s_curve = add_s_curve_thresholds();
   // The AUC of ADD-S up to adds_auc_max_m (PoseCNN: 10 cm) needs ADD-S of every object, where
   // ADD(-S) needs it for the symmetric ones only; false skips it (Scores::adds_auc is then NaN).
   bool adds_auc = true;
   double adds_auc_max_m = 0.10;
-  CmDegCriterion cm_deg;  // 5 cm, 5 degrees (seed 004 Table III)
+  CmDegCriterion cm_deg;  // 5 cm, 5 degrees ([DGLL] Table III)
 };
 
 // One target image: its camera and ground truth.

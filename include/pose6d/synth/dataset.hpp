@@ -44,7 +44,7 @@ struct SynthParams {
   LayoutKind layout = LayoutKind::tabletop;
   SensorParams sensor;        // default: none (exact depth)
   std::uint64_t seed = 0;
-  CameraIntrinsics camera;    // default: RealSense D435 640x480 (seed 000); width, height > 0
+  CameraIntrinsics camera;    // default: RealSense D435 640x480 ([PlaneIso]); width, height > 0
   TabletopParams tabletop;
   SingleParams single;
   GtInfoParams gt_info;

@@ -1,10 +1,10 @@
 #pragma once
-// The seven workpieces of seed 001 (section 3.6, Appendix C): cube, cuboid, cylinder, I-beam, two
+// The seven workpieces of [PointNetGrasp] (section 3.6, Appendix C): cube, cuboid, cylinder, I-beam, two
 // cuboids, two cylinders, cuboid + cylinder, as analytic shapes, as triangle meshes in the BOP model
 // convention, with their symmetries and Table C.1's sizes and Table C.2's rotation ranges.
 //
-// The model frame (what seed 001 leaves open, decided here):
-// - The origin is the grasp point, which seed 001 puts at [0 0 0] with Euler angles [0 0 0] for every
+// The model frame (what [PointNetGrasp] leaves open, decided here):
+// - The origin is the grasp point, which [PointNetGrasp] puts at [0 0 0] with Euler angles [0 0 0] for every
 //   workpiece without saying where on the part it is. We take the centre of the shape's axis-aligned
 //   bounding box: for the cube, cuboid, cylinder and I-beam it is also the centre of mass and of
 //   symmetry; for the combinations it lies on their vertical symmetry axis, halfway up, which is
@@ -74,7 +74,7 @@ PrimitiveShape make_two_cylinders(double top_radius_m, double top_height_m, doub
 PrimitiveShape make_cuboid_cylinder(double cylinder_radius_m, double cylinder_height_m,
                                     const Eigen::Vector3d& cuboid_lwh_m);
 
-// Table C.1 of seed 001 (cm there), sampled with the given seed:
+// Table C.1 of [PointNetGrasp] (cm there), sampled with the given seed:
 // - cube: side uniform in [5, 10] cm; cuboid: length [3, 5], width [6, 10], height [4, 8] cm;
 //   cylinder: radius [2, 4], height [4, 8] cm;
 // - I-beam: width [8, 10], height [8, 10], web [1, 3], flange [1, 3] cm; Table C.1 gives no length,
@@ -110,8 +110,8 @@ TriangleMesh primitive_mesh(const PrimitiveShape& shape, const PrimitiveMeshPara
 // every rotation that does so is in the cube group (or, with a continuous axis, in O(2) about it).
 model::Symmetries primitive_symmetries(const PrimitiveShape& shape);
 
-// Table C.2 of seed 001: the rotation ranges of the single-object dataset, Euler X-Y-Z
-// (R = Rx(phi) Ry(theta) Rz(psi), seed 001 eq. 2.5), radians.
+// Table C.2 of [PointNetGrasp]: the rotation ranges of the single-object dataset, Euler X-Y-Z
+// (R = Rx(phi) Ry(theta) Rz(psi), [PointNetGrasp] eq. 2.5), radians.
 //   cube            phi [-45, 45]  theta [-45, 45]  psi [-45, 45]  (degrees)
 //   cuboid          phi [-90, 90]  theta [-45, 45]  psi [-45, 45]
 //   cylinder        phi 0          theta [-45, 45]  psi [-45, 45]

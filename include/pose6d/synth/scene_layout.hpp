@@ -1,7 +1,7 @@
 #pragma once
 // Where the objects and the camera are.
 //
-// Tabletop (in the spirit of seed 000: objects on a floor or table seen from "a broader array of
+// Tabletop (in the spirit of [PlaneIso]: objects on a floor or table seen from "a broader array of
 // camera angles"): the world frame lies on the table, z up, origin at the centre of the area the
 // objects are put in. Each object rests on the table in one of its stable poses (stable_poses.hpp),
 // at a random position and yaw, without touching another: their footprints (the convex hulls of the
@@ -10,7 +10,7 @@
 // scene has its own camera, aimed at the objects from a random distance, pitch and azimuth (its
 // height above the table is distance * sin(pitch)).
 //
-// Single (seed 001's dataset, section 3.6): one object at a random pose in the camera frame,
+// Single ([PointNetGrasp]'s dataset, section 3.6): one object at a random pose in the camera frame,
 // X, Y uniform in [-0.5, 0.5] m, Z in [0.6, 1.0] m, Euler angles uniform in Table C.2's ranges for
 // the primitives (a uniformly random rotation for any other model); no table, world frame = camera
 // frame. Where the seed cut half of a point cloud away to mimic one view, the renderer gives a true
@@ -70,7 +70,7 @@ Eigen::Isometry3d sample_tabletop_camera(const TabletopScene& scene, const Table
 SupportPlane table_in_camera(const Eigen::Isometry3d& T_world_cam);
 
 struct SingleParams {
-  double x_min_m = -0.5, x_max_m = 0.5;  // seed 001 section 3.6; camera frame
+  double x_min_m = -0.5, x_max_m = 0.5;  // [PointNetGrasp] section 3.6; camera frame
   double y_min_m = -0.5, y_max_m = 0.5;
   double z_min_m = 0.6, z_max_m = 1.0;
   // Seed 001's X and Y range is wider than the camera's view at that Z (at Z = 0.6 m the D435 sees
