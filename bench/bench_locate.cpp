@@ -1,6 +1,6 @@
 // The whole locate of one 640x480 frame (issue 4 target: median <= 2 ms on one core), with the
 // per-stage times averaged over the iterations as counters. Frames: a synthetic D435 tabletop (one
-// box of seed 001's sizes, the D435 noise model), the analytic demo box on a floor (noise-free),
+// box of [PointNetGrasp]'s sizes, the D435 noise model), the analytic demo box on a floor (noise-free),
 // and, when ../shared/data is there, the mOSD tabletop scene test0 (a real Kinect cloud, organised).
 // Each benchmark keeps one PlaneLocator and one LocateResult, as a frame loop would.
 // Run: taskset -c 1 build/bench/bench_locate --benchmark_repetitions=5 --benchmark_report_aggregates_only=true
@@ -14,7 +14,7 @@
 #include "pose6d/io/pcd.hpp"
 #include "pose6d/synth/box_scene.hpp"
 #include "pose6d/synth/dataset.hpp"
-#include "pose6d/synth/object_model.hpp"
+#include "pose6d/synth/synth_object.hpp"
 #include "pose6d/synth/primitives.hpp"
 
 namespace {
@@ -45,8 +45,8 @@ const pose6d::synth::SynthFrame& d435_frame() {
   static const pose6d::synth::SynthFrame frame = [] {
     using namespace pose6d::synth;
     const PrimitiveShape shape = sample_primitive(PrimitiveKind::cuboid, 3);
-    std::vector<ObjectModel> models;
-    models.push_back(make_object_model(1, "cuboid", primitive_mesh(shape), primitive_symmetries(shape)));
+    std::vector<SynthObject> models;
+    models.push_back(make_synth_object(pose6d::model::make_object_model(1, "cuboid", primitive_mesh(shape), primitive_symmetries(shape))));
     SynthParams sp;
     sp.tabletop.objects = 1;
     sp.tabletop.distance_min_m = 0.8;

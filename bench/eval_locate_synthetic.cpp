@@ -1,7 +1,7 @@
 // Accuracy and speed of the plane locator on synthetic tabletop frames (issue 4's accuracy targets
 // and its preset trade-off table).
 //
-// Frames: one box of seed 001's sizes (Table C.1: a cube or a cuboid, alternately, new sizes every
+// Frames: one box of [PointNetGrasp]'s sizes (Table C.1: a cube or a cuboid, alternately, new sizes every
 // frame) resting on a table in one of its stable poses at a random position and yaw, seen by a
 // 640x480 D435 from 0.5 to 1.5 m at a pitch of 30 to 89 degrees, with the D435 noise model (axial
 // noise growing with depth squared, lateral noise, edge and grazing-angle holes, flying pixels,
@@ -32,7 +32,7 @@
 #include "pose6d/estimate/plane_locator.hpp"
 #include "pose6d/evaluate/box_error.hpp"
 #include "pose6d/synth/dataset.hpp"
-#include "pose6d/synth/object_model.hpp"
+#include "pose6d/synth/synth_object.hpp"
 #include "pose6d/synth/primitives.hpp"
 
 using namespace pose6d;
@@ -106,10 +106,10 @@ int main(int argc, char** argv) {
     // A fresh box every frame: the cube and the cuboid of Table C.1 in turn.
     const synth::PrimitiveKind kind = f % 2 == 0 ? synth::PrimitiveKind::cuboid : synth::PrimitiveKind::cube;
     const synth::PrimitiveShape shape = synth::sample_primitive(kind, seed * 1000003ull + static_cast<std::uint64_t>(f));
-    std::vector<synth::ObjectModel> models;
-    models.push_back(synth::make_object_model(1, synth::primitive_name(kind), synth::primitive_mesh(shape),
-                                              synth::primitive_symmetries(shape)));
-    const Eigen::Vector3d size = models[0].info.size;
+    std::vector<synth::SynthObject> models;
+    models.push_back(synth::make_synth_object(model::make_object_model(
+        1, synth::primitive_name(kind), synth::primitive_mesh(shape), synth::primitive_symmetries(shape))));
+    const Eigen::Vector3d size = models[0].model->bbox_size;
     synth::FrameGenerator generator(models, sp);
     synth::SynthFrame frame;
     generator.make(f, 0, frame, false);

@@ -30,7 +30,7 @@
 #include "pose6d/io/overlay.hpp"
 #include "pose6d/synth/box_scene.hpp"
 #include "pose6d/synth/dataset.hpp"
-#include "pose6d/synth/object_model.hpp"
+#include "pose6d/synth/synth_object.hpp"
 #include "pose6d/synth/primitives.hpp"
 #include <nlohmann/json.hpp>
 #include <fstream>
@@ -111,15 +111,15 @@ void run_box_demo(const std::string& out_dir) {
 }
 
 // Three boxes of Table C.1's sizes: a cuboid, a cube, another cuboid.
-std::vector<synth::ObjectModel> demo_boxes(std::uint64_t seed) {
-  std::vector<synth::ObjectModel> models;
+std::vector<synth::SynthObject> demo_boxes(std::uint64_t seed) {
+  std::vector<synth::SynthObject> models;
   const synth::PrimitiveKind kinds[] = {synth::PrimitiveKind::cuboid, synth::PrimitiveKind::cube, synth::PrimitiveKind::cuboid};
   for (int k = 0; k < 3; ++k) {
     const synth::PrimitiveShape shape = synth::sample_primitive(kinds[k], seed * 7919u + static_cast<std::uint64_t>(k));
     synth::PrimitiveMeshParams mesh;
     mesh.color = synth::kPrimitiveColors[k == 1 ? 0 : 1 + static_cast<std::size_t>(k)];
-    models.push_back(synth::make_object_model(k + 1, synth::primitive_name(kinds[k]), synth::primitive_mesh(shape, mesh),
-                                              synth::primitive_symmetries(shape)));
+    models.push_back(synth::make_synth_object(model::make_object_model(
+        k + 1, synth::primitive_name(kinds[k]), synth::primitive_mesh(shape, mesh), synth::primitive_symmetries(shape))));
   }
   return models;
 }
@@ -133,7 +133,7 @@ double yaw_on_table_deg(const Eigen::Isometry3d& T_world_obj, const Eigen::Vecto
 
 void run_tabletop_demo(const std::string& out_dir, std::uint64_t seed) {
   std::filesystem::create_directories(out_dir);
-  const std::vector<synth::ObjectModel> models = demo_boxes(seed);
+  const std::vector<synth::SynthObject> models = demo_boxes(seed);
   synth::SynthParams sp;
   sp.scenes = 1;
   sp.images_per_scene = 1;
@@ -164,9 +164,9 @@ void run_tabletop_demo(const std::string& out_dir, std::uint64_t seed) {
   std::printf("ground truth (world frame on the table, z up; each box's frame at its centre):\n");
   nlohmann::json gt_json = nlohmann::json::array();
   for (std::size_t k = 0; k < frame.gt.size(); ++k) {
-    const synth::ObjectModel& m = models[static_cast<std::size_t>(frame.gt[k].obj_id - 1)];
+    const model::ObjectModel& m = *models[static_cast<std::size_t>(frame.gt[k].obj_id - 1)].model;
     const Eigen::Isometry3d T_world_obj = frame.T_world_cam * frame.gt[k].T_cam_obj;
-    const Eigen::Vector3d t = T_world_obj.translation(), size = m.info.size;
+    const Eigen::Vector3d t = T_world_obj.translation(), size = m.bbox_size;
     const double visib = k < frame.info.size() ? frame.info[k].visib_fract : 0.0;
     const evaluate::RestingFootprint f = evaluate::resting_footprint(T_world_obj, size, Eigen::Vector3d::UnitZ());
     std::printf("  #%zu %-6s %3.0f x %3.0f x %3.0f mm (length x width on the table x height)  at (%+.3f, %+.3f, %+.3f) m"
@@ -205,7 +205,7 @@ void run_tabletop_demo(const std::string& out_dir, std::uint64_t seed) {
     std::printf("  table plane: %zu points, normal error %.4f deg\n", r.plane->pixels.size(),
                 evaluate::plane_normal_error_deg(r.plane->normal.cast<double>(), up_cam));
     std::vector<evaluate::TruthBox> truth;
-    for (const auto& g : frame.gt) truth.push_back({g.T_cam_obj, models[static_cast<std::size_t>(g.obj_id - 1)].info.size});
+    for (const auto& g : frame.gt) truth.push_back({g.T_cam_obj, models[static_cast<std::size_t>(g.obj_id - 1)].model->bbox_size});
     std::vector<Eigen::Isometry3d> located;
     for (const estimate::Detection& o : r.detections) located.push_back(o.T_cam_obj);
     const std::vector<evaluate::BoxMatch> matches = evaluate::match_boxes(located, truth, up_cam);

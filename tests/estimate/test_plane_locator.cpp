@@ -13,7 +13,7 @@
 #include "pose6d/geometry/depth_projection.hpp"
 #include "pose6d/synth/box_scene.hpp"
 #include "pose6d/synth/dataset.hpp"
-#include "pose6d/synth/object_model.hpp"
+#include "pose6d/synth/synth_object.hpp"
 #include "pose6d/synth/primitives.hpp"
 #include "test_support.hpp"
 
@@ -231,8 +231,9 @@ NoisyBoxMedians locate_noisy_d435_boxes(const LocateParams& params) {
   for (int f = 0; f < 20; ++f) {
     const auto kind = f % 2 ? synth::PrimitiveKind::cube : synth::PrimitiveKind::cuboid;
     const synth::PrimitiveShape shape = synth::sample_primitive(kind, 500 + static_cast<std::uint64_t>(f));
-    std::vector<synth::ObjectModel> models;
-    models.push_back(synth::make_object_model(1, "box", synth::primitive_mesh(shape), synth::primitive_symmetries(shape)));
+    std::vector<synth::SynthObject> models;
+    models.push_back(synth::make_synth_object(
+        model::make_object_model(1, "box", synth::primitive_mesh(shape), synth::primitive_symmetries(shape))));
     synth::FrameGenerator generator(models, sp);
     synth::SynthFrame frame;
     generator.make(f, 0, frame, false);
@@ -241,7 +242,7 @@ NoisyBoxMedians locate_noisy_d435_boxes(const LocateParams& params) {
     EXPECT_TRUE(r.ok()) << "frame " << f << ": " << r.message;
     if (frame.gt.size() != 1 || !r.ok()) return {1e9, 1e9, 1e9, 1e9};
     const Eigen::Vector3d up = frame.T_world_cam.linear().transpose() * Eigen::Vector3d::UnitZ();
-    const RestingFootprint truth = resting_footprint(frame.gt[0].T_cam_obj, models[0].info.size, up);
+    const RestingFootprint truth = resting_footprint(frame.gt[0].T_cam_obj, models[0].model->bbox_size, up);
     const LocatedObject& o = r.objects[0];
     centre.push_back((o.T_cam_obj.translation() - frame.gt[0].T_cam_obj.translation()).norm());
     yaw.push_back(footprint_yaw_error_deg(o.T_cam_obj.linear().col(0), truth, up));

@@ -104,7 +104,7 @@ TEST(SynthParams, DatasetFieldsAreNamed) {
   p = SynthParams();
   p.tabletop.min_gap_m = -0.01;
   expect_error<InvalidArgument>([&] { p.validate(); }, {"TabletopParams.min_gap_m must be finite and >= 0, got -0.01"});
-  const std::vector<ObjectModel> models = make_primitive_models(1);
+  const std::vector<SynthObject> models = make_primitive_objects(1);
   p = SynthParams();
   p.gt_info.delta_mm = -1.0;
   expect_error<InvalidArgument>([&] { FrameGenerator generator(models, p); }, {"GtInfoParams.delta_mm must be finite and >= 0, got -1"});

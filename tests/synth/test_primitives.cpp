@@ -10,7 +10,8 @@
 
 #include "pose6d/core/error.hpp"
 #include "pose6d/io/bop.hpp"
-#include "pose6d/synth/object_model.hpp"
+#include "pose6d/model/model_database.hpp"
+#include "pose6d/synth/synth_object.hpp"
 #include "pose6d/synth/primitives.hpp"
 #include "pose6d/synth/stable_poses.hpp"
 #include "test_support.hpp"
@@ -227,7 +228,7 @@ TEST(Primitives, EveryKindIsCentredOnItsBoundingBoxWithStackedPartsTouching) {
 TEST(Primitives, DeclaredDiscreteSymmetriesMapEveryVertexOntoAVertex) {
   for (const PrimitiveShape& s : samples_of_every_kind(3)) {
     const TriangleMesh mesh = primitive_mesh(s);
-    const Symmetries sym = primitive_symmetries(s);
+    const model::Symmetries sym = primitive_symmetries(s);
     for (const Eigen::Isometry3d& S : sym.discrete) {
       EXPECT_LT(vertex_mismatch(mesh, S), 1e-6) << s.describe() << "\n" << S.matrix();
     }
@@ -252,7 +253,7 @@ TEST(Primitives, DeclaredSymmetriesAreAllTheCubeGroupRotationsThatLeaveTheMeshIn
       {PrimitiveKind::i_beam, {3, 0}},         {PrimitiveKind::two_cuboids, {1, 0}}, {PrimitiveKind::two_cylinders, {0, 1}},
       {PrimitiveKind::cuboid_cylinder, {1, 0}}};
   for (const PrimitiveShape& s : samples_of_every_kind(3)) {
-    const Symmetries sym = primitive_symmetries(s);
+    const model::Symmetries sym = primitive_symmetries(s);
     const auto [discrete, continuous] = expected_counts.at(s.kind);
     EXPECT_EQ(sym.discrete.size(), discrete) << s.describe();
     ASSERT_EQ(sym.continuous.size(), continuous) << s.describe();
@@ -282,7 +283,7 @@ TEST(Primitives, ContinuousSymmetryKeepsEveryVertexOnTheSurface) {
   for (PrimitiveKind kind : {PrimitiveKind::cylinder, PrimitiveKind::two_cylinders}) {
     const PrimitiveShape s = sample_primitive(kind, 4);
     const TriangleMesh mesh = primitive_mesh(s, params);
-    const Symmetries sym = primitive_symmetries(s);
+    const model::Symmetries sym = primitive_symmetries(s);
     ASSERT_EQ(sym.continuous.size(), 1u);
     EXPECT_EQ(sym.continuous[0].axis, Eigen::Vector3d::UnitZ());
     EXPECT_EQ(sym.continuous[0].offset, Eigen::Vector3d::Zero());
@@ -346,7 +347,7 @@ TEST(Primitives, BadSizesAreNamedInvalidArguments) {
 
 TEST(ModelInfo, DiameterAndBoxAsTheBopToolkitComputesThem) {
   const TriangleMesh cube = primitive_mesh(make_cube(0.06));
-  const io::ModelInfo info = model_info(cube);
+  const io::ModelInfo info = model::model_info(model::make_object_model(1, "cube", cube));
   EXPECT_NEAR(info.diameter, 0.06 * std::sqrt(3.0), 1e-8);  // the space diagonal, between vertices
   EXPECT_NEAR((info.min - Eigen::Vector3d::Constant(-0.03)).norm(), 0.0, 1e-8);
   EXPECT_NEAR((info.size - Eigen::Vector3d::Constant(0.06)).norm(), 0.0, 1e-8);
@@ -367,22 +368,54 @@ TEST(ModelInfo, DiameterAndBoxAsTheBopToolkitComputesThem) {
       brute = std::max(brute, (cloud.vertices[i].cast<double>() - cloud.vertices[j].cast<double>()).norm());
     }
   }
-  EXPECT_DOUBLE_EQ(mesh_diameter(cloud), brute);
+  EXPECT_DOUBLE_EQ(model::mesh_diameter(cloud), brute);
 }
 
 TEST(ModelInfo, LmoDiametersMatchTheBopModelsInfo) {
   POSE6D_REQUIRE_DATA();
   const std::map<int, io::ModelInfo> bop = io::read_models_info(shared_data("lmo/models/models_info.json"));
-  ModelDirectoryParams params;  // BOP models: mm
-  const std::vector<ObjectModel> models = load_model_directory(shared_data("lmo/models"), params);
+  model::ModelDatabaseParams params;  // BOP models: mm
+  const std::vector<SynthObject> models = make_synth_objects(model::load_model_directory(shared_data("lmo/models"), params));
   ASSERT_EQ(models.size(), 8u);
-  for (const ObjectModel& m : models) {
+  for (const SynthObject& o : models) {
+    const model::ObjectModel& m = *o.model;
     const io::ModelInfo& ref = bop.at(m.obj_id);
-    EXPECT_NEAR(m.info.diameter, ref.diameter, 2e-5) << "obj " << m.obj_id;  // 0.02 mm: the file's rounding
-    EXPECT_NEAR((m.info.min - ref.min).norm(), 0.0, 2e-5) << "obj " << m.obj_id;
-    EXPECT_NEAR((m.info.size - ref.size).norm(), 0.0, 2e-5) << "obj " << m.obj_id;
+    EXPECT_NEAR(m.diameter_m, ref.diameter, 2e-5) << "obj " << m.obj_id;  // 0.02 mm: the file's rounding
+    EXPECT_NEAR((m.bbox_min - ref.min).norm(), 0.0, 2e-5) << "obj " << m.obj_id;
+    EXPECT_NEAR((m.bbox_size - ref.size).norm(), 0.0, 2e-5) << "obj " << m.obj_id;
     // The eggbox and the glue keep their declared symmetries.
-    EXPECT_EQ(m.info.symmetries_discrete.size(), ref.symmetries_discrete.size()) << "obj " << m.obj_id;
-    EXPECT_FALSE(m.stable_poses.empty()) << "obj " << m.obj_id;
+    EXPECT_EQ(m.symmetries.discrete.size(), ref.symmetries_discrete.size()) << "obj " << m.obj_id;
+    EXPECT_FALSE(o.stable_poses.empty()) << "obj " << m.obj_id;
   }
+}
+
+TEST(PrimitiveObjects, ModelsBuiltFromTheMeshesInMemory) {
+  const std::vector<SynthObject> objects = make_primitive_objects(5);
+  ASSERT_EQ(objects.size(), 7u);
+  const model::ModelDatabase db = database_of(objects);
+  EXPECT_EQ(db.ids(), (std::vector<int>{1, 2, 3, 4, 5, 6, 7}));
+  for (const SynthObject& o : objects) {
+    const model::ObjectModel& m = *o.model;
+    EXPECT_EQ(&db.at(m.obj_id), &m) << m.name;  // shared, not copied
+    ASSERT_TRUE(o.primitive) << m.name;
+    EXPECT_EQ(m.name, primitive_name(o.primitive->kind));
+    EXPECT_TRUE(m.closed) << m.name;
+    EXPECT_EQ(m.eval_points.size(), m.mesh.vertices.size()) << m.name;
+    EXPECT_EQ(m.surface.size(), 2048u) << m.name;
+    EXPECT_EQ(m.bbox_size, o.primitive->bbox_size_m()) << m.name;  // the shape's exact box
+    EXPECT_FALSE(o.stable_poses.empty()) << m.name;
+    // The symmetry transforms: the identity, then the declared discrete ones (box-like shapes) or
+    // 315 rotations about z per discrete element (shapes of cylinders).
+    const model::Symmetries declared = primitive_symmetries(*o.primitive);
+    const std::size_t expected = declared.continuous.empty() ? 1 + declared.discrete.size() : 315 * (1 + declared.discrete.size());
+    EXPECT_EQ(m.symmetry_transforms.size(), expected) << m.name;
+    EXPECT_TRUE(m.symmetric()) << m.name;  // every primitive has a symmetry
+  }
+  EXPECT_EQ(db.at(1).symmetry_transforms.size(), 24u);   // the cube group
+  EXPECT_EQ(db.at(3).symmetry_transforms.size(), 630u);  // the cylinder: about z, and flipped
+  expect_error<InvalidArgument>([] {
+    PrimitiveSetParams none;
+    none.variants = 0;
+    make_primitive_objects(1, none);
+  }, {"variants"});
 }
