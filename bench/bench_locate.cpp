@@ -1,4 +1,4 @@
-// The whole locate of one 640x480 frame (issue 4 target: median <= 2 ms on one core), with the
+// The whole locate of one 640x480 frame (the locator's speed target: median <= 2 ms on one core), with the
 // per-stage times averaged over the iterations as counters. Frames: a synthetic D435 tabletop (one
 // box of [PointNetGrasp]'s sizes, the D435 noise model), the analytic demo box on a floor (noise-free),
 // and, when ../shared/data is there, the mOSD tabletop scene test0 (a real Kinect cloud, organised).

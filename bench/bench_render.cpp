@@ -1,4 +1,4 @@
-// Renderer throughput, one core, 640x480 (issue 3's target: >= 100 tabletop frames/s with five
+// Renderer throughput, one core, 640x480 (the synth stage's target: >= 100 tabletop frames/s with five
 // LM-O-size objects). Scenes:
 // - Lmo: the real LM-O models (5.8k-22.8k vertices, 11.7k-45.7k faces) at the ground-truth poses of
 //   test scene 2 image 3, through its camera; the first `objects` instances of that image, on a

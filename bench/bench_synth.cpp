@@ -1,4 +1,4 @@
-// Synthetic tabletop frames per second, one core, 640x480 (issue 3's target: >= 100 frames/s with
+// Synthetic tabletop frames per second, one core, 640x480 (the synth stage's target: >= 100 frames/s with
 // five LM-O-size objects, noise on). A frame is what FrameGenerator::make does for one image: a new
 // camera pose (the arrangement is fixed per scene), rendering of the five objects and the table,
 // the sensor model; optionally the BOP ground-truth info and masks (each object rendered alone

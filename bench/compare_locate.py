@@ -7,7 +7,7 @@ seen by 10 cameras (`pose6d synth --scenes 1 --images 10 --objects-per-scene 1 -
 --no-rgb`). Every program reads the same 16-bit PNG and the same camera.json (written per frame
 from scene_camera.json's cam_K and depth_scale).
 
-The pipeline of issue 4 (and seed 000 Algorithm 3) up to the largest cluster:
+The plane locator's pipeline ([PlaneIso] Alg. 3) up to the largest cluster:
   Open3D: create_from_depth_image, segment_plane (1 cm, 1000 iterations), drop the points within
     1 cm of the plane, cluster_dbscan (eps 2 cm, min_points 10), largest cluster, its centroid;
     in process, default threads, 1 warm-up call per frame.

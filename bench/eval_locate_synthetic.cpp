@@ -1,5 +1,5 @@
-// Accuracy and speed of the plane locator on synthetic tabletop frames (issue 4's accuracy targets
-// and its preset trade-off table).
+// Accuracy and speed of the plane locator on synthetic tabletop frames (the locator's accuracy
+// targets and its preset trade-off table).
 //
 // Frames: one box of [PointNetGrasp]'s sizes (Table C.1: a cube or a cuboid, alternately, new sizes every
 // frame) resting on a table in one of its stable poses at a random position and yaw, seen by a

@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Issue 6's soak: the plane locator on synthetic D435 tabletop frames in one process.
+# The reliability soak: the plane locator on synthetic D435 tabletop frames in one process.
 #   scripts/soak.sh [FRAMES] [VALGRIND_FRAMES]
 # One build, build-soak/ (RelWithDebInfo: -O2 with file:line for valgrind's stacks).
 # 1. FRAMES (default 10,000) frames natively: resident memory and time per

@@ -14,6 +14,7 @@
 #include "commands.hpp"
 #include "progress.hpp"
 #include "pose6d/core/error.hpp"
+#include "pose6d/core/statistics.hpp"
 #include "pose6d/estimate/bop_runner.hpp"
 #include "pose6d/estimate/estimator.hpp"
 #include "pose6d/io/bop.hpp"
@@ -42,13 +43,6 @@ std::set<int> parse_ids(const std::string& text, const char* option) {
     ids.insert(static_cast<int>(v));
   }
   return ids;
-}
-
-double median(std::vector<double> v) {  // TODO(merge): core/statistics.hpp
-  if (v.empty()) return 0.0;
-  std::sort(v.begin(), v.end());
-  const std::size_t m = v.size() / 2;
-  return v.size() % 2 == 1 ? v[m] : 0.5 * (v[m - 1] + v[m]);
 }
 
 void run_estimate(const EstimateOptions& o) {

@@ -16,6 +16,7 @@
 #include "commands.hpp"
 #include "progress.hpp"
 #include "pose6d/core/error.hpp"
+#include "pose6d/core/statistics.hpp"
 #include "pose6d/core/rotation.hpp"
 #include "pose6d/estimate/estimator.hpp"
 #include "pose6d/estimate/labels.hpp"
@@ -295,13 +296,6 @@ void locate_one(const LocateOptions& o) {
   } else {
     std::printf("%s: %s\n", segment::to_string(result.reason), result.message.c_str());
   }
-}
-
-double median(std::vector<double> v) {  // TODO(merge): core/statistics.hpp
-  if (v.empty()) return 0.0;
-  std::sort(v.begin(), v.end());
-  const std::size_t m = v.size() / 2;
-  return v.size() % 2 == 1 ? v[m] : 0.5 * (v[m - 1] + v[m]);
 }
 
 std::string output_in(const std::string& dir, const std::string& frame, const std::string& suffix) {

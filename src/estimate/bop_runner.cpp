@@ -1,11 +1,11 @@
 #include "pose6d/estimate/bop_runner.hpp"
 
 #include <algorithm>
-#include <chrono>
 #include <filesystem>
 #include <numeric>
 
 #include "pose6d/core/error.hpp"
+#include "pose6d/core/stopwatch.hpp"
 #include "pose6d/io/image_io.hpp"
 #include "pose6d/io/units.hpp"
 
@@ -91,19 +91,17 @@ std::vector<io::BopResult> run_bop(Estimator& estimator, const std::vector<io::B
                                    const TargetAssignment& assignment, BopRunStats& stats, bool with_color,
                                    const Progress& progress) {
   assignment.validate();
-  using Clock = std::chrono::steady_clock;
-  const auto ms = [](Clock::time_point t0) { return std::chrono::duration<double, std::milli>(Clock::now() - t0).count(); };
-  const auto start = Clock::now();
+  const Stopwatch run;
   stats = BopRunStats{};
   std::vector<io::BopResult> rows;
   for (std::size_t n = 0; n < frames.size(); ++n) {
     const io::BopFrame& f = frames[n];
-    const auto t0 = Clock::now();
+    const Stopwatch reading;
     Frame frame;
     frame.name = f.depth_path;
     frame.depth = io::read_depth(f.depth_path);
     if (with_color && !f.color_path.empty()) frame.color = io::read_color(f.color_path);
-    stats.read_ms.push_back(ms(t0));
+    stats.read_ms.push_back(reading.ms());
     frame.camera = f.camera;
     if (frame.camera.width == 0 || frame.camera.height == 0) {
       frame.camera.width = frame.depth.width;
@@ -121,7 +119,7 @@ std::vector<io::BopResult> run_bop(Estimator& estimator, const std::vector<io::B
     rows.insert(rows.end(), frame_rows.begin(), frame_rows.end());
     if (progress) progress(n + 1, frames.size());
   }
-  stats.seconds = std::chrono::duration<double>(Clock::now() - start).count();
+  stats.seconds = run.seconds();
   return rows;
 }
 

@@ -158,7 +158,7 @@ Segment find_segment(std::vector<float>& values, float max_length) {
   std::sort(values.begin(), values.end());
   const float median = values[values.size() / 2];
   float best_offset = 0.0f;
-  // Two pointers: for each end j, advance the begin i until the window fits (seed 000 Algorithm 2,
+  // Two pointers: for each end j, advance the begin i until the window fits ([PlaneIso] Alg. 2,
   // lines 4-10); each index moves forward only, hence linear after the sort.
   std::size_t i = 0;
   for (std::size_t j = 0; j < values.size(); ++j) {
@@ -229,7 +229,7 @@ Footprint fit_footprint_with_size(const std::vector<Eigen::Vector2f>& points, fl
     }
   }
   const float yaw = best_yaw + 0.5f * static_cast<float>(plateau_first + plateau_last) * params.fine_step_rad;
-  // Position: the centre of the two segments (seed 000 Algorithm 2) at that yaw, on all points, with
+  // Position: the centre of the two segments ([PlaneIso] Alg. 2) at that yaw, on all points, with
   // the segments found on the fine histogram (O(n) where the sort of find_segment is O(n log n)).
   rotate_into(points, yaw, scratch);
   const Eigen::Vector2f centre_rotated(best_window_centre(scratch.u, length, params.bin_m, scratch.prefix),

@@ -1,21 +1,19 @@
 #include "pose6d/estimate/plane_locator.hpp"
 
 #include <algorithm>
-#include <chrono>
 #include <cmath>
 #include <string>
 
 #include "pose6d/core/error.hpp"
+#include "pose6d/core/stopwatch.hpp"
 #include "pose6d/core/rotation.hpp"
+#include "pose6d/geometry/ray_table.hpp"
 #include "pose6d/geometry/decimation.hpp"
 #include "pose6d/segment/pipeline.hpp"
 
 namespace pose6d::estimate {
 
 namespace {
-
-using Clock = std::chrono::steady_clock;
-double ms_since(Clock::time_point t) { return std::chrono::duration<double, std::milli>(Clock::now() - t).count(); }
 
 // An orthonormal basis of the plane: e1 along the camera's x axis projected onto the plane (so a
 // yaw of 0 is "along the image rows"), falling back to the camera's z when x is nearly normal.
@@ -33,10 +31,9 @@ class DepthFrame {
  public:
   DepthFrame(const DepthImage& depth, const CameraIntrinsics& camera, const geometry::DeprojectParams& range)
       : depth_(depth), scale_(static_cast<float>(camera.metres_per_unit())) {
-    x_per_z_.resize(static_cast<std::size_t>(depth.width));
-    y_per_z_.resize(static_cast<std::size_t>(depth.height));
-    for (int u = 0; u < depth.width; ++u) x_per_z_[static_cast<std::size_t>(u)] = static_cast<float>((u - camera.cx) / camera.fx);
-    for (int v = 0; v < depth.height; ++v) y_per_z_[static_cast<std::size_t>(v)] = static_cast<float>((v - camera.cy) / camera.fy);
+    const geometry::RayTable rays = geometry::make_ray_table(camera, depth.width, depth.height);
+    x_per_z_ = rays.x_per_z;
+    y_per_z_ = rays.y_per_z;
     min_z_ = static_cast<float>(range.min_depth_m);
     max_z_ = static_cast<float>(std::min(range.max_depth_m, 1e30));
   }
@@ -254,7 +251,7 @@ void LocateParams::validate() const {
   if (!(refine_yaw_range_rad >= 0)) fail("refine_yaw_range_rad must be >= 0, got " + std::to_string(refine_yaw_range_rad));
   if (threads < 1) fail("threads must be >= 1, got " + std::to_string(threads));
   if (size_m && !(size_m->x() > 0 && size_m->y() > 0)) fail("size_m (length, width) must be > 0 metres");
-  segment.validate();
+  segment.validate("LocateParams.segment");
 }
 
 PlaneLocator::PlaneLocator(const LocateParams& params) : params_(params) {
@@ -364,7 +361,7 @@ LocatedObject box_on_plane(const std::vector<Eigen::Vector3f>& points, const seg
     f = fit_footprint_min_area(footprint_points);
     trim_extents(footprint_points, params.extent_trim_fraction, f);
     // The hull's edges set that rectangle's yaw, and a few noisy edge points tilt them (median
-    // 0.74, p90 4.1 degrees on D435 boxes). Seed 000's sweep with the measured extents, within
+    // 0.74, p90 4.1 degrees on D435 boxes). [PlaneIso]'s sweep with the measured extents, within
     // refine_yaw_range_rad of it, counts every point instead (0.48 / 2.2 degrees).
     if (params.refine_yaw_range_rad > 0 && f.length > 0.005f && f.width > 0.005f) {
       YawSweepParams sweep = params.sweep;
@@ -430,49 +427,33 @@ LocateResult PlaneLocator::locate(const PointCloud& cloud, const std::optional<E
 void PlaneLocator::locate(const DepthImage& depth, const CameraIntrinsics& camera,
                           const std::optional<Eigen::Isometry3d>& T_world_cam, const Region& region,
                           LocateResult& result) {
-  const auto start = Clock::now();
+  const Stopwatch start;
   check_world_from_camera(T_world_cam);
   reset(result);
   if (params_.decimation == 1) {
     geometry::depth_to_cloud(depth, camera, params_.depth, cloud_);
-    result.timings.deproject_ms = ms_since(start);
+    result.timings.deproject_ms = start.ms();
     region.validate(static_cast<int>(cloud_.width), static_cast<int>(cloud_.height));
     const CloudFrame full(cloud_);
     run(cloud_, 1, &full, T_world_cam, region, result);
   } else {
     // The decimated frame is what a camera with the focal lengths and principal point divided by
     // the step sees of every step-th pixel: deproject exactly that (geometry/decimation.hpp).
-    camera.validate();
     const int s = params_.decimation;
-    CameraIntrinsics coarse_camera = camera;
-    coarse_camera.fx /= s, coarse_camera.fy /= s, coarse_camera.cx /= s, coarse_camera.cy /= s;
-    coarse_camera.width = (depth.width + s - 1) / s;
-    coarse_camera.height = (depth.height + s - 1) / s;
-    if ((camera.width > 0 && camera.width != depth.width) || (camera.height > 0 && camera.height != depth.height) ||
-        depth.empty() || depth.channels != 1) {
-      geometry::depth_to_cloud(depth, camera, params_.depth, cloud_);  // throws its own clear error
-    }
-    coarse_depth_.width = coarse_camera.width;
-    coarse_depth_.height = coarse_camera.height;
-    coarse_depth_.channels = 1;
-    coarse_depth_.data.resize(static_cast<std::size_t>(coarse_depth_.width) * coarse_depth_.height);
-    std::size_t k = 0;
-    for (int v = 0; v < depth.height; v += s) {
-      const std::uint16_t* row = depth.data.data() + static_cast<std::size_t>(v) * depth.width;
-      for (int u = 0; u < depth.width; u += s) coarse_depth_.data[k++] = row[u];
-    }
+    CameraIntrinsics coarse_camera;
+    geometry::decimate_depth(depth, camera, s, coarse_depth_, coarse_camera);
     geometry::depth_to_cloud(coarse_depth_, coarse_camera, params_.depth, cloud_);
-    result.timings.deproject_ms = ms_since(start);
+    result.timings.deproject_ms = start.ms();
     region.validate(depth.width, depth.height);
     const DepthFrame full(depth, camera, params_.depth);
     run(cloud_, static_cast<std::uint32_t>(s), &full, T_world_cam, region, result);
   }
-  result.timings.total_ms = ms_since(start);
+  result.timings.total_ms = start.ms();
 }
 
 void PlaneLocator::locate(const PointCloud& cloud, const std::optional<Eigen::Isometry3d>& T_world_cam,
                           const Region& region, LocateResult& result) {
-  const auto start = Clock::now();
+  const Stopwatch start;
   check_world_from_camera(T_world_cam);
   reset(result);
   if (!cloud.is_organised()) {
@@ -487,11 +468,11 @@ void PlaneLocator::locate(const PointCloud& cloud, const std::optional<Eigen::Is
       run(cloud, 1, &full, T_world_cam, region, result);
     } else {
       geometry::decimate_organised(cloud, params_.decimation, cloud_);
-      result.timings.deproject_ms = ms_since(start);
+      result.timings.deproject_ms = start.ms();
       run(cloud_, static_cast<std::uint32_t>(params_.decimation), &full, T_world_cam, region, result);
     }
   }
-  result.timings.total_ms = ms_since(start);
+  result.timings.total_ms = start.ms();
 }
 
 template <class Pixels>
@@ -528,7 +509,7 @@ void PlaneLocator::run(const PointCloud& coarse, std::uint32_t step, const Pixel
     return;
   }
   result.plane = chain_.plane.plane;
-  auto t = Clock::now();
+  Stopwatch t;
   if (params_.report_plane_points) {
     if (full != nullptr && step > 1) {
       full_resolution_plane_points(*full, result.plane, params_.segment.removal.distance_m, result.plane_indices);
@@ -536,10 +517,10 @@ void PlaneLocator::run(const PointCloud& coarse, std::uint32_t step, const Pixel
       result.plane_indices = chain_.removal.plane;
     }
   }
-  result.timings.removal_ms += ms_since(t);
+  result.timings.removal_ms += t.ms();
 
   // 4. A box per cluster (or per given label), largest first, from its full-resolution points.
-  t = Clock::now();
+  t.restart();
   if (region.labels && full != nullptr) {
     std::vector<segment::Indices> indices;
     std::vector<std::vector<Eigen::Vector3f>> points;
@@ -557,7 +538,7 @@ void PlaneLocator::run(const PointCloud& coarse, std::uint32_t step, const Pixel
       result.reason = segment::Reason::nothing_found;
       result.message = "nothing on the plane: " + std::to_string(standing * step2) + " points above it" +
                        (region.roi || region.mask ? " in the search region" : "");
-      result.timings.pose_ms = ms_since(t);
+      result.timings.pose_ms = t.ms();
       return;
     }
     segment::Indices indices;
@@ -580,7 +561,7 @@ void PlaneLocator::run(const PointCloud& coarse, std::uint32_t step, const Pixel
   // Gathering can reorder two clusters of nearly the same size: keep "largest first" exact.
   std::stable_sort(result.objects.begin(), result.objects.end(),
                    [](const LocatedObject& a, const LocatedObject& b) { return a.point_count > b.point_count; });
-  result.timings.pose_ms = ms_since(t);
+  result.timings.pose_ms = t.ms();
   if (result.objects.empty()) {
     result.reason = segment::Reason::nothing_found;
     result.message = "nothing on the plane: no " + std::string(region.labels ? "label" : "cluster") + " of at least " +

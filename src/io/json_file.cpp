@@ -36,7 +36,7 @@ class BoundsCheck : public nlohmann::json_sax<nlohmann::json> {
   bool parse_error(std::size_t, const std::string&, const nlohmann::detail::exception& e) override {
     // 406: a number literal beyond the double range ("1e999"), which nlohmann refuses rather than
     // reading an infinity. It escaped every reader as a nlohmann exception until fuzz_models_info
-    // and the other JSON targets found it (issue 6).
+    // and the other JSON targets found it.
     if (e.id == 406) throw FormatError(source_, std::string("JSON number beyond the double range: ") + e.what());
     throw FormatError(source_, std::string("malformed JSON: ") + e.what());
   }

@@ -46,7 +46,7 @@ bool next_line(std::string_view text, std::size_t& pos, std::string_view& line) 
   if (!line.empty() && line.back() == '\r') line.remove_suffix(1);
   // A last line without its line end leaves pos at the end of the text, not past it: the body
   // offset of a file that ends in "end_header" was one past the end (std::out_of_range from
-  // substr, found by fuzz_ply, issue 6).
+  // substr, found by fuzz_ply).
   pos = end == text.size() ? end : end + 1;
   return true;
 }
@@ -574,7 +574,7 @@ void read_faces(Body& body, const Element& element, const Property& indices, std
   // The face element may come before the vertex element, whose count has then not been checked
   // against the file yet: an index is compared with at most 2^32 - 1 so that its conversion to 32
   // bits is defined (a double index of 5e9 under a claim of 10^10 vertices was undefined behaviour,
-  // found by review and reproduced with fuzz_ply, issue 6).
+  // found by review and reproduced with fuzz_ply).
   const std::uint64_t index_limit = std::min(vertex_count, kMaxVertices);
   for (std::uint64_t i = 0; i < element.count; ++i) {
     body.begin_record(element, i);

@@ -1,40 +1,16 @@
 #include "pose6d/segment/pipeline.hpp"
 
-#include <chrono>
 
 #include "detail.hpp"
+#include "pose6d/core/stopwatch.hpp"
 
 namespace pose6d::segment {
 namespace {
 
-using Clock = std::chrono::steady_clock;
-double ms_since(Clock::time_point t0) {
-  return std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
-}
 
 void stop(PreprocessResult& out, Reason reason, const std::string& message) {
   out.reason = reason;
   out.message = "preprocess: " + message;
-}
-
-// Every stage checks its parameters before it looks at its input: running each on nothing checks
-// them all up front, so that a bad parameter of a late stage is reported even when the chain would
-// stop early on this frame.
-void validate(const PointCloud& cloud, const PreprocessParams& params) {
-  const Indices none;
-  ZClipResult clip;
-  if (params.use_clip) clip_z(cloud, none, params.clip, clip);
-  fit_plane(cloud, none, params.plane);
-  PlaneRemovalResult removal;
-  remove_plane(cloud, none, Plane{}, params.removal, removal);
-  if (params.use_radius_filter) {
-    RadiusFilterResult filter;
-    radius_filter(cloud, none, params.filter, filter);
-  }
-  Clusters clusters;
-  dbscan(cloud, none, params.dbscan, clusters);
-  if (params.use_surface_breaks) split_surface_breaks(cloud, Clusters{}, params.breaks, clusters);
-  if (params.use_occlusion_merge) merge_occluded_parts(cloud, Clusters{}, params.occlusion, clusters);
 }
 
 }  // namespace
@@ -62,14 +38,25 @@ PreprocessParams PreprocessParams::accurate() {
   return p;
 }
 
-void PreprocessParams::validate() const {
-  detail::require_threads(threads, "PreprocessParams.threads");
+void PreprocessParams::validate() const { validate("PreprocessParams"); }
+
+void PreprocessParams::validate(const std::string& path) const {
+  // Every stage's struct, also of the stages this frame may never reach (a bad DBSCAN eps is an
+  // error on a frame without a plane too). The chain sets each stage's threads and seed itself.
+  if (use_clip) clip.validate(path + ".clip");
+  plane.validate(path + ".plane");
+  removal.validate(path + ".removal");
+  if (use_radius_filter) filter.validate(path + ".filter");
+  dbscan.validate(path + ".dbscan");
+  if (use_surface_breaks) breaks.validate(path + ".breaks");
+  if (use_occlusion_merge) occlusion.validate(path + ".occlusion");
+  detail::require(min_object_points >= 1, path + ".min_object_points must be >= 1, got 0");
+  detail::require(threads >= 1, path + ".threads must be >= 1, got " + std::to_string(threads));
 }
 
 void preprocess(const PointCloud& cloud, const PreprocessParams& params, PreprocessResult& out, const SearchFilter& search) {
   params.validate();
-  validate(cloud, params);
-  const auto t_start = Clock::now();
+  const Stopwatch t_start;
   out.times = StageTimes{};
   out.reason = Reason::ok;
   out.message.clear();
@@ -98,29 +85,29 @@ void preprocess(const PointCloud& cloud, const PreprocessParams& params, Preproc
   OcclusionMergeParams occlusion = params.occlusion;
   occlusion.seed = detail::stream_seed(params.seed, 31, 0);
 
-  auto t = Clock::now();
+  Stopwatch t;
   if (params.use_clip) {
     clip_z(cloud, params.clip, out.clip);
-    out.times.clip_ms = ms_since(t);
+    out.times.clip_ms = t.ms();
     if (!out.clip.ok()) {
       stop(out, Reason::too_few_points, out.clip.message);
-      out.times.total_ms = ms_since(t_start);
+      out.times.total_ms = t_start.ms();
       return;
     }
   } else {
     out.clip = ZClipResult{};
   }
 
-  t = Clock::now();
+  t.restart();
   out.plane = params.use_clip ? fit_plane(cloud, out.clip.indices, plane) : fit_plane(cloud, plane);
-  out.times.plane_ms = ms_since(t);
+  out.times.plane_ms = t.ms();
   if (!out.plane.ok()) {
     stop(out, out.plane.reason, out.plane.message);
-    out.times.total_ms = ms_since(t_start);
+    out.times.total_ms = t_start.ms();
     return;
   }
 
-  t = Clock::now();
+  t.restart();
   if (params.use_clip) {
     remove_plane(cloud, out.clip.indices, out.plane.plane, removal, out.removal);
   } else {
@@ -132,32 +119,32 @@ void preprocess(const PointCloud& cloud, const PreprocessParams& params, Preproc
       if (search(i)) out.searched.push_back(i);
     standing = &out.searched;
   }
-  out.times.removal_ms = ms_since(t);
+  out.times.removal_ms = t.ms();
   if (!out.removal.ok() || standing->empty()) {
     stop(out, Reason::nothing_found,
          out.removal.ok() ? std::string("nothing above the plane in the search region") : out.removal.message);
-    out.times.total_ms = ms_since(t_start);
+    out.times.total_ms = t_start.ms();
     return;
   }
 
   if (params.use_radius_filter) {
-    t = Clock::now();
+    t.restart();
     radius_filter(cloud, *standing, filter, out.filter);
-    out.times.filter_ms = ms_since(t);
+    out.times.filter_ms = t.ms();
     if (!out.filter.ok()) {
       stop(out, Reason::nothing_found, out.filter.message);
-      out.times.total_ms = ms_since(t_start);
+      out.times.total_ms = t_start.ms();
       return;
     }
     standing = &out.filter.kept;
   }
 
-  t = Clock::now();
+  t.restart();
   dbscan(cloud, *standing, db, out.dbscan);
-  out.times.dbscan_ms = ms_since(t);
+  out.times.dbscan_ms = t.ms();
   if (!out.dbscan.ok()) {
     stop(out, Reason::nothing_found, out.dbscan.message);
-    out.times.total_ms = ms_since(t_start);
+    out.times.total_ms = t_start.ms();
     return;
   }
 
@@ -165,15 +152,15 @@ void preprocess(const PointCloud& cloud, const PreprocessParams& params, Preproc
   out.pieces.clusters.clear();
   out.pieces.noise.clear();
   if (params.use_surface_breaks) {
-    t = Clock::now();
+    t.restart();
     split_surface_breaks(cloud, *current, breaks, out.pieces);
-    out.times.breaks_ms = ms_since(t);
+    out.times.breaks_ms = t.ms();
     current = &out.pieces;
   }
   if (params.use_occlusion_merge) {
-    t = Clock::now();
+    t.restart();
     merge_occluded_parts(cloud, *current, occlusion, out.objects);
-    out.times.occlusion_ms = ms_since(t);
+    out.times.occlusion_ms = t.ms();
   } else {
     out.objects = *current;
   }
@@ -196,7 +183,7 @@ void preprocess(const PointCloud& cloud, const PreprocessParams& params, Preproc
     out.objects.reason = Reason::ok;
     out.objects.message.clear();
   }
-  out.times.total_ms = ms_since(t_start);
+  out.times.total_ms = t_start.ms();
 }
 
 PreprocessResult preprocess(const PointCloud& cloud, const PreprocessParams& params) {

@@ -37,7 +37,7 @@ enum Purpose : std::uint64_t {
   kPurposeLayout = 2,   // objects on the table (per scene)
   kPurposeCamera = 3,   // camera pose (per image)
   kPurposeSensor = 4,   // sensor noise (per image)
-  kPurposeSingle = 5,   // seed 001 single-object pose (per image)
+  kPurposeSingle = 5,   // [PointNetGrasp] single-object pose (per image)
 };
 
 // xoshiro256** 1.0 (Blackman & Vigna, "Scrambled linear pseudorandom number generators", ACM TOMS

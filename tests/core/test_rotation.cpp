@@ -13,7 +13,7 @@ using namespace pose6d;
 namespace {
 
 Eigen::Matrix3d elementary_product(double phi, double theta, double psi) {
-  // Seed 001 eq. 2.3: Rx(phi) Ry(theta) Rz(psi), built independently with Eigen's angle-axis.
+  // [PointNetGrasp] eq. 2.3: Rx(phi) Ry(theta) Rz(psi), built independently with Eigen's angle-axis.
   return (Eigen::AngleAxisd(phi, Eigen::Vector3d::UnitX()) * Eigen::AngleAxisd(theta, Eigen::Vector3d::UnitY()) *
           Eigen::AngleAxisd(psi, Eigen::Vector3d::UnitZ()))
       .toRotationMatrix();

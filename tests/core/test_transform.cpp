@@ -14,7 +14,7 @@ Eigen::Isometry3d pose(double phi, double theta, double psi, double x, double y,
 }  // namespace
 
 TEST(Transform, RobotChainMapsAnObjectPointThroughEveryFrame) {
-  // Seed 001 eq. 2.6 with T_a_b mapping b -> a: a point fixed on the object, mapped sensor-side
+  // [PointNetGrasp] eq. 2.6 with T_a_b mapping b -> a: a point fixed on the object, mapped sensor-side
   // then tcp-side then base-side by hand, must equal the chain's single transform.
   const Eigen::Isometry3d T_rob_tcp = pose(0.1, -0.4, 1.2, 0.5, 0.2, 0.9);
   const Eigen::Isometry3d T_tcp_cam = pose(0.0, 0.0, M_PI / 2, 0.03, 0.0, 0.08);
@@ -28,7 +28,7 @@ TEST(Transform, RobotChainMapsAnObjectPointThroughEveryFrame) {
   EXPECT_GT(((T_cam_obj * T_tcp_cam * T_rob_tcp) * p_obj - p_rob).norm(), 1e-3);
 }
 
-TEST(Transform, WorldFromCameraIsSeed000Eq2) {
+TEST(Transform, WorldFromCameraIsPlaneIsoEq2) {
   // Camera 1 m above the world origin looking straight down (z_cam = -z_world).
   const Eigen::Isometry3d T_world_cam = make_isometry(rotation_from_euler_xyz({M_PI, 0, 0}), {0, 0, 1.0});
   const Eigen::Isometry3d T_cam_obj = make_isometry(Eigen::Matrix3d::Identity(), {0.1, 0.0, 0.8});

@@ -1,4 +1,4 @@
-// Issue 6: no allocation sized by an untrusted header without a bound. Each input here claims far
+// Reliability: no allocation sized by an untrusted header without a bound. Each input here claims far
 // more than it holds (or more than pose6d reads) and must get a FormatError naming the input and
 // the claim, before anything of that size is allocated: under the sanitizer build an allocation of
 // 10^10 pixels or 10^12 points would abort the test, so passing is the proof.

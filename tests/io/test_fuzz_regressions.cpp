@@ -1,4 +1,4 @@
-// Every input with which a fuzz target (tests/fuzz/, issue 6) crashed or made a sanitizer report,
+// Every input with which a fuzz target (tests/fuzz/) crashed or made a sanitizer report,
 // as it was found, with the error it must get now. Each test names the target that found it, or
 // says that the bug was found by reading the parser and then reproduced through the fuzz target.
 #include <gtest/gtest.h>

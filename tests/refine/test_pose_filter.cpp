@@ -6,9 +6,11 @@
 
 #include "pose6d/core/error.hpp"
 #include "pose6d/core/transform.hpp"
+#include "test_support.hpp"
 
 using namespace pose6d;
 using namespace pose6d::refine;
+using pose6d::test::expect_error;
 
 namespace {
 Eigen::Isometry3d pose(double angle, const Eigen::Vector3d& axis, const Eigen::Vector3d& t) {
@@ -71,4 +73,34 @@ TEST(PoseFilter, BadInput) {
   filter.add(Eigen::Isometry3d::Identity());
   filter.reset();
   EXPECT_EQ(filter.size(), 0u);
+}
+
+TEST(PoseFilter, SymmetricPosesAreAlignedBeforeAveraging) {
+  // A box's yaw reported near 0 and near pi alternately (the same box: a half-turn symmetry).
+  // Without its symmetries the mean of 0.02 and pi - 0.02 about z is a quarter turn; with them each
+  // new pose is first turned to the equivalent nearest the last filtered pose.
+  PoseFilterParams params;
+  params.window = 4;
+  params.symmetries = box_symmetries();
+  MovingAveragePoseFilter filter(params);
+  Eigen::Isometry3d out;
+  for (int k = 0; k < 6; ++k) {
+    const double yaw = k % 2 == 0 ? 0.02 : M_PI - 0.02;
+    out = filter.add(pose(yaw, Eigen::Vector3d::UnitZ(), {0.1, 0, 1}));
+  }
+  // The equivalents of the six yaws nearest the first: 0.02 and -0.02 alternately, mean 0.
+  EXPECT_LT(rotation_distance(out, pose(0.0, Eigen::Vector3d::UnitZ(), Eigen::Vector3d::Zero())), 1e-9);
+  MovingAveragePoseFilter plain({4});
+  for (int k = 0; k < 6; ++k) out = plain.add(pose(k % 2 == 0 ? 0.02 : M_PI - 0.02, Eigen::Vector3d::UnitZ(), {0.1, 0, 1}));
+  EXPECT_NEAR(rotation_distance(out, pose(0.0, Eigen::Vector3d::UnitZ(), Eigen::Vector3d::Zero())), M_PI / 2, 0.05);
+
+  const Eigen::Isometry3d turned = nearest_symmetric_pose(pose(M_PI - 0.1, Eigen::Vector3d::UnitZ(), {0, 0, 0}),
+                                                          Eigen::Isometry3d::Identity(), box_symmetries());
+  EXPECT_NEAR(rotation_distance(turned, pose(-0.1, Eigen::Vector3d::UnitZ(), Eigen::Vector3d::Zero())), 0.0, 1e-9);
+  PoseFilterParams none;
+  none.symmetries.clear();
+  expect_error<InvalidArgument>([&] { MovingAveragePoseFilter f(none); }, {"PoseFilterParams.symmetries"});
+  PoseFilterParams zero;
+  zero.window = 0;
+  expect_error<InvalidArgument>([&] { MovingAveragePoseFilter f(zero); }, {"PoseFilterParams.window must be >= 1"});
 }

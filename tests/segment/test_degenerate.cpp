@@ -1,4 +1,4 @@
-// Degenerate geometry in the segment stage (issue 6): fewer points than RANSAC needs, collinear or
+// Degenerate geometry in the segment stage (the reliability checks): fewer points than RANSAC needs, collinear or
 // identical points, NaN and infinite coordinates, empty inputs and cluster sets. Each gets a Reason
 // with a message (DESIGN.md: "too few points" and "no plane" are results) or a documented result,
 // never a crash, a hang or a silently wrong answer. docs/reliability.md lists the messages.

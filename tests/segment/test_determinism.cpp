@@ -1,4 +1,4 @@
-// Determinism (issue 6, DESIGN.md: "every randomised algorithm takes a seed; same seed and input
+// Determinism (DESIGN.md: "every randomised algorithm takes a seed; same seed and input
 // give the same output, whatever the thread count"): each algorithm of the segment stage that is
 // randomised or multi-threaded, and the plane locator built on them, run with 1 and 2 threads (and
 // 3 where the work splits unevenly) on the same input and seed, compared bit for bit; a different

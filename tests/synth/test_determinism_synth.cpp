@@ -1,4 +1,4 @@
-// Determinism of the synth stage (issue 6): every random choice (primitive sizes, tabletop layout,
+// Determinism of the synth stage (the reliability checks): every random choice (primitive sizes, tabletop layout,
 // camera, single-object pose, sensor noise) comes from a stream keyed by (seed, purpose, scene,
 // image), so the same seed gives the same bits, whatever was made before, and another seed gives
 // something else. None of the synth stage is multi-threaded. (Also tested elsewhere: the sizes of

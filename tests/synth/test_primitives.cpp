@@ -1,4 +1,4 @@
-// Seed 001's primitives: Table C.1 sizes, exact geometry, the model frame, declared symmetries.
+// [PointNetGrasp]'s primitives: Table C.1 sizes, exact geometry, the model frame, declared symmetries.
 #include <gtest/gtest.h>
 
 #include <cmath>

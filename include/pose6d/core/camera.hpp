@@ -5,7 +5,7 @@
 namespace pose6d {
 
 struct CameraIntrinsics {
-  // Defaults: Intel RealSense D435 at 640x480 as given in seed 000 (section 2, "intrinsic
+  // Defaults: Intel RealSense D435 at 640x480 as given in [PlaneIso] (section 2, "intrinsic
   // parameters for the RealSense D435").
   double fx = 617.3;         // focal length along x, pixels
   double fy = 617.3;         // focal length along y, pixels

@@ -1,7 +1,7 @@
 #pragma once
 // Rotation parameterisations used at the human-facing edge (DESIGN.md):
-// - Euler X-Y-Z, R = Rx(phi) Ry(theta) Rz(psi), seed 001 eq. 2.3-2.5 (angles in radians);
-// - unit quaternions (w, x, y, z), seed 002 eq. 3.15.
+// - Euler X-Y-Z, R = Rx(phi) Ry(theta) Rz(psi), [PointNetGrasp] eq. 2.3-2.5 (angles in radians);
+// - unit quaternions (w, x, y, z), [Deep3DPose] eq. 3.15.
 #include <Eigen/Core>
 
 namespace pose6d {
@@ -12,14 +12,14 @@ struct EulerXYZ {
   double psi = 0.0;    // about z, radians
 };
 
-// Seed 001 eq. 2.5.
+// [PointNetGrasp] eq. 2.5.
 Eigen::Matrix3d rotation_from_euler_xyz(const EulerXYZ& e);
 // The inverse of eq. 2.5, with phi, psi in (-pi, pi]. At the singularity theta = +-pi/2 (gimbal
 // lock, |R(0,2)| = 1) only phi +- psi is determined: psi is set to 0 and phi carries the rotation.
 // Throws InvalidArgument if R is not a rotation (see is_rotation).
 EulerXYZ euler_xyz_from_rotation(const Eigen::Matrix3d& R);
 
-// Seed 002 eq. 3.15 for q = (w, x, y, z); q is normalised first. Throws InvalidArgument if q has
+// [Deep3DPose] eq. 3.15 for q = (w, x, y, z); q is normalised first. Throws InvalidArgument if q has
 // zero or non-finite norm.
 Eigen::Matrix3d rotation_from_quaternion(const Eigen::Vector4d& wxyz);
 // Unit quaternion (w, x, y, z) with w >= 0 (q and -q are the same rotation; this picks one),

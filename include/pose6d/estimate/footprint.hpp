@@ -1,9 +1,9 @@
 #pragma once
-// The 2D part of the plane locator (seed 000, section 2.4): an object's points projected onto the
+// The 2D part of the plane locator ([PlaneIso] section 2.4): an object's points projected onto the
 // support plane, and the rectangle that is its footprint there.
 //
-// - find_segment: seed 000 Algorithm 2, the window of at most a given length holding the most values.
-// - fit_footprint_with_size: seed 000's rotation sweep: turn the projected points about the plane
+// - find_segment: [PlaneIso] Alg. 2, the window of at most a given length holding the most values.
+// - fit_footprint_with_size: [PlaneIso]'s rotation sweep: turn the projected points about the plane
 //   normal in steps, and at each angle find the segment of the object's length along x and of its
 //   width along y; the angle whose two segments hold the most points is the yaw, the centre of
 //   the segments the position. A finer sweep around the best step refines it. Its resolution is
@@ -23,7 +23,7 @@ struct Segment {
   std::size_t count = 0;    // values inside [begin, end]
 };
 
-// Seed 000 Algorithm 2. Sorts `values` in place (O(n log n)), then one two-pointer pass (O(n)).
+// [PlaneIso] Alg. 2. Sorts `values` in place (O(n log n)), then one two-pointer pass (O(n)).
 // Ties are broken towards the window whose centre is nearest the median, so that a symmetric
 // spread of points gives the central window. An empty input gives count 0.
 Segment find_segment(std::vector<float>& values, float max_length);
@@ -39,7 +39,7 @@ struct Footprint {
 };
 
 struct YawSweepParams {
-  float coarse_step_rad = 0.0174533f;  // 1 degree: seed 000 sweeps in discrete steps
+  float coarse_step_rad = 0.0174533f;  // 1 degree: [PlaneIso] sweeps in discrete steps
   float fine_step_rad = 0.00087266f;   // 0.05 degree, within +-1 coarse step of the best one
   float bin_m = 0.0001f;               // histogram bin of the fine sweep's window counts (0.1 mm)
   std::size_t max_sweep_points = 4000;  // the fine sweep scores an evenly strided subset of this size

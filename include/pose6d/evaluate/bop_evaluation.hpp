@@ -1,8 +1,8 @@
 #pragma once
 // Scoring a BOP results file against a BOP dataset: the BOP Challenge 2019 average recalls
 // (scripts/eval_bop19_pose.py with eval_calc_errors.py and eval_calc_scores.py of the BOP
-// toolkit), and, on the same matching of estimates to targets, the accuracy figures of seeds 002
-// and 004 (ADD(-S) below 10 % of the diameter, 5 cm / 5 degrees, accuracy-vs-threshold curves,
+// toolkit), and, on the same matching of estimates to targets, the accuracy figures of [Deep3DPose]
+// and [DGLL] (ADD(-S) below 10 % of the diameter, 5 cm / 5 degrees, accuracy-vs-threshold curves,
 // the AUC of ADD-S up to 10 cm, median rotation and translation errors), per object and overall.
 //
 // How the toolkit counts, and so how this does (the .cpp cites each step):

@@ -21,7 +21,7 @@ struct ReportFiles {
 //   figures (recalls per threshold, accuracies, AUC, medians; metres, pixels, degrees), the
 //   per-target outcomes and the warnings. Infinite or NaN values are written as null.
 // - report.md: the tables and the plots;
-// - accuracy_add_s.png (ADD(-S) accuracy vs threshold / diameter, seed 002 Figures 4.5-4.6),
+// - accuracy_add_s.png (ADD(-S) accuracy vs threshold / diameter, [Deep3DPose] Figures 4.5-4.6),
 //   accuracy_adds_cm.png (ADD-S accuracy vs threshold in cm, its AUC), recall_mssd_mspd.png (BOP
 //   recall vs threshold), error_histograms.png (rotation and translation errors of the targets).
 // Throws IoError when a file cannot be written.

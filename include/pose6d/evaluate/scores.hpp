@@ -1,7 +1,7 @@
 #pragma once
 // From pose errors to scores: the BOP toolkit's greedy matching of estimates to ground truth
 // (bop_toolkit_lib/pose_matching.py), recall and its average over thresholds (score.py,
-// scripts/eval_bop19_pose.py), and the accuracy statistics of seeds 002 and 004 (accuracy below a
+// scripts/eval_bop19_pose.py), and the accuracy statistics of [Deep3DPose] and [DGLL] (accuracy below a
 // threshold, accuracy-vs-threshold curves, the area under the ADD-S curve, median errors).
 #include <array>
 #include <cstddef>
@@ -46,15 +46,15 @@ struct RecallCurve {
 };
 
 // Statistics over one error per target (missing estimates as +infinity):
-// - the fraction of targets whose error is strictly below `threshold` (seed 002 eq. 4.2 - 4.3 counts
-//   d <= tau; BOP and seed 004 count "less than", as here);
+// - the fraction of targets whose error is strictly below `threshold` ([Deep3DPose] eq. 4.2 - 4.3 counts
+//   d <= tau; BOP and [DGLL] count "less than", as here);
 double accuracy_below(const std::vector<double>& errors, double threshold);
 // - the area under the accuracy-vs-threshold curve from 0 to max_threshold, normalised to [0, 1]
 //   (PoseCNN's AUC of ADD-S up to 10 cm), computed exactly: the curve is the fraction of errors
 //   below t, so its integral is the mean over targets of max(0, max_threshold - e) / max_threshold;
 double area_under_accuracy(const std::vector<double>& errors, double max_threshold);
 // - the median of the finite values (numpy.median: the mean of the two middle values for an even
-//   count), NaN when there is none (seed 004 Table IV reports median rotation and translation errors).
+//   count), NaN when there is none ([DGLL] Table IV reports median rotation and translation errors).
 double median_of_finite(const std::vector<double>& values);
 
 }  // namespace pose6d::evaluate

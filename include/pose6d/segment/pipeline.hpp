@@ -46,8 +46,11 @@ struct PreprocessParams {
   // More RANSAC hypotheses and every point in the refit; otherwise the defaults.
   static PreprocessParams accurate();
 
-  // Throws InvalidArgument naming the field (each stage's struct validates its own fields).
+  // Throws InvalidArgument naming the field ("PreprocessParams.dbscan.eps_m must be ..."; `path`
+  // replaces "PreprocessParams" for a struct that holds this one): each stage's struct validates its
+  // own fields, a stage that is switched off is not checked.
   void validate() const;
+  void validate(const std::string& path) const;
 };
 
 // Milliseconds spent in each stage of the last call (0 for a stage that did not run).
