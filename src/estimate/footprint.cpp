@@ -8,6 +8,7 @@
 #include <string>
 
 #include "pose6d/core/error.hpp"
+#include "pose6d/core/param_check.hpp"
 
 namespace pose6d::estimate {
 
@@ -173,17 +174,24 @@ Segment find_segment(std::vector<float>& values, float max_length) {
   return best;
 }
 
+void YawSweepParams::validate() const {
+  require_param(coarse_step_rad > 0, "YawSweepParams.coarse_step_rad", "> 0", coarse_step_rad);
+  require_param(fine_step_rad > 0, "YawSweepParams.fine_step_rad", "> 0", fine_step_rad);
+  require_param(bin_m > 0, "YawSweepParams.bin_m", "> 0 metres", bin_m);
+  require_param(coarse_bin_m > 0, "YawSweepParams.coarse_bin_m", "> 0 metres", coarse_bin_m);
+  require_param(max_sweep_points >= 1, "YawSweepParams.max_sweep_points", ">= 1", static_cast<long long>(max_sweep_points));
+  require_param(coarse_max_points >= 1, "YawSweepParams.coarse_max_points", ">= 1", static_cast<long long>(coarse_max_points));
+  require_param(search_half_range_rad > 0, "YawSweepParams.search_half_range_rad", "> 0", search_half_range_rad);
+  require_param(std::isfinite(search_centre_rad), "YawSweepParams.search_centre_rad", "finite", search_centre_rad);
+}
+
 Footprint fit_footprint_with_size(const std::vector<Eigen::Vector2f>& points, float length, float width,
                                   const YawSweepParams& params) {
   if (!(length > 0) || !(width > 0)) {
     throw InvalidArgument("fit_footprint_with_size: length and width must be > 0 metres, got " +
                           std::to_string(length) + " and " + std::to_string(width));
   }
-  if (!(params.coarse_step_rad > 0) || !(params.fine_step_rad > 0) || !(params.bin_m > 0) ||
-      !(params.coarse_bin_m > 0) || params.max_sweep_points == 0 || params.coarse_max_points == 0 ||
-      !(params.search_half_range_rad > 0) || !std::isfinite(params.search_centre_rad)) {
-    throw InvalidArgument("fit_footprint_with_size: sweep steps, bin sizes and point counts must be > 0");
-  }
+  params.validate();
   Footprint result;
   result.length = length;
   result.width = width;

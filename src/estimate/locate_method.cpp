@@ -24,7 +24,7 @@ MethodInfo locate_method() {
       {"decimation", "segment every N-th pixel of each row and column (1-16); poses use every pixel [preset: 2, fast 4, accurate 1]", "", {}},
       {"radius_filter", "drop points with fewer than 3 others within 1 cm before clustering (on/off) [preset: off]", "", {}},
       {"surface_breaks", "split clusters at concave creases (stacked, touching objects) (on/off) [preset: on, fast off]", "", {}},
-      {"occlusion_merge", "join the parts of a surface cut in two by an occluder (on/off) [preset: off]", "", {}},
+      {"occlusion_merge", "join the parts of a surface cut in two by an occluder (on/off) [preset: on, fast off]", "", {}},
       {"threads", "threads for the segment stages (the answer is the same for any count)", "1", {}},
       {"seed", "RANSAC seed (same seed and input, same answer)", "0", {}},
   };

@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "pose6d/core/error.hpp"
+#include "pose6d/core/param_check.hpp"
 #include "pose6d/geometry/ray_table.hpp"
 
 namespace pose6d::geometry {
@@ -34,6 +35,7 @@ struct RawRange {
 };
 
 RawRange raw_range(const CameraIntrinsics& camera, const DeprojectParams& params) {
+  params.validate();
   const double unit = camera.metres_per_unit();
   const double lo = std::max(1.0, std::ceil(params.min_depth_m / unit));
   const double hi = std::isfinite(params.max_depth_m) ? std::floor(params.max_depth_m / unit) : 65535.0;
@@ -41,6 +43,12 @@ RawRange raw_range(const CameraIntrinsics& camera, const DeprojectParams& params
 }
 
 }  // namespace
+
+void DeprojectParams::validate() const {
+  require_param(std::isfinite(min_depth_m) && min_depth_m >= 0, "DeprojectParams.min_depth_m", "finite and >= 0",
+                min_depth_m);
+  require_param(max_depth_m > min_depth_m, "DeprojectParams.max_depth_m", "> min_depth_m (infinity allowed)", max_depth_m);
+}
 
 PointCloud depth_to_cloud(const DepthImage& depth, const CameraIntrinsics& camera, const DeprojectParams& params) {
   PointCloud cloud;

@@ -4,6 +4,7 @@
 #include <utility>
 
 #include "pose6d/core/error.hpp"
+#include "pose6d/core/param_check.hpp"
 #include "random.hpp"
 
 namespace pose6d::synth {
@@ -51,10 +52,15 @@ model::ModelDatabase database_of(const std::vector<SynthObject>& objects) {
   return database;
 }
 
+void PrimitiveSetParams::validate() const {
+  require_param(variants >= 1, "PrimitiveSetParams.variants", ">= 1", variants);
+  mesh.validate();
+  stable.validate();
+  model.validate();
+}
+
 std::vector<SynthObject> make_primitive_objects(std::uint64_t seed, const PrimitiveSetParams& params) {
-  if (params.variants < 1) {
-    throw InvalidArgument("make_primitive_objects: variants must be >= 1, got " + std::to_string(params.variants));
-  }
+  params.validate();
   std::vector<SynthObject> objects;
   for (int v = 0; v < params.variants; ++v) {
     const std::uint64_t variant_seed = detail::stream_seed(seed, detail::kPurposeModels, static_cast<std::uint64_t>(v));

@@ -168,3 +168,25 @@ TEST_F(EstimateCli, ImagesWithoutDepthAreSkippedAndCountedButNoneAtAllIsAnError)
   expect_contains(none.output, "depth/000000.png");
   expect_contains(none.output, "no depth image");
 }
+
+TEST_F(EstimateCli, EstimateWritesThePosesLocateReports) {
+  // `estimate --method locate` and `locate` are one estimator behind one interface: on the same
+  // frame, the result row holds the pose `locate --json` prints (t in mm, R row-major).
+  TempDir out;
+  const auto est = run_cli("estimate --dataset " + dataset() + " --method locate --images 2 -q --out " + out.file("r.csv"));
+  ASSERT_EQ(est.exit_code, 0) << est.output;
+  const std::vector<io::BopResult> rows = io::read_results_csv(out.file("r.csv"));
+  ASSERT_EQ(rows.size(), 1u);
+  const std::string scene = dataset() + "/test/000000";
+  const auto located = run_cli("locate --depth " + scene + "/depth/000002.png --camera " + scene +
+                               "/scene_camera.json --im-id 2 --json");
+  ASSERT_EQ(located.exit_code, 0) << located.output;
+  const nlohmann::json j = nlohmann::json::parse(located.output);
+  ASSERT_FALSE(j["objects"].empty());
+  const nlohmann::json& T = j["objects"][0]["T_cam_obj"];
+  for (int r = 0; r < 3; ++r) {
+    EXPECT_NEAR(rows[0].t_mm[r], T[r][3].get<double>() * 1000.0, 1e-6) << r;
+    for (int c = 0; c < 3; ++c) EXPECT_NEAR(rows[0].R(r, c), T[r][c].get<double>(), 1e-12) << r << c;
+  }
+  EXPECT_DOUBLE_EQ(rows[0].score, j["objects"][0]["score"].get<double>());
+}

@@ -75,7 +75,7 @@ std::vector<std::uint32_t> labels_of(const PointCloud& cloud) { return {cloud.la
 
 }  // namespace
 
-TEST(CliMosd, LocateFindsTheTableAndNinetyPercentOfTheObjects) {
+TEST(CliMosdSlow, LocateFindsTheTableAndNinetyPercentOfTheObjects) {
   POSE6D_REQUIRE_DATA();
   TempDir dir;
   std::size_t objects = 0, recovered = 0;

@@ -121,3 +121,21 @@ TEST(FootprintMinArea, DegenerateInputs) {
   EXPECT_EQ(line.width, 0.0f);
   EXPECT_NEAR(line.yaw, static_cast<float>(M_PI) / 4, 1e-5);
 }
+
+TEST(FootprintWithSize, SweepParametersAreNamed) {
+  YawSweepParams p;
+  EXPECT_NO_THROW(p.validate());
+  p.fine_step_rad = 0;
+  try {
+    fit_footprint_with_size({{0, 0}, {1, 0}, {0, 1}}, 0.2f, 0.1f, p);
+    ADD_FAILURE() << "no exception";
+  } catch (const InvalidArgument& e) {
+    EXPECT_NE(std::string(e.what()).find("YawSweepParams.fine_step_rad must be > 0, got 0"), std::string::npos) << e.what();
+  }
+  p = YawSweepParams{};
+  p.max_sweep_points = 0;
+  EXPECT_THROW(p.validate(), InvalidArgument);
+  p = YawSweepParams{};
+  p.search_centre_rad = std::nanf("");
+  EXPECT_THROW(p.validate(), InvalidArgument);
+}

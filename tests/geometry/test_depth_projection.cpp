@@ -148,3 +148,20 @@ TEST(DepthToPoints, PacksExactlyTheValidPointsOfTheOrganisedCloud) {
   depth_to_points(DepthImage(640, 480, 1, 0), c, params, packed);
   EXPECT_EQ(packed.size(), 0u);
 }
+
+TEST(DepthToCloud, RangeParametersAreNamed) {
+  DeprojectParams p;
+  EXPECT_NO_THROW(p.validate());
+  p.min_depth_m = -0.1;
+  EXPECT_THROW(p.validate(), InvalidArgument);
+  p.min_depth_m = 1.0;
+  p.max_depth_m = 0.5;
+  try {
+    depth_to_cloud(DepthImage(640, 480, 1, 1000), CameraIntrinsics::realsense_d435(), p);
+    ADD_FAILURE() << "no exception";
+  } catch (const InvalidArgument& e) {
+    EXPECT_NE(std::string(e.what()).find("DeprojectParams.max_depth_m must be > min_depth_m"), std::string::npos) << e.what();
+  }
+  p.max_depth_m = std::nan("");
+  EXPECT_THROW(p.validate(), InvalidArgument);
+}

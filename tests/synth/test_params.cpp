@@ -15,6 +15,7 @@
 #include "pose6d/synth/scene_layout.hpp"
 #include "pose6d/synth/sensor.hpp"
 #include "pose6d/synth/stable_poses.hpp"
+#include "pose6d/synth/synth_object.hpp"
 #include "test_support.hpp"
 
 using namespace pose6d;
@@ -127,4 +128,12 @@ TEST(SynthParams, RenderGtInfoAndBoxSceneFieldsAreNamed) {
   b = BoxSceneParams();
   b.width_m = 0.0;
   expect_error<InvalidArgument>([&] { b.validate(); }, {"BoxSceneParams.width_m must be finite and > 0, got 0"});
+}
+
+TEST(SynthParams, PrimitiveSetFieldsAreNamed) {
+  PrimitiveSetParams p;
+  EXPECT_NO_THROW(p.validate());
+  p.variants = 0;
+  expect_error<InvalidArgument>([&] { p.validate(); }, {"PrimitiveSetParams.variants must be >= 1, got 0"});
+  expect_error<InvalidArgument>([&] { make_primitive_objects(1, p); }, {"PrimitiveSetParams.variants"});
 }

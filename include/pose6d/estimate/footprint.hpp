@@ -51,6 +51,10 @@ struct YawSweepParams {
   // more is the whole half turn (the default, no prior). A known approximate yaw narrows it.
   float search_centre_rad = 0.0f;
   float search_half_range_rad = 1.5707964f;
+
+  // Throws InvalidArgument naming the field: steps, bins and the half range > 0, point counts >= 1,
+  // the centre finite.
+  void validate() const;
 };
 
 // Sweep with a known approximate size (metres). Throws InvalidArgument for sizes <= 0 or steps <= 0.

@@ -16,6 +16,10 @@ namespace pose6d::geometry {
 struct DeprojectParams {
   double min_depth_m = 0.0;                                       // closer measurements become invalid
   double max_depth_m = std::numeric_limits<double>::infinity();  // farther ones too
+
+  // Throws InvalidArgument naming the field: min_depth_m finite and >= 0, max_depth_m > min_depth_m
+  // (infinity allowed).
+  void validate() const;
 };
 
 // One point per pixel (organised, width x height, row-major); pixels with 0 or out of range depth

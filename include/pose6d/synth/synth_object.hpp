@@ -42,6 +42,9 @@ struct PrimitiveSetParams {
   PrimitiveMeshParams mesh;  // its colour is ignored: each kind gets its own (kPrimitiveColors)
   StablePoseParams stable;
   model::ModelParams model;  // surface samples, symmetry discretisation
+
+  // Throws InvalidArgument naming the field: variants >= 1, and what the nested structs reject.
+  void validate() const;
 };
 
 // Flat colours of the seven kinds in the rgb images, in kPrimitiveKinds order.
