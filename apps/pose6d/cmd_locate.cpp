@@ -275,8 +275,9 @@ estimate::Frame frame_template(const LocateOptions& o) {
 }
 
 void locate_one(const LocateOptions& o) {
-  const auto estimator = estimate::make_estimator("locate", given_values(o.params));
-  const estimate::LocateParams params = estimate::locate_params(given_values(o.params));
+  // The options are the method's own parameters (add_method_options), parsed once.
+  estimate::LocateEstimator estimator(estimate::locate_params(given_values(o.params)));
+  const estimate::LocateParams& params = estimator.params();
   estimate::Frame f = frame_template(o);
   if (!o.depth.empty()) {
     f.name = o.depth;
@@ -287,7 +288,7 @@ void locate_one(const LocateOptions& o) {
     if (!o.overlay.empty()) require_organised(f, "--overlay");  // before the work
   }
   f.color = read_rgb(o.rgb, f);
-  const estimate::EstimateResult result = estimator->estimate(f);
+  const estimate::EstimateResult result = estimator.estimate(f);
   write_outputs({o.labels, o.overlay, o.views}, f, params.depth, result);
   if (o.json) {
     std::printf("%s\n", to_json(result).dump(2).c_str());
@@ -320,8 +321,9 @@ void locate_sequence(const LocateOptions& o) {
   make_folder(o.labels, "--labels");
   make_folder(o.overlay, "--overlay");
   make_folder(o.views, "--views");
-  const auto estimator = estimate::make_estimator("locate", given_values(o.params));
-  const estimate::LocateParams params = estimate::locate_params(given_values(o.params));
+  // The options are the method's own parameters (add_method_options), parsed once.
+  estimate::LocateEstimator estimator(estimate::locate_params(given_values(o.params)));
+  const estimate::LocateParams& params = estimator.params();
   const estimate::Frame shared = frame_template(o);
   refine::PoseFilterParams filter_params;
   filter_params.window = static_cast<std::size_t>(std::max(o.filter_window, 1));
@@ -337,7 +339,7 @@ void locate_sequence(const LocateOptions& o) {
     f.name = files[n];
     f.depth = io::read_depth(f.name);
     if (!o.rgb.empty() && !o.overlay.empty()) f.color = read_rgb(io::matching_color_image(o.rgb, files[n]), f);
-    const estimate::EstimateResult r = estimator->estimate(f);
+    const estimate::EstimateResult r = estimator.estimate(f);
     write_outputs({output_in(o.labels, files[n], ".png"), output_in(o.overlay, files[n], ".png"),
                    output_in(o.views, files[n], "")},
                   f, params.depth, r);

@@ -31,9 +31,7 @@ class DepthFrame {
  public:
   DepthFrame(const DepthImage& depth, const CameraIntrinsics& camera, const geometry::DeprojectParams& range)
       : depth_(depth), scale_(static_cast<float>(camera.metres_per_unit())) {
-    const geometry::RayTable rays = geometry::make_ray_table(camera, depth.width, depth.height);
-    x_per_z_ = rays.x_per_z;
-    y_per_z_ = rays.y_per_z;
+    geometry::fill_ray_table(camera, depth.width, depth.height, rays_);
     min_z_ = static_cast<float>(range.min_depth_m);
     max_z_ = static_cast<float>(std::min(range.max_depth_m, 1e30));
   }
@@ -44,7 +42,7 @@ class DepthFrame {
     if (raw == 0) return false;
     const float z = static_cast<float>(raw) * scale_;
     if (z < min_z_ || z > max_z_) return false;
-    p = {x_per_z_[u] * z, y_per_z_[v] * z, z};
+    p = {rays_.x_per_z[u] * z, rays_.y_per_z[v] * z, z};
     return true;
   }
   // Every pixel within distance_m of the plane, in pixel order: the plane's distance along a pixel's
@@ -58,8 +56,8 @@ class DepthFrame {
     std::vector<std::uint8_t> hit(width());
     std::size_t k = 0;
     for (std::uint32_t v = 0; v < height(); ++v) {
-      const float row_term = plane.normal.y() * y_per_z_[v] + plane.normal.z();
-      for (std::uint32_t u = 0; u < width(); ++u) a[u] = plane.normal.x() * x_per_z_[u] + row_term;
+      const float row_term = plane.normal.y() * rays_.y_per_z[v] + plane.normal.z();
+      for (std::uint32_t u = 0; u < width(); ++u) a[u] = plane.normal.x() * rays_.x_per_z[u] + row_term;
       const std::uint16_t* raw = depth_.data.data() + static_cast<std::size_t>(v) * width();
       // Two passes per row: the test (vectorised: no dependency between pixels), then the packing
       // (one store and one add per pixel). Fused, the running count k keeps the test scalar.
@@ -86,7 +84,7 @@ class DepthFrame {
   const DepthImage& depth_;
   float scale_;
   float min_z_ = 0, max_z_ = 0;
-  std::vector<float> x_per_z_, y_per_z_;
+  geometry::RayTable rays_;
 };
 
 class CloudFrame {
