@@ -129,7 +129,22 @@ BopFrameList list_bop_frames(const BopDataset& dataset, const BopFrameSelection&
                           (sel.scenes.empty() ? "" : " in the selected scenes") +
                           (sel.images.empty() ? "" : " and images") + (sel.targets ? " among the targets" : ""));
   }
+  // The shard's part of what the whole run processes: frames are numbered after the depth filter.
+  list.frames = shard_items(list.frames, sel.shard);
   return list;
+}
+
+std::vector<Target> shard_targets(const std::vector<Target>& targets, const Shard& shard) {
+  shard.validate();
+  std::map<std::pair<int, int>, std::size_t> image_number;  // (scene, image) -> its place in (scene, image) order
+  for (const Target& t : targets) image_number.emplace(std::make_pair(t.scene_id, t.im_id), 0);
+  std::size_t n = 0;
+  for (auto& [image, number] : image_number) number = n++;
+  std::vector<Target> kept;
+  for (const Target& t : targets) {
+    if (shard.holds(image_number.at({t.scene_id, t.im_id}))) kept.push_back(t);
+  }
+  return kept;
 }
 
 }  // namespace pose6d::io

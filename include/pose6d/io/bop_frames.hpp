@@ -10,6 +10,7 @@
 
 #include "pose6d/core/camera.hpp"
 #include "pose6d/io/bop.hpp"
+#include "pose6d/io/shard.hpp"
 
 namespace pose6d::io {
 
@@ -46,6 +47,9 @@ struct BopFrameSelection {
   // image of scene_camera.json.
   std::optional<std::vector<Target>> targets;
   bool need_depth = true;  // frames without a depth image are left out (listed in `skipped`)
+  // The part of a sharded run (io/shard.hpp): frame i of the whole run's list (after the depth
+  // filter) belongs to shard (i mod N) + 1. Default 1/1: every frame. A shard may get no frame.
+  Shard shard;
 };
 
 struct BopFrameList {
@@ -56,6 +60,13 @@ struct BopFrameList {
 // The frames to run on, in (scene, image) order. Throws IoError when the split has no scene
 // folder or no selected frame has a depth image, InvalidArgument when a selected scene is not in
 // the split or nothing is selected, FormatError when a target image has no scene_camera entry.
+// `selection.shard` picks its part of them last.
 BopFrameList list_bop_frames(const BopDataset& dataset, const BopFrameSelection& selection);
+
+// The targets of a shard's images (`pose6d eval --shard`): the distinct (scene, image) pairs of the
+// targets, in (scene, image) order, image i to shard (i mod N) + 1; the targets kept in file order.
+// With the targets file as the frame list (every target image with depth, no --scenes/--images),
+// shard K of an estimate run and shard K of an eval run cover the same images.
+std::vector<Target> shard_targets(const std::vector<Target>& targets, const Shard& shard);
 
 }  // namespace pose6d::io
