@@ -39,6 +39,109 @@ TriangleMesh in_millimetres(const TriangleMesh& mesh) {
   return mm;
 }
 
+// A new or empty folder for a whole run (so that no file of an older dataset stays beside the new
+// ones). A shard shares the folder with the other shards of its run: only its own scene folders
+// must be new or empty.
+io::BopDataset prepare_out_dir(const std::string& out_dir, const SynthParams& params) {
+  std::error_code ec;
+  const auto require_empty = [&](const std::string& dir, const std::string& why) {
+    if (!fs::exists(dir, ec)) return;
+    require(fs::is_directory(dir, ec), "synth: " + dir + " exists and is not a folder");
+    require(fs::directory_iterator(dir, ec) == fs::directory_iterator(), "synth: " + dir + " is not empty " + why);
+  };
+  if (params.shard.whole()) require_empty(out_dir, "(write a dataset into a new or empty folder)");
+  fs::create_directories(out_dir, ec);
+  if (ec) throw IoError(out_dir, "cannot create folder: " + ec.message());
+  const io::BopDataset dataset(out_dir);
+  if (!params.shard.whole()) {
+    for (int s = 0; s < params.scenes; ++s) {
+      if (params.shard.holds(static_cast<std::size_t>(s))) {
+        require_empty(dataset.scene_dir(params.split, s),
+                      "(shard " + params.shard.text() + " writes this scene: give the shards of one run a new folder)");
+      }
+    }
+  }
+  return dataset;
+}
+
+// Writes `path` through a temporary file in the same folder, renamed into place, so that another
+// shard reading the folder sees the whole file or none. The temporary's name holds the shard: two
+// shards writing the same file never share one.
+void write_by_rename(const std::string& path, const io::Shard& shard, const std::function<void(const std::string&)>& write) {
+  const std::string part = path + ".part" + std::to_string(shard.index) + "of" + std::to_string(shard.count);
+  write(part);
+  std::error_code ec;
+  fs::rename(part, path, ec);
+  if (ec) throw IoError(path, "cannot move " + part + " into place: " + ec.message());
+}
+
+// models/, models_eval/, primitives.json and camera.json: the same for every scene.
+void write_models_and_camera(const io::BopDataset& dataset, const std::vector<SynthObject>& models, const SynthParams& params) {
+  std::error_code ec;
+  fs::create_directories(dataset.models_dir(), ec);
+  if (ec) throw IoError(dataset.models_dir(), "cannot create folder: " + ec.message());
+  std::map<int, io::ModelInfo> infos;
+  nlohmann::json primitives = nlohmann::json::object();
+  for (const SynthObject& m : models) {
+    io::write_ply(dataset.model_path(m.obj_id()), in_millimetres(m.model->mesh));
+    infos[m.obj_id()] = model::model_info(*m.model);
+    if (m.primitive) {
+      nlohmann::json parts = nlohmann::json::array();
+      for (const PrimitivePart& p : m.primitive->parts) {
+        parts.push_back({{"type", p.type == PrimitivePart::Type::box ? "box" : "cylinder"},
+                         {"centre_mm", {p.centre_m.x() * 1e3, p.centre_m.y() * 1e3, p.centre_m.z() * 1e3}},
+                         {"size_mm", {p.size_m.x() * 1e3, p.size_m.y() * 1e3, p.size_m.z() * 1e3}}});
+      }
+      primitives[std::to_string(m.obj_id())] = {
+          {"kind", primitive_name(m.primitive->kind)}, {"description", m.primitive->describe()}, {"parts", parts}};
+    }
+  }
+  io::write_models_info(dataset.models_info_path(), infos);
+  // models_eval/: what the BOP toolkit (and pose6d eval) scores with. BOP ships resampled meshes
+  // there; ours are exact already, so the same files.
+  fs::create_directories(dataset.models_dir(true), ec);
+  if (ec) throw IoError(dataset.models_dir(true), "cannot create folder: " + ec.message());
+  for (const SynthObject& m : models) {
+    fs::copy_file(dataset.model_path(m.obj_id()), dataset.model_path(m.obj_id(), true), fs::copy_options::overwrite_existing, ec);
+    if (ec) throw IoError(dataset.model_path(m.obj_id(), true), "cannot write: " + ec.message());
+  }
+  io::write_models_info(dataset.models_info_path(true), infos);
+  if (!primitives.empty()) io::write_json_file((fs::path(dataset.models_dir()) / "primitives.json").string(), primitives);
+  io::write_camera_json(dataset.camera_path(), params.camera);
+}
+
+// test_targets_bop19.json needs every scene's visibilities, so it is made from the scene files on
+// disk once all of them are there: by the whole run, or by whichever shard finishes last (a shard
+// that finds a scene missing leaves it to that one; two finishing together write the same bytes).
+// Per image, in image order: each object with instances at least target_min_visib_fract visible,
+// in obj_id order, with their count. The files hold visib_fract as the shortest decimal that reads
+// back to the same double, so this is the choice made on the frames in memory. Returns whether it
+// wrote the file.
+bool write_targets_when_complete(const io::BopDataset& dataset, const SynthParams& params) {
+  for (int s = 0; s < params.scenes; ++s) {
+    if (!fs::is_regular_file(dataset.scene_gt_info_path(params.split, s))) return false;
+  }
+  std::vector<io::Target> targets;
+  for (int s = 0; s < params.scenes; ++s) {
+    const auto gts = io::read_scene_gt(dataset.scene_gt_path(params.split, s));
+    const auto infos = io::read_scene_gt_info(dataset.scene_gt_info_path(params.split, s));
+    for (const auto& [im_id, gt] : gts) {
+      const auto info = infos.find(im_id);
+      if (info == infos.end() || info->second.size() != gt.size()) {
+        throw FormatError(dataset.scene_gt_info_path(params.split, s),
+                          "image " + std::to_string(im_id) + " does not match " + dataset.scene_gt_path(params.split, s));
+      }
+      std::map<int, int> visible_per_object;
+      for (std::size_t k = 0; k < gt.size(); ++k) {
+        if (info->second[k].visib_fract >= params.target_min_visib_fract) ++visible_per_object[gt[k].obj_id];
+      }
+      for (const auto& [obj_id, count] : visible_per_object) targets.push_back({s, im_id, obj_id, count});
+    }
+  }
+  write_by_rename(dataset.targets_path(), params.shard, [&](const std::string& path) { io::write_targets(path, targets); });
+  return true;
+}
+
 }  // namespace
 
 const char* layout_name(LayoutKind kind) { return kind == LayoutKind::tabletop ? "tabletop" : "single"; }
@@ -61,6 +164,7 @@ void SynthParams::validate() const {
   single.validate();
   gt_info.validate();
   render.validate();
+  shard.validate();
 }
 
 FrameGenerator::FrameGenerator(const std::vector<SynthObject>& models, const SynthParams& params)
@@ -136,33 +240,32 @@ void FrameGenerator::make(int scene_id, int im_id, SynthFrame& frame, bool with_
   }
 }
 
+int shard_image_count(const SynthParams& params) {
+  int scenes = 0;
+  for (int s = 0; s < params.scenes; ++s) scenes += params.shard.holds(static_cast<std::size_t>(s)) ? 1 : 0;
+  return scenes * params.images_per_scene;
+}
+
 SynthSummary write_synthetic_dataset(const std::string& out_dir, const std::vector<SynthObject>& models,
                                      const SynthParams& params,
                                      const std::function<void(const SynthProgress&)>& progress) {
   const Stopwatch run_time;
   validate(models, params);
   require(!out_dir.empty(), "synth: out_dir is empty");
-  std::error_code ec;
-  if (fs::exists(out_dir, ec)) {
-    require(fs::is_directory(out_dir, ec), "synth: " + out_dir + " exists and is not a folder");
-    require(fs::directory_iterator(out_dir, ec) == fs::directory_iterator(),
-            "synth: " + out_dir + " is not empty (write a dataset into a new or empty folder)");
-  }
-  fs::create_directories(out_dir, ec);
-  if (ec) throw IoError(out_dir, "cannot create folder: " + ec.message());
-  const io::BopDataset dataset(out_dir);
+  const io::BopDataset dataset = prepare_out_dir(out_dir, params);
 
   FrameGenerator generator(models, params);
   SynthSummary summary;
   summary.root = out_dir;
-  summary.scenes = params.scenes;
   summary.models = static_cast<int>(models.size());
-  std::vector<io::Target> targets;
   double visib_sum = 0.0;
   SynthFrame frame;
-  const int total = params.scenes * params.images_per_scene;
+  const int total = shard_image_count(params);
   const bool rgb = params.render.shade;
+  std::error_code ec;
   for (int s = 0; s < params.scenes; ++s) {
+    if (!params.shard.holds(static_cast<std::size_t>(s))) continue;
+    ++summary.scenes;
     const std::string scene_dir = dataset.scene_dir(params.split, s);
     for (const char* sub : {"depth", "rgb", "mask", "mask_visib"}) {
       if ((std::string(sub) == "rgb" && !rgb) || (std::string(sub).rfind("mask", 0) == 0 && !params.write_masks)) continue;
@@ -191,16 +294,11 @@ SynthSummary write_synthetic_dataset(const std::string& out_dir, const std::vect
       cameras[i] = cam;
       gts[i] = frame.gt;
       infos[i] = frame.info;
-      std::map<int, int> visible_per_object;
       for (std::size_t k = 0; k < frame.gt.size(); ++k) {
         ++summary.instances;
         visib_sum += frame.info[k].visib_fract;
-        if (frame.info[k].visib_fract >= params.target_min_visib_fract) {
-          ++visible_per_object[frame.gt[k].obj_id];
-          ++summary.targets;
-        }
+        if (frame.info[k].visib_fract >= params.target_min_visib_fract) ++summary.targets;
       }
-      for (const auto& [obj_id, count] : visible_per_object) targets.push_back({s, i, obj_id, count});
       ++summary.images;
       if (progress) progress({summary.images, total});
     }
@@ -208,42 +306,16 @@ SynthSummary write_synthetic_dataset(const std::string& out_dir, const std::vect
     const Stopwatch watch;
     io::write_scene_camera(dataset.scene_camera_path(params.split, s), cameras);
     io::write_scene_gt(dataset.scene_gt_path(params.split, s), gts);
-    io::write_scene_gt_info(dataset.scene_gt_info_path(params.split, s), infos);
+    // Last, and by a rename: a scene with scene_gt_info.json is complete (see write_targets_when_complete).
+    write_by_rename(dataset.scene_gt_info_path(params.split, s), params.shard,
+                    [&](const std::string& path) { io::write_scene_gt_info(path, infos); });
     summary.timings.write_ms += watch.ms();
   }
 
   const Stopwatch watch;
-  fs::create_directories(dataset.models_dir(), ec);
-  if (ec) throw IoError(dataset.models_dir(), "cannot create folder: " + ec.message());
-  std::map<int, io::ModelInfo> infos;
-  nlohmann::json primitives = nlohmann::json::object();
-  for (const SynthObject& m : models) {
-    io::write_ply(dataset.model_path(m.obj_id()), in_millimetres(m.model->mesh));
-    infos[m.obj_id()] = model::model_info(*m.model);
-    if (m.primitive) {
-      nlohmann::json parts = nlohmann::json::array();
-      for (const PrimitivePart& p : m.primitive->parts) {
-        parts.push_back({{"type", p.type == PrimitivePart::Type::box ? "box" : "cylinder"},
-                         {"centre_mm", {p.centre_m.x() * 1e3, p.centre_m.y() * 1e3, p.centre_m.z() * 1e3}},
-                         {"size_mm", {p.size_m.x() * 1e3, p.size_m.y() * 1e3, p.size_m.z() * 1e3}}});
-      }
-      primitives[std::to_string(m.obj_id())] = {
-          {"kind", primitive_name(m.primitive->kind)}, {"description", m.primitive->describe()}, {"parts", parts}};
-    }
-  }
-  io::write_models_info(dataset.models_info_path(), infos);
-  // models_eval/: what the BOP toolkit (and pose6d eval) scores with. BOP ships resampled meshes
-  // there; ours are exact already, so the same files.
-  fs::create_directories(dataset.models_dir(true), ec);
-  if (ec) throw IoError(dataset.models_dir(true), "cannot create folder: " + ec.message());
-  for (const SynthObject& m : models) {
-    fs::copy_file(dataset.model_path(m.obj_id()), dataset.model_path(m.obj_id(), true), fs::copy_options::overwrite_existing, ec);
-    if (ec) throw IoError(dataset.model_path(m.obj_id(), true), "cannot write: " + ec.message());
-  }
-  io::write_models_info(dataset.models_info_path(true), infos);
-  if (!primitives.empty()) io::write_json_file((fs::path(dataset.models_dir()) / "primitives.json").string(), primitives);
-  io::write_camera_json(dataset.camera_path(), params.camera);
-  io::write_targets(dataset.targets_path(), targets);
+  // What does not depend on the scenes is written once, by the shard that holds scene 0.
+  if (params.shard.holds(0)) write_models_and_camera(dataset, models, params);
+  summary.targets_written = write_targets_when_complete(dataset, params);
   summary.timings.write_ms += watch.ms();
 
   const SynthTimings& t = generator.timings();

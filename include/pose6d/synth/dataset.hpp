@@ -27,6 +27,7 @@
 
 #include "pose6d/core/camera.hpp"
 #include "pose6d/io/bop.hpp"
+#include "pose6d/io/shard.hpp"
 #include "pose6d/synth/gt_info.hpp"
 #include "pose6d/synth/synth_object.hpp"
 #include "pose6d/synth/renderer.hpp"
@@ -52,10 +53,14 @@ struct SynthParams {
   std::string split = "test";  // the folder of the scenes
   bool write_masks = true;     // mask/ and mask_visib/
   double target_min_visib_fract = 0.1;  // BOP19 targets: instances at least 10 % visible
+  // Which scenes this run writes (io/shard.hpp: scene s belongs to shard (s mod N) + 1; default
+  // 1/1, all). Scene ids, image ids and every random stream are the whole run's, so the N shards
+  // write, between them, exactly the files of one whole run (write_synthetic_dataset).
+  io::Shard shard;
 
   // Throws InvalidArgument naming the field: scenes, images_per_scene >= 1; a valid camera with
   // width, height > 0; split a plain folder name (no '/', not "." or ".."); target_min_visib_fract
-  // in [0, 1]; and what the nested structs' validate() reject.
+  // in [0, 1]; and what the nested structs' validate() (shard's included) reject.
   void validate() const;
 };
 
@@ -110,9 +115,10 @@ struct SynthProgress {
 
 struct SynthSummary {
   std::string root;
-  int scenes = 0, images = 0, models = 0;
+  int scenes = 0, images = 0, models = 0;  // written by this run (its shard's scenes)
   int instances = 0;         // scene_gt entries
   int targets = 0;           // instances with visib_fract >= target_min_visib_fract
+  bool targets_written = false;  // test_targets_bop19.json written (by a shard: it found every scene done)
   int left_out = 0;          // tabletop objects that found no free place (summed over scenes)
   double mean_visib_fract = 0.0;
   int files = 0;
@@ -123,7 +129,15 @@ struct SynthSummary {
 
 // Writes the dataset into out_dir, which must not exist or be an empty folder (so that no file of an
 // older dataset stays beside the new ones). `progress` is called after each image.
+// Sharded (params.shard K/N, N > 1), the N shards of one run share out_dir, each writing its scenes
+// (which must be new or empty folders); the shard holding scene 0 writes models/, models_eval/ and
+// camera.json, and the one that finds every scene's scene_gt_info.json present when it is done writes
+// test_targets_bop19.json from the scene files. Run in any order, at once or one after the other,
+// they leave the same files, byte for byte, as the whole run.
 // Throws InvalidArgument for bad parameters or a non-empty out_dir, IoError when writing fails.
+// The images this run makes: images_per_scene times the number of the shard's scenes.
+int shard_image_count(const SynthParams& params);
+
 SynthSummary write_synthetic_dataset(const std::string& out_dir, const std::vector<SynthObject>& models,
                                      const SynthParams& params,
                                      const std::function<void(const SynthProgress&)>& progress = {});
