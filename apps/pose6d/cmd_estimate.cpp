@@ -28,6 +28,7 @@ namespace {
 
 struct EstimateOptions {
   std::string dataset, method = "locate", split = "test", scenes, images, targets, out;
+  std::string shard;  // "K/N"; empty: every frame
   int obj_id = 0;  // 0: the targets' objects
   estimate::ParamValues params;  // the method's parameters by name
   bool quiet = false;
@@ -53,6 +54,7 @@ void run_estimate(const EstimateOptions& o) {
   selection.split = o.split;
   selection.scenes = parse_ids(o.scenes, "--scenes");
   selection.images = parse_ids(o.images, "--images");
+  if (!o.shard.empty()) selection.shard = io::parse_shard(o.shard, "--shard");
   if (fs::is_regular_file(targets_path)) {
     selection.targets = io::read_targets(targets_path);
   } else if (!o.targets.empty()) {
@@ -82,8 +84,9 @@ void run_estimate(const EstimateOptions& o) {
 
   std::set<int> scenes;
   for (const io::BopFrame& f : list.frames) scenes.insert(f.scene_id);
-  std::printf("pose6d estimate: method %s on %s (split '%s'): %zu frame(s) of %zu scene(s), %zu with an object",
-              o.method.c_str(), dataset.root.c_str(), o.split.c_str(), stats.frames, scenes.size(), stats.with_detection);
+  std::printf("pose6d estimate: method %s on %s (split '%s'", o.method.c_str(), dataset.root.c_str(), o.split.c_str());
+  if (!selection.shard.whole()) std::printf(", shard %s", selection.shard.text().c_str());
+  std::printf("): %zu frame(s) of %zu scene(s), %zu with an object", stats.frames, scenes.size(), stats.with_detection);
   for (const auto& [reason, count] : stats.reasons) std::printf(", %d %s", count, reason.c_str());
   if (!list.skipped.empty()) std::printf("; %zu image(s) without depth skipped", list.skipped.size());
   std::printf("\n  wrote %zu result row(s) to %s (objects as %s)\n", rows.size(), o.out.c_str(),
@@ -128,6 +131,9 @@ void add_estimate_command(CLI::App& app) {
   cmd->add_option("--split", o->split, "the dataset's split folder")->capture_default_str();
   cmd->add_option("--targets", o->targets,
                   "targets file: which images and objects (default: <dataset>/test_targets_bop19.json when present)");
+  cmd->add_option("--shard", o->shard,
+                  "K/N: run on frame i of the whole run's (scene, image) list when i mod N = K - 1 (1 <= K <= N);\n"
+                  "'pose6d merge' joins the N CSVs into the whole run's (the time column aside, which is measured)");
   add_method_options(cmd, estimate::methods(), o->params);
   cmd->add_flag("-q,--quiet", o->quiet, "no progress bar on stderr");
   cmd->callback([o] { run_estimate(*o); });

@@ -2,11 +2,13 @@
 #include <cstdio>
 #include <memory>
 #include <string>
+#include <vector>
 
 #include "commands.hpp"
 #include "pose6d/core/stopwatch.hpp"
 #include "pose6d/evaluate/bop_evaluation.hpp"
 #include "pose6d/evaluate/report.hpp"
+#include "pose6d/io/shard.hpp"
 
 namespace pose6d::cli {
 
@@ -14,7 +16,8 @@ namespace {
 
 struct EvalOptions {
   std::string dataset;
-  std::string results;
+  std::vector<std::string> results;
+  std::string shard;  // "K/N"; empty: every target
   std::string targets;
   std::string split = "test";
   std::string out;
@@ -26,11 +29,15 @@ void run_eval(const EvalOptions& o) {
   params.split = o.split;
   params.targets_path = o.targets;
   params.visib_gt_min = o.visib_gt_min;
+  if (!o.shard.empty()) params.shard = io::parse_shard(o.shard, "--shard");
   const Stopwatch watch;
   const evaluate::EvaluationData data = evaluate::load_evaluation_data(o.dataset, params);
-  const evaluate::Evaluation evaluation = evaluate::evaluate_results(data, evaluate::read_result_rows(o.results));
+  const evaluate::ResultRows rows = evaluate::read_result_rows(o.results);
+  const evaluate::Evaluation evaluation = evaluate::evaluate_results(data, rows);
   const double seconds = watch.seconds();
-  std::printf("%s\n%s", o.results.c_str(), evaluate::summary_table(evaluation).c_str());
+  std::printf("%s", rows.path.c_str());
+  if (!params.shard.whole()) std::printf(" (shard %s: %zu target(s))", params.shard.text().c_str(), data.targets.size());
+  std::printf("\n%s", evaluate::summary_table(evaluation).c_str());
   std::printf("evaluated in %.2f s\n", seconds);
   if (o.out.empty()) return;
   const evaluate::ReportFiles files = evaluate::write_report(evaluation, o.out);
@@ -52,7 +59,12 @@ void add_eval_command(CLI::App& app) {
   cmd->add_option("--dataset", o->dataset, "BOP dataset folder (camera.json, models_eval/, <split>/<scene>/...)")
       ->required()
       ->check(CLI::ExistingDirectory);
-  cmd->add_option("--results", o->results, "BOP results CSV")->required()->check(CLI::ExistingFile);
+  cmd->add_option("--results", o->results,
+                  "BOP results CSV; several (a,b,... or --results repeated: the shards of a run) are scored as\n"
+                  "their merge, exactly as the CSV 'pose6d merge' writes")
+      ->required()
+      ->delimiter(',')
+      ->check(CLI::ExistingFile);
   cmd->add_option("--targets", o->targets, "targets file (default: <dataset>/test_targets_bop19.json)")
       ->check(CLI::ExistingFile);
   cmd->add_option("--split", o->split, "dataset split folder (default: test)");
@@ -60,6 +72,9 @@ void add_eval_command(CLI::App& app) {
   cmd->add_option("--visib-gt-min", o->visib_gt_min,
                   "which ground truth counts: < 0 (default -1, BOP19) the inst_count most visible instances of\n"
                   "each target; >= 0 every target-object instance with visib_fract at least this");
+  cmd->add_option("--shard", o->shard,
+                  "K/N: score only the targets of image i of the targets' (scene, image) list when i mod N = K - 1\n"
+                  "(a look at one shard; the whole run's figures come from all shards' results at once)");
   cmd->callback([o] { run_eval(*o); });
 }
 

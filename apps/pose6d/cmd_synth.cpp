@@ -8,6 +8,7 @@
 #include "progress.hpp"
 #include "pose6d/core/error.hpp"
 #include "pose6d/io/camera_json.hpp"
+#include "pose6d/io/shard.hpp"
 #include "pose6d/synth/dataset.hpp"
 #include "pose6d/model/model_database.hpp"
 #include "pose6d/synth/synth_object.hpp"
@@ -29,6 +30,7 @@ struct SynthOptions {
   double model_scale = 0.001;
   std::string camera = "d435";
   bool no_rgb = false;
+  std::string shard;  // "K/N"; empty: the whole dataset
 };
 
 void run_synth(const SynthOptions& o) {
@@ -42,6 +44,7 @@ void run_synth(const SynthOptions& o) {
   params.seed = o.seed;
   params.tabletop.objects = o.objects_per_scene;
   params.render.shade = !o.no_rgb;
+  if (!o.shard.empty()) params.shard = io::parse_shard(o.shard, "--shard");
   if (o.camera != "d435") {
     params.camera = io::read_camera_json(o.camera);
     if (params.camera.width <= 0 || params.camera.height <= 0) {
@@ -60,11 +63,17 @@ void run_synth(const SynthOptions& o) {
     models = synth::make_synth_objects(model::load_model_directory(o.objects, dir));
   }
 
-  const ProgressBar progress("synth", params.scenes * params.images_per_scene, "images");
+  const ProgressBar progress("synth", synth::shard_image_count(params), "images");
   const synth::SynthSummary s = synth::write_synthetic_dataset(
       o.out, models, params, [&progress](const synth::SynthProgress& p) { progress.update(p.images_done); });
 
   std::printf("pose6d synth: wrote a BOP dataset to %s (split '%s')\n", s.root.c_str(), params.split.c_str());
+  if (!params.shard.whole()) {
+    std::printf("  shard %s: %d of the %d scenes (scene s when s mod %d = %d); %s\n", params.shard.text().c_str(), s.scenes,
+                params.scenes, params.shard.count, params.shard.index - 1,
+                s.targets_written ? "every scene is done, wrote test_targets_bop19.json"
+                                  : "test_targets_bop19.json is left to the shard that finishes last");
+  }
   std::printf("  %d scene(s) x %d image(s), %dx%d, layout %s, sensor %s, seed %llu\n", s.scenes, o.images,
               params.camera.width, params.camera.height, synth::layout_name(params.layout),
               synth::sensor_name(params.sensor.kind), static_cast<unsigned long long>(o.seed));
@@ -124,6 +133,10 @@ void add_synth_command(CLI::App& app) {
   cmd->add_option("--camera", o->camera, "a BOP camera.json with width and height, or 'd435' (640x480 defaults)")
       ->capture_default_str();
   cmd->add_flag("--no-rgb", o->no_rgb, "skip the shaded rgb/ images (faster)");
+  cmd->add_option("--shard", o->shard,
+                  "K/N: write only the scenes s with s mod N = K - 1 (1 <= K <= N), into --out shared by the N\n"
+                  "shards; together they write the whole run's files byte for byte (the last to finish writes\n"
+                  "test_targets_bop19.json)");
   cmd->callback([o] { run_synth(*o); });
 }
 

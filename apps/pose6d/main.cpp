@@ -14,12 +14,13 @@ int main(int argc, char** argv) {
       "for each command's options.",
       "pose6d"};
   app.require_subcommand(1);
-  app.set_version_flag("--version", "pose6d 0.1.0");
+  app.set_version_flag("--version", "pose6d " POSE6D_VERSION);  // the project() version (CMakeLists.txt)
   pose6d::cli::add_demo_command(app);
   pose6d::cli::add_info_command(app);
   pose6d::cli::add_cloud_command(app);
   pose6d::cli::add_locate_command(app);
   pose6d::cli::add_estimate_command(app);
+  pose6d::cli::add_merge_command(app);
   pose6d::cli::add_eval_command(app);
   pose6d::cli::add_synth_command(app);
   pose6d::cli::add_render_command(app);

@@ -18,6 +18,7 @@
 #include "pose6d/io/bop_frames.hpp"
 #include "pose6d/io/camera_json.hpp"
 #include "pose6d/io/image_io.hpp"
+#include "pose6d/io/results_merge.hpp"
 
 namespace pose6d::evaluate {
 
@@ -348,6 +349,7 @@ std::vector<double> add_s_curve_thresholds() {
 }
 
 void EvaluationParams::validate() const {
+  shard.validate();
   if (split.empty() || split.find('/') != std::string::npos || split == "." || split == "..") {
     throw_bad_param("EvaluationParams.split", "a plain folder name", "'" + split + "'");
   }
@@ -381,7 +383,7 @@ EvaluationData load_evaluation_data(const std::string& dataset_dir, const Evalua
     throw FormatError(dataset.camera_path(), "the image width must be > 0 (MSPD is normalised by it)");
   data.image_width = camera.width;
   const std::string targets_file = params.targets_path.empty() ? dataset.targets_path() : params.targets_path;
-  data.targets = io::read_targets(targets_file);
+  data.targets = io::shard_targets(io::read_targets(targets_file), params.shard);
 
   // Objects: models_eval and its models_info.json (eval_calc_errors.py loads model_type "eval").
   // No surface samples: the errors do not use them.
@@ -471,6 +473,17 @@ ResultRows read_result_rows(const std::string& csv_path) {
     throw FormatError(csv_path, "internal: " + std::to_string(results.rows.size()) + " rows but " +
                                     std::to_string(results.lines.size()) + " row lines");
   }
+  return results;
+}
+
+ResultRows read_result_rows(const std::vector<std::string>& csv_paths) {
+  if (csv_paths.size() == 1) return read_result_rows(csv_paths.front());
+  std::vector<io::ResultsFile> files;
+  for (const std::string& path : csv_paths) files.push_back({path, io::read_results_csv(path)});
+  ResultRows results;
+  results.rows = io::merge_results(files);
+  for (std::size_t i = 0; i < results.rows.size(); ++i) results.lines.push_back(i + 2);  // after the header
+  for (const std::string& path : csv_paths) results.path += (results.path.empty() ? "" : " + ") + path;
   return results;
 }
 

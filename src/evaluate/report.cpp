@@ -54,6 +54,7 @@ json parameters_json(const EvaluationParams& p) {
   j["split"] = p.split;
   j["targets_path"] = p.targets_path;
   j["visib_gt_min"] = p.visib_gt_min;
+  j["shard"] = p.shard.text();  // "1/1": every target
   j["max_symmetry_step"] = p.max_symmetry_step;
   j["mssd_thresholds"] = numbers(p.mssd_thresholds);
   j["mspd_thresholds_px"] = numbers(p.mspd_thresholds_px);

@@ -48,6 +48,7 @@
 #include "pose6d/evaluate/scores.hpp"
 #include "pose6d/evaluate/vsd.hpp"
 #include "pose6d/io/bop.hpp"
+#include "pose6d/io/shard.hpp"
 #include "pose6d/model/model_database.hpp"
 #include "pose6d/model/symmetry.hpp"
 
@@ -66,6 +67,10 @@ struct EvaluationParams {
   std::string targets_path;  // empty: <dataset>/test_targets_bop19.json
   // Which ground truth counts (see step 4 above); -1 is eval_bop19_pose.py's value.
   double visib_gt_min = -1.0;
+  // Evaluate the targets of one shard's images only (io::shard_targets; default 1/1, all). Recalls
+  // are ratios over all targets, so shards' scores do not add up: score the whole run by evaluating
+  // the merged results (io/results_merge.hpp) or all shards' files at once.
+  io::Shard shard;
   double max_symmetry_step = model::kBopMaxSymmetryStep;                      // discretisation of continuous symmetries
   std::vector<double> mssd_thresholds = bop19_fraction_thresholds();    // fractions of the diameter
   std::vector<double> mspd_thresholds_px = bop19_mspd_thresholds_px();  // pixels at width 640
@@ -86,7 +91,8 @@ struct EvaluationParams {
 
   // Throws InvalidArgument naming the field: split a plain folder name; visib_gt_min finite and
   // <= 1; max_symmetry_step, add_s_threshold, adds_auc_max_m and cm_deg's two limits finite and > 0;
-  // every threshold list non-empty with finite values > 0; and what vsd.validate() rejects.
+  // every threshold list non-empty with finite values > 0; and what vsd.validate() and
+  // shard.validate() reject.
   void validate() const;
 };
 
@@ -130,6 +136,11 @@ struct ResultRows {
 };
 // io::read_results_csv, plus the line numbers. Throws what read_results_csv throws.
 ResultRows read_result_rows(const std::string& csv_path);
+// Several files as one (the shards of a run): io::merge_results of their rows, so the same rows in
+// the same order as the file `pose6d merge` writes, and evaluate_results gives the same figures.
+// path joins the paths with " + "; lines are those of the merged file (header on line 1). Throws
+// what read_results_csv and merge_results throw (a missing file, a bad header, overlapping files).
+ResultRows read_result_rows(const std::vector<std::string>& csv_paths);
 
 // One figure set, for one object or for all.
 struct Scores {
