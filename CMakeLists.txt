@@ -87,16 +87,27 @@ add_executable(pose6d_cli ${CLI_SOURCES})
 set_target_properties(pose6d_cli PROPERTIES OUTPUT_NAME pose6d RUNTIME_OUTPUT_DIRECTORY "${CMAKE_BINARY_DIR}")
 target_link_libraries(pose6d_cli PRIVATE pose6d::pose6d CLI11::CLI11 nlohmann_json::nlohmann_json)
 target_compile_options(pose6d_cli PRIVATE ${POSE6D_WARNINGS})
+target_compile_definitions(pose6d_cli PRIVATE POSE6D_VERSION="${PROJECT_VERSION}")
 
-# Installed: the stage libraries and the umbrella (export set pose6dTargets, namespace pose6d::,
-# so pose6d::core ... pose6d::pose6d as in this build), the headers and the CLI.
+# Installed (docs/architecture.md, "Package"): the stage libraries and the umbrella (export set
+# pose6dTargets, namespace pose6d::, so pose6d::core ... pose6d::pose6d as in this build), the
+# headers, the CLI, and the package config that finds the third-party libraries again.
 include(GNUInstallDirs)
+include(CMakePackageConfigHelpers)
+set(POSE6D_CMAKE_DIR "${CMAKE_INSTALL_LIBDIR}/cmake/pose6d")
 install(TARGETS ${POSE6D_STAGE_TARGETS} pose6d EXPORT pose6dTargets
   ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
   INCLUDES DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
 install(TARGETS pose6d_cli RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 install(DIRECTORY include/pose6d DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
-install(EXPORT pose6dTargets NAMESPACE pose6d:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/pose6d)
+install(EXPORT pose6dTargets NAMESPACE pose6d:: DESTINATION ${POSE6D_CMAKE_DIR})
+configure_package_config_file(cmake/pose6dConfig.cmake.in "${CMAKE_BINARY_DIR}/pose6dConfig.cmake"
+  INSTALL_DESTINATION ${POSE6D_CMAKE_DIR})
+# 0.x: a minor version may change the API, so only the same major.minor is compatible.
+write_basic_package_version_file("${CMAKE_BINARY_DIR}/pose6dConfigVersion.cmake"
+  VERSION ${PROJECT_VERSION} COMPATIBILITY SameMinorVersion)
+install(FILES "${CMAKE_BINARY_DIR}/pose6dConfig.cmake" "${CMAKE_BINARY_DIR}/pose6dConfigVersion.cmake"
+  DESTINATION ${POSE6D_CMAKE_DIR})
 
 if(POSE6D_BUILD_TESTS)
   enable_testing()

@@ -4,7 +4,8 @@ include(GoogleTest)
 # One test program per stage folder (tests/<stage>/*.cpp), each test case registered with CTest.
 # tests/support is their shared helper code; tests/fuzz holds the libFuzzer targets, built by
 # tests/fuzz/CMakeLists.txt only with POSE6D_FUZZ=ON and clang; tests/stage_rules checks the build's
-# include rule (cmake/check_stage_includes.cmake) on a fixture tree. Every program links the
+# include rule (cmake/check_stage_includes.cmake) on a fixture tree; tests/package installs the build
+# and builds examples/cpp against the prefix. Every program links the
 # umbrella pose6d::pose6d: the static stage libraries contribute only the objects it uses.
 # Tests reach the real data through POSE6D_SHARED_DATA and the CLI through POSE6D_CLI.
 # A test suite whose name ends in "Slow" (`TEST(RealScenesSlow, ...)`, ctest name `RealScenesSlow.*`)
@@ -12,7 +13,7 @@ include(GoogleTest)
 # stage leaves it out (scripts/sanitize.sh, `ctest --exclude-regex 'Slow\.'`).
 file(GLOB test_stages LIST_DIRECTORIES true RELATIVE "${CMAKE_CURRENT_SOURCE_DIR}" "${CMAKE_CURRENT_SOURCE_DIR}/*")
 foreach(stage IN LISTS test_stages)
-  if(NOT IS_DIRECTORY "${CMAKE_CURRENT_SOURCE_DIR}/${stage}" OR stage MATCHES "^(support|fuzz|stage_rules)$")
+  if(NOT IS_DIRECTORY "${CMAKE_CURRENT_SOURCE_DIR}/${stage}" OR stage MATCHES "^(support|fuzz|stage_rules|package)$")
     continue()
   endif()
   file(GLOB sources CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/${stage}/*.cpp")
@@ -33,3 +34,4 @@ foreach(stage IN LISTS test_stages)
 endforeach()
 
 add_subdirectory(stage_rules)
+add_subdirectory(package)
