@@ -31,6 +31,14 @@ if(POSE6D_SANITIZE)
     # GCC's "undefined" leaves out float-cast-overflow (a NaN or huge float converted to an int: pixel
     # and grid coordinates from bad points), which is the UB degenerate inputs reach most easily.
     list(APPEND POSE6D_SANITIZE_FLAGS -fsanitize=float-cast-overflow -fno-sanitize-recover=all)
+    # Four of its checks are left out: together they doubled the ASan + UBSan compile time (an
+    # Eigen-heavy test went from 43 s to 87 s, GCC 12, -O1), and ASan covers what they find here.
+    # null (a member access or reference through a null pointer: the access itself faults, and ASan
+    # reports the fault with its stack), object-size (ASan's bounds checks), alignment (x86-64 loads
+    # misaligned scalars; the parsers copy bytes with memcpy, never cast a buffer to a wider type)
+    # and vptr (dynamic types: the only polymorphic classes are the estimators). The fuzzers
+    # (tests/fuzz, clang) keep the whole of -fsanitize=undefined.
+    list(APPEND POSE6D_SANITIZE_FLAGS -fno-sanitize=null,object-size,alignment,vptr)
   endif()
   add_compile_options(${POSE6D_SANITIZE_FLAGS})
   add_link_options(${POSE6D_SANITIZE_FLAGS})
