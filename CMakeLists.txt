@@ -108,3 +108,24 @@ endif()
 if(POSE6D_FUZZ)
   add_subdirectory(tests/fuzz)
 endif()
+
+# The Python module pose6d (python/CMakeLists.txt): on by default when pybind11 and Python 3 (the
+# interpreter and its development files) are found. The system /usr/bin/python3 is preferred, as
+# Debian's python3-numpy and python3-open3d belong to it (not to a pyenv python first on PATH).
+if(NOT DEFINED Python_EXECUTABLE AND EXISTS /usr/bin/python3)
+  set(Python_EXECUTABLE /usr/bin/python3)
+endif()
+find_package(Python 3 QUIET COMPONENTS Interpreter Development.Module)
+find_package(pybind11 2.6 CONFIG QUIET)
+if(Python_FOUND AND pybind11_FOUND)
+  set(python_default ON)
+else()
+  set(python_default OFF)
+endif()
+option(POSE6D_PYTHON "Build the Python module pose6d (pybind11)" ${python_default})
+if(POSE6D_PYTHON)
+  add_subdirectory(python)
+else()
+  message(STATUS "pose6d: the Python module is not built (POSE6D_PYTHON=OFF; it needs pybind11-dev and "
+                 "python3-dev: Python found: ${Python_FOUND}, pybind11 found: ${pybind11_FOUND})")
+endif()
