@@ -7,9 +7,10 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 
 packages=(build-essential cmake pkg-config libeigen3-dev libopencv-dev libnanoflann-dev libcli11-dev
-          nlohmann-json3-dev libgtest-dev libgmock-dev libbenchmark-dev)
+          nlohmann-json3-dev libgtest-dev libgmock-dev libbenchmark-dev
+          python3 python3-dev pybind11-dev python3-numpy python3-pytest python3-open3d)  # the Python module and its tests
 if [[ "${1:-}" == "--bench" ]]; then
-  packages+=(python3 python3-numpy python3-open3d libpcl-dev)
+  packages+=(libpcl-dev)
 fi
 
 missing=()
