@@ -35,12 +35,15 @@ void run_synth(const SynthOptions& o) {
   synth::SynthParams params;
   params.scenes = o.scenes;
   params.images_per_scene = o.images;
-  params.layout = o.layout == "single" ? synth::LayoutKind::single : synth::LayoutKind::tabletop;
+  params.layout = o.layout == "single" ? synth::LayoutKind::single
+                  : o.layout == "room"  ? synth::LayoutKind::room
+                                        : synth::LayoutKind::tabletop;
   params.sensor.kind = o.sensor == "d435" ? synth::SensorKind::d435
                        : o.sensor == "kinect" ? synth::SensorKind::kinect
                                               : synth::SensorKind::none;
   params.seed = o.seed;
   params.tabletop.objects = o.objects_per_scene;
+  params.room.objects = o.objects_per_scene;
   params.render.shade = !o.no_rgb;
   if (o.camera != "d435") {
     params.camera = io::read_camera_json(o.camera);
@@ -77,7 +80,7 @@ void run_synth(const SynthOptions& o) {
   }
   std::printf("  %d instance(s), mean visib_fract %.3f, %d target(s) with visib_fract >= %.2f", s.instances,
               s.mean_visib_fract, s.targets, params.target_min_visib_fract);
-  if (params.layout == synth::LayoutKind::tabletop) std::printf(", %d object(s) found no free place", s.left_out);
+  if (params.layout != synth::LayoutKind::single) std::printf(", %d object(s) found no free place", s.left_out);
   std::printf("\n");
   const double n = s.images > 0 ? s.images : 1;
   std::printf("  %d files, %.2f MB in %.2f s (%.1f images/s); per image: layout %.2f, render %.2f, sensor %.2f, "
@@ -104,14 +107,20 @@ void add_synth_command(CLI::App& app) {
   cmd->add_option("--images", o->images, "images per scene")->check(CLI::PositiveNumber)->capture_default_str();
   cmd->add_option("--layout", o->layout,
                   "tabletop: objects resting on a table, one arrangement per scene, a camera per image;\n"
-                  "single: [PointNetGrasp]'s dataset, one object per image at X, Y in [-0.5, 0.5] m, Z in [0.6, 1.0] m")
-      ->check(CLI::IsMember({"tabletop", "single"}))
+                  "single: [PointNetGrasp]'s dataset, one object per image at X, Y in [-0.5, 0.5] m, Z in [0.6, 1.0] m;\n"
+                  "room: a table (top 0.6-1.2 x 0.5-0.8 m, 2-4 cm thick, 0.70-0.78 m high, four legs) on the floor\n"
+                  "(the infinite plane), walls behind and to the left (70 % each, 1-2 m away), 2-6 boxes, tables,\n"
+                  "chairs and shelves on the floor off the table, the objects on the top; a camera in front, 1.0-1.6 m\n"
+                  "from the objects at a pitch of 25-45 deg and an azimuth within 35 deg of straight on. World frame\n"
+                  "on the table top (z up, origin at its centre); scene_gt holds only the objects on the table;\n"
+                  "scene_room.json holds the table, its top plane and the scenery's boxes")
+      ->check(CLI::IsMember({"tabletop", "single", "room"}))
       ->capture_default_str();
   cmd->add_option("--sensor", o->sensor, "depth noise model: none (exact), d435 (active stereo), kinect (Kinect v1)")
       ->check(CLI::IsMember({"none", "d435", "kinect"}))
       ->capture_default_str();
   cmd->add_option("--seed", o->seed, "random seed (sizes, layouts, cameras, noise)")->capture_default_str();
-  cmd->add_option("--objects-per-scene", o->objects_per_scene, "tabletop: objects per scene")
+  cmd->add_option("--objects-per-scene", o->objects_per_scene, "tabletop, room: objects per scene")
       ->check(CLI::PositiveNumber)
       ->capture_default_str();
   cmd->add_option("--variants", o->variants, "primitives: models per kind, each with its own sizes (obj ids 1..7*V)")

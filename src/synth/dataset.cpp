@@ -39,14 +39,48 @@ TriangleMesh in_millimetres(const TriangleMesh& mesh) {
   return mm;
 }
 
+// scene_room.json: the table in millimetres, its top as the world plane z = 0 (n, d with n . x + d = 0,
+// mm), and each box of the scenery (R row-major, t and size in mm), as BOP writes poses.
+nlohmann::json room_json(const RoomScene& room) {
+  nlohmann::json boxes = nlohmann::json::array();
+  for (const RoomBox& b : room.boxes) {
+    const Eigen::Matrix3d& R = b.T_world_box.linear();
+    const Eigen::Vector3d t = b.T_world_box.translation() * 1e3;
+    boxes.push_back({{"part", room_part_name(b.part)},
+                     {"item", b.item},
+                     {"kind", b.kind},
+                     {"R_w2b", {R(0, 0), R(0, 1), R(0, 2), R(1, 0), R(1, 1), R(1, 2), R(2, 0), R(2, 1), R(2, 2)}},
+                     {"t_w2b_mm", {t.x(), t.y(), t.z()}},
+                     {"size_mm", {b.size_m.x() * 1e3, b.size_m.y() * 1e3, b.size_m.z() * 1e3}}});
+  }
+  return {{"table",
+           {{"length_mm", room.table.length_m * 1e3},
+            {"width_mm", room.table.width_m * 1e3},
+            {"height_mm", room.table.height_m * 1e3},
+            {"thickness_mm", room.table.thickness_m * 1e3}}},
+          {"table_top_plane_world", {{"normal", {0.0, 0.0, 1.0}}, {"d_mm", 0.0}}},
+          {"floor_plane_world", {{"normal", {0.0, 0.0, 1.0}}, {"d_mm", room.table.height_m * 1e3}}},
+          {"objects_left_out", room.left_out},
+          {"clutter_pieces", room.clutter_pieces},
+          {"boxes", boxes}};
+}
+
 }  // namespace
 
-const char* layout_name(LayoutKind kind) { return kind == LayoutKind::tabletop ? "tabletop" : "single"; }
+const char* layout_name(LayoutKind kind) {
+  switch (kind) {
+    case LayoutKind::tabletop: return "tabletop";
+    case LayoutKind::single: return "single";
+    case LayoutKind::room: return "room";
+  }
+  return "?";
+}
 
 void SynthParams::validate() const {
   require_param(scenes >= 1, "SynthParams.scenes", ">= 1", scenes);
   require_param(images_per_scene >= 1, "SynthParams.images_per_scene", ">= 1", images_per_scene);
-  require_param(layout == LayoutKind::tabletop || layout == LayoutKind::single, "SynthParams.layout", "tabletop or single",
+  require_param(layout == LayoutKind::tabletop || layout == LayoutKind::single || layout == LayoutKind::room,
+                "SynthParams.layout", "tabletop, single or room",
                 static_cast<int>(layout));
   camera.validate();
   require_param(camera.width > 0, "SynthParams.camera.width", "> 0 (the image size)", camera.width);
@@ -59,6 +93,7 @@ void SynthParams::validate() const {
   sensor.validate();
   tabletop.validate();
   single.validate();
+  room.validate();
   gt_info.validate();
   render.validate();
 }
@@ -76,6 +111,35 @@ const TabletopScene& FrameGenerator::tabletop_scene(int scene_id) {
   }
   return scene_;
 }
+
+const RoomScene& FrameGenerator::room_scene(int scene_id) {
+  require(scene_id >= 0, "synth: scene_id must be >= 0");
+  if (room_cached_ != scene_id) {
+    room_ = make_room_scene(models_, params_.room, params_.seed, scene_id);
+    room_meshes_.clear();
+    for (const RoomBox& b : room_.boxes) room_meshes_.push_back(box_mesh(b.size_m));
+    room_cached_ = scene_id;
+  }
+  return room_;
+}
+
+namespace {
+
+// The scenery's colours: wood, darker legs, pale walls, a hue per kind of clutter.
+Rgb room_color(const RoomBox& b) {
+  switch (b.part) {
+    case RoomPart::table_top: return {156, 112, 72};
+    case RoomPart::table_leg: return {96, 72, 52};
+    case RoomPart::wall: return {205, 200, 188};
+    case RoomPart::clutter: break;
+  }
+  if (b.kind == "box") return {170, 140, 95};
+  if (b.kind == "chair") return {70, 90, 120};
+  if (b.kind == "shelf") return {185, 175, 160};
+  return {120, 95, 70};  // another table
+}
+
+}  // namespace
 
 void FrameGenerator::make(int scene_id, int im_id, SynthFrame& frame, bool with_gt_info) {
   require(scene_id >= 0 && im_id >= 0, "synth: scene and image ids must be >= 0");
@@ -103,6 +167,12 @@ void FrameGenerator::make(int scene_id, int im_id, SynthFrame& frame, bool with_
     const Eigen::Isometry3d T_cam_world = frame.T_world_cam.inverse();
     for (const PlacedObject& o : scene.objects) add(*models_[o.model].model, T_cam_world * o.T_world_obj);
     plane = table_in_camera(frame.T_world_cam);
+  } else if (params_.layout == LayoutKind::room) {
+    const RoomScene& scene = room_scene(scene_id);
+    frame.T_world_cam = sample_room_camera(scene, params_.room, params_.seed, scene_id, im_id);
+    const Eigen::Isometry3d T_cam_world = frame.T_world_cam.inverse();
+    for (const PlacedObject& o : scene.objects) add(*models_[o.model].model, T_cam_world * o.T_world_obj);
+    plane = floor_in_camera(scene, frame.T_world_cam);
   } else {
     const std::size_t index = (static_cast<std::size_t>(scene_id) * static_cast<std::size_t>(params_.images_per_scene) +
                                static_cast<std::size_t>(im_id)) %
@@ -110,10 +180,25 @@ void FrameGenerator::make(int scene_id, int im_id, SynthFrame& frame, bool with_
     frame.T_world_cam = Eigen::Isometry3d::Identity();
     add(*models_[index].model, sample_single_pose(models_[index], camera, params_.single, params_.seed, scene_id, im_id));
   }
+
+  // The scenery is drawn after the targets (instance ids past theirs) and is in no ground truth.
+  const std::vector<RenderObject>* drawn = &objects_;
+  if (params_.layout == LayoutKind::room) {
+    drawn_ = objects_;
+    for (std::size_t k = 0; k < room_.boxes.size(); ++k) {
+      RenderObject o;
+      o.mesh = &room_meshes_[k];
+      o.T_cam_obj = frame.T_world_cam.inverse() * room_.boxes[k].T_world_box;
+      o.color = room_color(room_.boxes[k]);
+      o.closed = true;  // box_mesh is closed with its fronts outwards
+      drawn_.push_back(o);
+    }
+    drawn = &drawn_;
+  }
   timings_.layout_ms += watch.ms();
 
   watch.restart();
-  renderer_.render(camera, objects_, plane, frame.render);
+  renderer_.render(camera, *drawn, plane, frame.render);
   timings_.render_ms += watch.ms();
 
   watch.restart();
@@ -206,6 +291,11 @@ SynthSummary write_synthetic_dataset(const std::string& out_dir, const std::vect
     }
     if (params.layout == LayoutKind::tabletop) summary.left_out += generator.tabletop_scene(s).left_out;
     const Stopwatch watch;
+    if (params.layout == LayoutKind::room) {
+      const RoomScene& room = generator.room_scene(s);
+      summary.left_out += room.left_out;
+      io::write_json_file((fs::path(scene_dir) / "scene_room.json").string(), room_json(room));
+    }
     io::write_scene_camera(dataset.scene_camera_path(params.split, s), cameras);
     io::write_scene_gt(dataset.scene_gt_path(params.split, s), gts);
     io::write_scene_gt_info(dataset.scene_gt_info_path(params.split, s), infos);

@@ -38,6 +38,8 @@ enum Purpose : std::uint64_t {
   kPurposeCamera = 3,   // camera pose (per image)
   kPurposeSensor = 4,   // sensor noise (per image)
   kPurposeSingle = 5,   // [PointNetGrasp] single-object pose (per image)
+  kPurposeRoom = 6,     // the room: table, walls, clutter, objects (per scene)
+  kPurposeRoomCamera = 7,  // the room's camera pose (per image)
 };
 
 // xoshiro256** 1.0 (Blackman & Vigna, "Scrambled linear pseudorandom number generators", ACM TOMS

@@ -13,10 +13,14 @@
 //   DIR/<split>/<scene>/depth/NNNNNN.png     16-bit depth, raw * depth_scale = mm
 //   DIR/<split>/<scene>/rgb/NNNNNN.png       the shaded colour image
 //   DIR/<split>/<scene>/mask/NNNNNN_KKKKKK.png, mask_visib/...   8-bit, 0 / 255
+//   DIR/<split>/<scene>/scene_room.json      (room only) the table (mm), its top plane in the world
+//                                            frame, and every box of the scenery (room_layout.hpp)
 //
 // Scene and image ids start at 0. Tabletop: one arrangement of objects per scene, one camera per
 // image (scene_layout.hpp); single: one object per image, the models taken in turn (image i of scene
-// s shows model (s * images + i) mod models), world = camera frame.
+// s shows model (s * images + i) mod models), world = camera frame; room: a table on a floor with
+// furniture around it (room_layout.hpp), one arrangement per scene, one camera per image, the world
+// frame on the table top (z up), scene_gt holding only the objects on the table.
 //
 // Determinism: the same models, parameters and seed give byte-identical files, whatever else runs;
 // every random choice comes from a stream keyed by (seed, purpose, scene, image).
@@ -30,13 +34,14 @@
 #include "pose6d/synth/gt_info.hpp"
 #include "pose6d/synth/synth_object.hpp"
 #include "pose6d/synth/renderer.hpp"
+#include "pose6d/synth/room_layout.hpp"
 #include "pose6d/synth/scene_layout.hpp"
 #include "pose6d/synth/sensor.hpp"
 
 namespace pose6d::synth {
 
-enum class LayoutKind { tabletop, single };
-const char* layout_name(LayoutKind kind);  // "tabletop", "single"
+enum class LayoutKind { tabletop, single, room };
+const char* layout_name(LayoutKind kind);  // "tabletop", "single", "room"
 
 struct SynthParams {
   int scenes = 1;            // >= 1
@@ -47,6 +52,7 @@ struct SynthParams {
   CameraIntrinsics camera;    // default: RealSense D435 640x480 ([PlaneIso]); width, height > 0
   TabletopParams tabletop;
   SingleParams single;
+  RoomParams room;
   GtInfoParams gt_info;
   RenderParams render;        // shade = false: no rgb/ images
   std::string split = "test";  // the folder of the scenes
@@ -89,6 +95,7 @@ class FrameGenerator {
   void make(int scene_id, int im_id, SynthFrame& frame, bool with_gt_info = true);
 
   const TabletopScene& tabletop_scene(int scene_id);  // the arrangement of a tabletop scene
+  const RoomScene& room_scene(int scene_id);          // the arrangement of a room scene
   const SynthTimings& timings() const { return timings_; }
 
  private:
@@ -99,7 +106,11 @@ class FrameGenerator {
   GtInfoCalculator gt_info_;
   int scene_cached_ = -1;
   TabletopScene scene_;
-  std::vector<RenderObject> objects_;
+  int room_cached_ = -1;
+  RoomScene room_;
+  std::vector<TriangleMesh> room_meshes_;  // one per box of room_.boxes
+  std::vector<RenderObject> objects_;      // the targets (what scene_gt and gt_info hold)
+  std::vector<RenderObject> drawn_;        // the targets, then the scenery
   SynthTimings timings_;
 };
 
@@ -113,7 +124,7 @@ struct SynthSummary {
   int scenes = 0, images = 0, models = 0;
   int instances = 0;         // scene_gt entries
   int targets = 0;           // instances with visib_fract >= target_min_visib_fract
-  int left_out = 0;          // tabletop objects that found no free place (summed over scenes)
+  int left_out = 0;          // tabletop / room objects that found no free place (summed over scenes)
   double mean_visib_fract = 0.0;
   int files = 0;
   std::uintmax_t bytes = 0;
