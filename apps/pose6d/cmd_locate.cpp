@@ -21,6 +21,7 @@
 #include "pose6d/estimate/estimator.hpp"
 #include "pose6d/estimate/labels.hpp"
 #include "pose6d/estimate/locate_method.hpp"
+#include "pose6d/estimate/world_frame.hpp"
 #include "pose6d/geometry/depth_projection.hpp"
 #include "pose6d/io/bop_frames.hpp"
 #include "pose6d/io/camera_json.hpp"
@@ -274,6 +275,15 @@ estimate::Frame frame_template(const LocateOptions& o) {
   return f;
 }
 
+// Without --world-from-camera: the world frame of the found plane (estimate/world_frame.hpp: z up
+// along its normal, origin under the camera, x forward), each object's T_world_obj in it.
+std::optional<estimate::CameraOnPlane> world_from_plane(estimate::EstimateResult& r) {
+  if (!r.plane || r.plane->pixels.empty()) return std::nullopt;
+  const estimate::CameraOnPlane c = estimate::camera_on_plane(r.plane->normal.cast<double>(), r.plane->d);
+  for (estimate::Detection& d : r.detections) d.T_world_obj = c.T_world_cam * d.T_cam_obj;
+  return c;
+}
+
 void locate_one(const LocateOptions& o) {
   // The options are the method's own parameters (add_method_options), parsed once.
   estimate::LocateEstimator estimator(estimate::locate_params(given_values(o.params)));
@@ -288,11 +298,24 @@ void locate_one(const LocateOptions& o) {
     if (!o.overlay.empty()) require_organised(f, "--overlay");  // before the work
   }
   f.color = read_rgb(o.rgb, f);
-  const estimate::EstimateResult result = estimator.estimate(f);
+  estimate::EstimateResult result = estimator.estimate(f);
+  const std::optional<estimate::CameraOnPlane> on_plane = f.T_world_cam ? std::nullopt : world_from_plane(result);
   write_outputs({o.labels, o.overlay, o.views}, f, params.depth, result);
   if (o.json) {
-    std::printf("%s\n", to_json(result).dump(2).c_str());
+    nlohmann::json j = to_json(result);
+    if (on_plane) {
+      j["camera_on_plane"] = {{"height_m", on_plane->height_m},
+                              {"pitch_deg", on_plane->pitch_rad * 180 / M_PI},
+                              {"roll_deg", on_plane->roll_rad * 180 / M_PI},
+                              {"T_world_cam", matrix_json(on_plane->T_world_cam)}};
+    }
+    std::printf("%s\n", j.dump(2).c_str());
   } else if (result.ok()) {
+    if (on_plane) {
+      std::printf("camera above the plane: height %.4f m, pitch %.2f deg (below the horizontal), roll %.2f deg; "
+                  "world: z up the normal, origin under the camera, x forward\n",
+                  on_plane->height_m, on_plane->pitch_rad * 180 / M_PI, on_plane->roll_rad * 180 / M_PI);
+    }
     print_human(result);
   } else {
     std::printf("%s: %s\n", segment::to_string(result.reason), result.message.c_str());
@@ -425,7 +448,9 @@ void add_locate_command(CLI::App& app) {
   cmd->add_option("--im-id", o->im_id, "with a whole BOP scene_camera.json as --camera: the image id")
       ->check(CLI::NonNegativeNumber);
   cmd->add_option("--world-from-camera", o->world_from_camera,
-                  "T_world_cam as pose JSON ({\"R\":[9],\"t\":[3]} metres): also report T_world_obj")
+                  "T_world_cam as pose JSON ({\"R\":[9],\"t\":[3]} metres): report T_world_obj in that frame;\n"
+                  "without it, one frame is reported in the found plane's frame (z up the normal, origin under\n"
+                  "the camera, x along the optical axis on the plane), with the camera's height, pitch and roll")
       ->check(CLI::ExistingFile);
   cmd->add_option("--roi", o->roi, "x,y,w,h in pixels: look for objects only there (the plane uses the whole frame)");
   cmd->add_option("--mask", o->mask, "16-bit PNG, non-zero where to look for objects")->check(CLI::ExistingFile);

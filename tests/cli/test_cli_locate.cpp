@@ -16,6 +16,7 @@
 #include "pose6d/io/cloud_io.hpp"
 #include "pose6d/io/image_io.hpp"
 #include "pose6d/io/overlay.hpp"
+#include "pose6d/io/pose_json.hpp"
 #include "pose6d/refine/pose_filter.hpp"
 #include "pose6d/synth/box_scene.hpp"
 #include "test_support.hpp"
@@ -256,4 +257,35 @@ TEST_F(LocateCli, BadInputsAreNamedErrors) {
                                " --overlay " + empty.file("ov") + " -q");
   EXPECT_EQ(missing.exit_code, 1) << missing.output;
   expect_contains(missing.output, "000000.png");
+}
+
+// Without --world-from-camera, locate reports the camera's height, pitch and roll above the found
+// plane and T_world_obj in the plane's frame; checked against the demo's own T_world_cam (floor z = 0,
+// the box centre at the world origin, 40 mm up).
+TEST(CliLocate, WorldFrameFromThePlaneWithoutAGivenCamera) {
+  TempDir dir;
+  ASSERT_EQ(run_cli("demo --scene box --out " + dir.file("d")).exit_code, 0);
+  const std::string frame = "--depth " + dir.file("d/depth.png") + " --camera " + dir.file("d/camera.json");
+  const auto r = run_cli("locate " + frame + " --size 0.2,0.12 --json");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const nlohmann::json j = nlohmann::json::parse(r.output);
+  const Eigen::Isometry3d truth = io::read_pose_json(dir.file("d/T_world_cam.json"));
+  const nlohmann::json& c = j["camera_on_plane"];
+  EXPECT_NEAR(c["height_m"].get<double>(), truth.translation().z(), 0.002);
+  EXPECT_NEAR(c["pitch_deg"].get<double>(), std::asin(-truth.linear()(2, 2)) * 180 / M_PI, 0.3);
+  EXPECT_NEAR(c["roll_deg"].get<double>(), std::atan2(-truth.linear()(2, 0), -truth.linear()(2, 1)) * 180 / M_PI, 0.3);
+  ASSERT_EQ(j["objects"].size(), 1u);
+  const Eigen::Isometry3d T = pose_of(j["objects"][0]["T_world_obj"]);
+  // Height above the floor as in the demo's world; the distance from the camera's foot likewise.
+  EXPECT_NEAR(T.translation().z(), 0.04, 0.002);
+  EXPECT_NEAR(T.translation().head<2>().norm(), truth.translation().head<2>().norm(), 0.003);
+
+  const auto text = run_cli("locate " + frame + " --size 0.2,0.12");
+  ASSERT_EQ(text.exit_code, 0) << text.output;
+  expect_contains(text.output, "camera above the plane: height ");
+  expect_contains(text.output, "  world:  t = ");
+  // With a given camera, that camera's frame, and no plane frame.
+  const auto given = run_cli("locate " + frame + " --size 0.2,0.12 --json --world-from-camera " + dir.file("d/T_world_cam.json"));
+  ASSERT_EQ(given.exit_code, 0) << given.output;
+  EXPECT_FALSE(nlohmann::json::parse(given.output).contains("camera_on_plane"));
 }

@@ -1,0 +1,174 @@
+// The plane locator in synthetic rooms: does it pick the table top (not the floor), and report the
+// objects on it (not the furniture)?
+//
+// Frames: one room per frame (synth/room_layout.hpp, its defaults): a table of 0.6-1.2 x 0.5-0.8 m,
+// 0.70-0.78 m high, on a floor, walls behind and to the left (70 % each), 2-6 pieces of furniture
+// and boxes on the floor, five of [PointNetGrasp]'s primitives on the top, a 640x480 D435 1.0-1.6 m
+// from them at a pitch of 25-45 degrees, with the D435 noise model. The locator: the standard preset,
+// one thread, no size given, no T_world_cam. Per frame:
+//   top found      the locator's plane is the table top: normal within 2 degrees and offset d within
+//                  1 cm of the truth (the top z = 0 of the world in the camera frame)
+//   precision      reported objects whose box centre is within 2 cm of a true object's centre
+//                  (evaluate::match_boxes: the nearest; each true object counts once), of all reported
+//   recall         true objects found so, of those at least 10 % visible (BOP19's targets)
+//   centre, yaw    of the matched ones (yaw modulo the footprint's symmetry, evaluate/box_error.hpp)
+//   camera         height above the found plane, pitch and roll (estimate/world_frame.hpp) against
+//                  the true camera above the top (all frames with a plane, and those with the top)
+//   time           LocateResult::timings.total_ms, wall clock, second and later frames (warm buffers):
+//                  run it on an idle core (taskset -c 1)
+//
+// Usage: build/bench/eval_locate_rooms [--frames 200] [--seed 1]
+// Prints a Markdown table, then one JSON line with every figure.
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <string>
+#include <vector>
+
+#include "bench_stats.hpp"
+#include "pose6d/estimate/plane_locator.hpp"
+#include "pose6d/estimate/world_frame.hpp"
+#include "pose6d/evaluate/box_error.hpp"
+#include "pose6d/synth/dataset.hpp"
+#include "pose6d/synth/synth_object.hpp"
+
+using namespace pose6d;
+using pose6d::bench::median_or_nan;
+using pose6d::bench::quantile_or_nan;
+
+namespace {
+
+constexpr double kDeg = 180.0 / M_PI;
+
+struct CameraErrors {
+  std::vector<double> height_mm, pitch_deg, roll_deg;
+  void add(const estimate::CameraOnPlane& c, const Eigen::Isometry3d& T_world_cam) {
+    const Eigen::Matrix3d& R = T_world_cam.linear();
+    height_mm.push_back(std::abs(c.height_m - T_world_cam.translation().z()) * 1e3);
+    pitch_deg.push_back(std::abs(c.pitch_rad - std::asin(-R(2, 2))) * kDeg);
+    roll_deg.push_back(std::abs(c.roll_rad - std::atan2(-R(2, 0), -R(2, 1))) * kDeg);
+  }
+};
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  int frames = 200;
+  std::uint64_t seed = 1;
+  for (int i = 1; i < argc; ++i) {
+    const std::string a = argv[i];
+    if (a == "--frames" && i + 1 < argc) frames = std::atoi(argv[++i]);
+    else if (a == "--seed" && i + 1 < argc) seed = std::strtoull(argv[++i], nullptr, 10);
+    else {
+      std::fprintf(stderr, "usage: %s [--frames N] [--seed S]\n", argv[0]);
+      return 2;
+    }
+  }
+  if (frames < 1) {
+    std::fprintf(stderr, "eval_locate_rooms: --frames must be >= 1\n");
+    return 2;
+  }
+
+  synth::SynthParams sp;
+  sp.layout = synth::LayoutKind::room;
+  sp.sensor.kind = synth::SensorKind::d435;
+  sp.render.shade = false;
+  sp.write_masks = false;
+  sp.seed = seed;
+  const std::vector<synth::SynthObject> models = synth::make_primitive_objects(seed);
+  synth::FrameGenerator generator(models, sp);
+  estimate::PlaneLocator locator(estimate::LocateParams::standard());
+  estimate::LocateResult r;
+  synth::SynthFrame frame;
+
+  int with_plane = 0, top_found = 0, reported = 0, true_positive = 0, targets = 0, found = 0;
+  std::vector<double> centre_mm, yaw_deg, time_ms, normal_deg, offset_mm;
+  CameraErrors camera_all, camera_top;
+  for (int f = 0; f < frames; ++f) {
+    generator.make(f, 0, frame, true);  // with gt_info: which objects are targets
+    locator.locate(frame.depth, sp.camera, std::nullopt, {}, r);
+    if (f > 0) time_ms.push_back(r.timings.total_ms);
+
+    // The truth: the top z = 0 in the camera frame (normal towards the camera, which is above it).
+    const Eigen::Vector3d up = frame.T_world_cam.linear().transpose() * Eigen::Vector3d::UnitZ();
+    const double d_true = frame.T_world_cam.translation().z();
+    bool on_top = false;
+    if (r.reason != segment::Reason::no_plane_found && r.reason != segment::Reason::too_few_points) {
+      ++with_plane;
+      const Eigen::Vector3d n = r.plane.normal.cast<double>();
+      const double n_err = evaluate::plane_normal_error_deg(n, up), d_err = std::abs(r.plane.d - d_true);
+      normal_deg.push_back(n_err);
+      offset_mm.push_back(d_err * 1e3);
+      on_top = n_err < 2.0 && d_err < 0.01;
+      top_found += on_top;
+      const estimate::CameraOnPlane c = estimate::camera_on_plane(n, r.plane.d);
+      camera_all.add(c, frame.T_world_cam);
+      if (on_top) camera_top.add(c, frame.T_world_cam);
+    }
+
+    std::vector<evaluate::TruthBox> truth;
+    std::vector<bool> is_target;
+    for (std::size_t k = 0; k < frame.gt.size(); ++k) {
+      const synth::SynthObject* m = nullptr;
+      for (const synth::SynthObject& s : models) {
+        if (s.obj_id() == frame.gt[k].obj_id) m = &s;
+      }
+      truth.push_back({frame.gt[k].T_cam_obj, m->model->bbox_size});
+      is_target.push_back(frame.info[k].visib_fract >= sp.target_min_visib_fract);
+      targets += is_target.back();
+    }
+    std::vector<Eigen::Isometry3d> located;
+    for (const estimate::LocatedObject& o : r.objects) located.push_back(o.T_cam_obj);
+    reported += static_cast<int>(located.size());
+    if (!located.empty() && !truth.empty()) {
+      std::vector<bool> taken(truth.size(), false);
+      for (const evaluate::BoxMatch& m : evaluate::match_boxes(located, truth, up)) {
+        if (m.centre_error_m >= 0.02 || taken[m.truth]) continue;
+        taken[m.truth] = true;
+        ++true_positive;
+        found += is_target[m.truth];
+        centre_mm.push_back(m.centre_error_m * 1e3);
+        yaw_deg.push_back(m.yaw_error_deg);
+      }
+    }
+    if ((f + 1) % 20 == 0) std::fprintf(stderr, "\r%d / %d frames", f + 1, frames);
+  }
+  std::fprintf(stderr, "\n");
+
+  const double top_fraction = static_cast<double>(top_found) / frames;
+  const double precision = reported > 0 ? static_cast<double>(true_positive) / reported : std::nan("");
+  const double recall = targets > 0 ? static_cast<double>(found) / targets : std::nan("");
+  std::printf("%d synthetic D435 room frames, seed %llu, standard preset, 1 thread\n\n", frames,
+              static_cast<unsigned long long>(seed));
+  std::printf("| figure | value |\n|---|---|\n");
+  std::printf("| frames with a plane | %d |\n", with_plane);
+  std::printf("| plane is the table top (2 deg, 1 cm) | %d (%.1f %%) |\n", top_found, 100.0 * top_fraction);
+  std::printf("| plane normal error median / p95 deg | %.2f / %.2f |\n", median_or_nan(normal_deg), quantile_or_nan(normal_deg, 0.95));
+  std::printf("| plane offset error median / p95 mm | %.1f / %.1f |\n", median_or_nan(offset_mm), quantile_or_nan(offset_mm, 0.95));
+  std::printf("| objects reported / true positives (2 cm) | %d / %d |\n", reported, true_positive);
+  std::printf("| precision | %.3f |\n", precision);
+  std::printf("| recall (of %d targets, visib >= 0.1) | %.3f |\n", targets, recall);
+  std::printf("| matched centre error median / p95 mm | %.1f / %.1f |\n", median_or_nan(centre_mm), quantile_or_nan(centre_mm, 0.95));
+  std::printf("| matched yaw error median / p95 deg | %.2f / %.2f |\n", median_or_nan(yaw_deg), quantile_or_nan(yaw_deg, 0.95));
+  std::printf("| camera height error median / p95 mm, all planes | %.1f / %.1f |\n", median_or_nan(camera_all.height_mm),
+              quantile_or_nan(camera_all.height_mm, 0.95));
+  std::printf("| camera height error median / p95 mm, top found | %.1f / %.1f |\n", median_or_nan(camera_top.height_mm),
+              quantile_or_nan(camera_top.height_mm, 0.95));
+  std::printf("| camera pitch error median / p95 deg, all / top found | %.2f / %.2f, %.3f / %.3f |\n",
+              median_or_nan(camera_all.pitch_deg), quantile_or_nan(camera_all.pitch_deg, 0.95),
+              median_or_nan(camera_top.pitch_deg), quantile_or_nan(camera_top.pitch_deg, 0.95));
+  std::printf("| camera roll error median / p95 deg, all / top found | %.2f / %.2f, %.3f / %.3f |\n",
+              median_or_nan(camera_all.roll_deg), quantile_or_nan(camera_all.roll_deg, 0.95),
+              median_or_nan(camera_top.roll_deg), quantile_or_nan(camera_top.roll_deg, 0.95));
+  std::printf("| time per frame median / p95 ms | %.2f / %.2f |\n", median_or_nan(time_ms), quantile_or_nan(time_ms, 0.95));
+  std::printf("\n{\"frames\": %d, \"seed\": %llu, \"with_plane\": %d, \"top_fraction\": %.4f, \"reported\": %d, "
+              "\"true_positives\": %d, \"targets\": %d, \"precision\": %.4f, \"recall\": %.4f, \"centre_mm\": %.3f, "
+              "\"yaw_deg\": %.3f, \"height_mm_all\": %.3f, \"height_mm_top\": %.3f, \"pitch_deg_top\": %.4f, "
+              "\"roll_deg_top\": %.4f, \"time_ms\": %.3f, \"time_p95_ms\": %.3f}\n",
+              frames, static_cast<unsigned long long>(seed), with_plane, top_fraction, reported, true_positive, targets,
+              precision, recall, median_or_nan(centre_mm), median_or_nan(yaw_deg), median_or_nan(camera_all.height_mm),
+              median_or_nan(camera_top.height_mm), median_or_nan(camera_top.pitch_deg), median_or_nan(camera_top.roll_deg),
+              median_or_nan(time_ms), quantile_or_nan(time_ms, 0.95));
+  return 0;
+}
