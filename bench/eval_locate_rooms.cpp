@@ -3,8 +3,8 @@
 //
 // Frames: one room per frame (synth/room_layout.hpp, its defaults): a table of 0.6-1.2 x 0.5-0.8 m,
 // 0.70-0.78 m high, on a floor, walls behind and to the left (70 % each), 2-6 pieces of furniture
-// and boxes on the floor, five of [PointNetGrasp]'s primitives on the top, a 640x480 D435 1.0-1.6 m
-// from them at a pitch of 25-45 degrees, with the D435 noise model. The locator: the standard preset,
+// and boxes on the floor, five of [PointNetGrasp]'s primitives on the top, a 640x480 D435 1.2-2.0 m
+// from them at a pitch of 25-40 degrees, with the D435 noise model. The locator: the standard preset,
 // one thread, no size given, no T_world_cam. Per frame:
 //   top found      the locator's plane is the table top: normal within 2 degrees and offset d within
 //                  1 cm of the truth (the top z = 0 of the world in the camera frame)

@@ -110,8 +110,8 @@ void add_synth_command(CLI::App& app) {
                   "single: [PointNetGrasp]'s dataset, one object per image at X, Y in [-0.5, 0.5] m, Z in [0.6, 1.0] m;\n"
                   "room: a table (top 0.6-1.2 x 0.5-0.8 m, 2-4 cm thick, 0.70-0.78 m high, four legs) on the floor\n"
                   "(the infinite plane), walls behind and to the left (70 % each, 1-2 m away), 2-6 boxes, tables,\n"
-                  "chairs and shelves on the floor off the table, the objects on the top; a camera in front, 1.0-1.6 m\n"
-                  "from the objects at a pitch of 25-45 deg and an azimuth within 35 deg of straight on. World frame\n"
+                  "chairs and shelves on the floor off the table, the objects on the top; a camera in front, 1.2-2.0 m\n"
+                  "from the objects at a pitch of 25-40 deg and an azimuth within 35 deg of straight on. World frame\n"
                   "on the table top (z up, origin at its centre); scene_gt holds only the objects on the table;\n"
                   "scene_room.json holds the table, its top plane and the scenery's boxes")
       ->check(CLI::IsMember({"tabletop", "single", "room"}))
