@@ -37,6 +37,16 @@ CameraIntrinsics camera_from_json(const nlohmann::json& j, const std::string& pa
   } else if (!j.contains("fx") && !j.empty() && j.begin().value().is_object() && j.begin().value().contains("cam_K")) {
     throw FormatError(path, "this is a whole scene_camera.json (one camera per image id); name the image "
                             "(pose6d: --im-id) or pass a camera.json");
+  } else if (j.contains("x_offset") && !j.contains("cx")) {
+    // The RealSense capture format of UnseenObjectClustering's demo frames (and of its ROS
+    // recorder): the principal point as x_offset / y_offset, the size as img_width / img_height,
+    // depth in millimetres (no scale key).
+    c.fx = json_number(j, "fx", path);
+    c.fy = json_number(j, "fy", path);
+    c.cx = json_number(j, "x_offset", path);
+    c.cy = json_number(j, "y_offset", path);
+    c.width = json_size(j, "img_width", path);
+    c.height = json_size(j, "img_height", path);
   } else {
     c.fx = json_number(j, "fx", path);
     c.fy = json_number(j, "fy", path);

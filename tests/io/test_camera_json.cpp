@@ -30,6 +30,25 @@ TEST(CameraJson, ReadsASceneCameraEntryWithCamK) {
   EXPECT_EQ(c.width, 0);  // not in a scene_camera entry: taken from the image
 }
 
+TEST(CameraJson, ReadsARealSenseCameraParamsFile) {
+  POSE6D_REQUIRE_DATA();
+  // The values of /work/shared/data/README.md's uoc section, read off the file by eye.
+  const CameraIntrinsics c = io::read_camera_json(shared_data("uoc/camera_params.json"));
+  EXPECT_EQ(c.fx, 612.937);
+  EXPECT_EQ(c.fy, 613.173);
+  EXPECT_EQ(c.cx, 322.549);
+  EXPECT_EQ(c.cy, 248.158);
+  EXPECT_EQ(c.width, 640);
+  EXPECT_EQ(c.height, 480);
+  EXPECT_EQ(c.metres_per_unit(), 1e-3);  // depth in millimetres
+}
+
+TEST(CameraJson, ARealSenseFileWithoutItsSizeNamesTheKey) {
+  const std::string text = R"({"fx": 600, "fy": 600, "x_offset": 320, "y_offset": 240, "img_width": 640})";
+  pose6d::test::expect_error<FormatError>([&] { io::read_camera_json_from_memory(text, "cam_params.json"); },
+                                          {"cam_params.json", "img_height"});
+}
+
 TEST(CameraJson, WriteReadRoundTrip) {
   TempDir dir;
   CameraIntrinsics c;

@@ -1,7 +1,9 @@
 #pragma once
 // Camera intrinsics from JSON: a BOP camera.json ({"fx","fy","cx","cy","width","height",
 // "depth_scale"}) or one scene_camera.json entry ({"cam_K": [9], "depth_scale"}; width and height
-// then 0 = taken from the image). The result is validated.
+// then 0 = taken from the image), or a RealSense capture's camera_params.json ({"fx", "fy",
+// "x_offset" = cx, "y_offset" = cy, "img_width", "img_height"}, depth in mm). The result is
+// validated.
 #include <optional>
 #include <string>
 #include <string_view>
