@@ -45,6 +45,10 @@ void PreprocessParams::validate(const std::string& path) const {
   // error on a frame without a plane too). The chain sets each stage's threads and seed itself.
   if (use_clip) clip.validate(path + ".clip");
   plane.validate(path + ".plane");
+  if (use_plane_set) {
+    planes.validate(path + ".planes");
+    workspace.validate(path + ".workspace");
+  }
   removal.validate(path + ".removal");
   if (use_radius_filter) filter.validate(path + ".filter");
   dbscan.validate(path + ".dbscan");
@@ -70,6 +74,9 @@ void preprocess(const PointCloud& cloud, const PreprocessParams& params, Preproc
   out.objects.clusters.clear();
   out.objects.noise.clear();
   out.plane = PlaneFitResult{};
+  out.planes.planes.clear();
+  out.support = SupportChoice{};
+  out.workspace.clear();
 
   PlaneFitParams plane = params.plane;
   plane.threads = params.threads;
@@ -99,12 +106,39 @@ void preprocess(const PointCloud& cloud, const PreprocessParams& params, Preproc
   }
 
   t.restart();
-  out.plane = params.use_clip ? fit_plane(cloud, out.clip.indices, plane) : fit_plane(cloud, plane);
-  out.times.plane_ms = t.ms();
-  if (!out.plane.ok()) {
-    stop(out, out.plane.reason, out.plane.message);
-    out.times.total_ms = t_start.ms();
-    return;
+  if (params.use_plane_set) {
+    PlaneSetParams planes = params.planes;
+    planes.fit = plane;
+    planes.seed = params.seed;
+    planes.threads = params.threads;
+    if (params.use_clip) {
+      fit_planes(cloud, out.clip.indices, planes, out.planes);
+    } else {
+      fit_planes(cloud, planes, out.planes);
+    }
+    out.times.plane_ms = t.ms();
+    if (!out.planes.ok()) {
+      out.plane.reason = out.planes.reason;
+      out.plane.message = out.planes.message;
+      stop(out, out.planes.reason, out.planes.message);
+      out.times.total_ms = t_start.ms();
+      return;
+    }
+    t.restart();
+    out.support = choose_support_plane(cloud, out.planes, params.workspace, params.removal.distance_m);
+    out.times.choice_ms = t.ms();
+    const FoundPlane& chosen = out.planes.planes[out.support.index];
+    out.plane.plane = chosen.plane;
+    out.plane.refit_inliers = chosen.inliers.size();
+    out.plane.rms_m = chosen.rms_m;
+  } else {
+    out.plane = params.use_clip ? fit_plane(cloud, out.clip.indices, plane) : fit_plane(cloud, plane);
+    out.times.plane_ms = t.ms();
+    if (!out.plane.ok()) {
+      stop(out, out.plane.reason, out.plane.message);
+      out.times.total_ms = t_start.ms();
+      return;
+    }
   }
 
   t.restart();
@@ -113,16 +147,27 @@ void preprocess(const PointCloud& cloud, const PreprocessParams& params, Preproc
   } else {
     remove_plane(cloud, out.plane.plane, removal, out.removal);
   }
+  out.times.removal_ms = t.ms();
   const Indices* standing = &out.removal.rest;
+  if (params.use_plane_set && params.workspace.restrict && out.removal.ok()) {
+    t.restart();
+    workspace_points(cloud, out.removal.rest, out.planes.planes[out.support.index], params.workspace, out.workspace);
+    standing = &out.workspace;
+    out.times.workspace_ms = t.ms();
+  }
+  t.restart();
   if (search) {
     for (std::uint32_t i : out.removal.rest)
       if (search(i)) out.searched.push_back(i);
     standing = &out.searched;
   }
-  out.times.removal_ms = t.ms();
+  out.times.removal_ms += t.ms();
   if (!out.removal.ok() || standing->empty()) {
     stop(out, Reason::nothing_found,
-         out.removal.ok() ? std::string("nothing above the plane in the search region") : out.removal.message);
+         out.removal.ok() ? std::string(params.use_plane_set && params.workspace.restrict
+                                            ? "nothing above the plane in its workspace and the search region"
+                                            : "nothing above the plane in the search region")
+                          : out.removal.message);
     out.times.total_ms = t_start.ms();
     return;
   }

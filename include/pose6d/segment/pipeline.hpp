@@ -13,6 +13,7 @@
 #include "pose6d/segment/cluster.hpp"
 #include "pose6d/segment/filter.hpp"
 #include "pose6d/segment/plane.hpp"
+#include "pose6d/segment/plane_set.hpp"
 #include "pose6d/segment/types.hpp"
 
 namespace pose6d::segment {
@@ -23,6 +24,13 @@ struct PreprocessParams {
   bool use_clip = true;
   ZClipParams clip;
   PlaneFitParams plane;
+  // Several planes and the support among them (plane_set.hpp), then only the support's workspace,
+  // instead of the one dominant plane and everything above it. Off here (the full-resolution chain
+  // of the mOSD tests: one table filling the view); the plane locator turns it on. planes.fit,
+  // planes.seed and planes.threads are replaced by `plane`, `seed` and `threads`.
+  bool use_plane_set = false;
+  PlaneSetParams planes;
+  WorkspaceParams workspace;
   PlaneRemovalParams removal;
   bool use_radius_filter = true;
   RadiusFilterParams filter;
@@ -55,14 +63,19 @@ struct PreprocessParams {
 
 // Milliseconds spent in each stage of the last call (0 for a stage that did not run).
 struct StageTimes {
-  double clip_ms = 0, plane_ms = 0, removal_ms = 0, filter_ms = 0, dbscan_ms = 0, breaks_ms = 0, occlusion_ms = 0;
+  // plane_ms: every plane of the set with use_plane_set; choice_ms: choose_support_plane;
+  // workspace_ms: workspace_points.
+  double clip_ms = 0, plane_ms = 0, choice_ms = 0, removal_ms = 0, workspace_ms = 0, filter_ms = 0, dbscan_ms = 0, breaks_ms = 0, occlusion_ms = 0;
   double total_ms = 0;
 };
 
 struct PreprocessResult {
   ZClipResult clip;
-  PlaneFitResult plane;
+  PlaneFitResult plane;        // with use_plane_set: the chosen plane (refit_inliers = its inliers)
+  PlaneSet planes;             // with use_plane_set: every plane found
+  SupportChoice support;       // with use_plane_set: which of them is the support
   PlaneRemovalResult removal;  // removal.plane: the support plane's points
+  Indices workspace;           // with use_plane_set: removal.rest inside the support's workspace
   Indices searched;            // removal.rest inside the search region (only with a SearchFilter)
   RadiusFilterResult filter;
   Clusters dbscan;             // DBSCAN's clusters, before splitting and joining

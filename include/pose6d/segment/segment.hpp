@@ -13,5 +13,6 @@
 #include "pose6d/segment/neighbourhood.hpp"
 #include "pose6d/segment/pipeline.hpp"
 #include "pose6d/segment/plane.hpp"
+#include "pose6d/segment/plane_set.hpp"
 #include "pose6d/segment/sampling.hpp"
 #include "pose6d/segment/types.hpp"

@@ -1,0 +1,141 @@
+#pragma once
+// Several planes in one frame, and the one the objects stand on.
+//
+// A room seen by a RealSense holds a floor, a table, walls and chairs; the largest plane is often
+// the floor, not the table the objects stand on. fit_planes runs sequential RANSAC ([RANSAC],
+// [PlaneIso] Alg. 1 for each plane): fit the dominant plane of the points left, take its inliers
+// out, fit again. Each plane carries its inliers and its extent, the convex hull of its largest
+// connected piece on the organised grid, so that "stands on the table" can mean "its foot is on the
+// table top", not "somewhere above the table's infinite plane". choose_support_plane then picks the
+// plane a person would call the support ([PlaneIso]: objects on a plane), and WorkspaceParams says
+// what counts as an object standing on it.
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+#include <cstddef>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "pose6d/core/point_cloud.hpp"
+#include "pose6d/segment/plane.hpp"
+#include "pose6d/segment/types.hpp"
+
+namespace pose6d::segment {
+
+struct PlaneSetParams {
+  // Each plane's fit (RANSAC on a subset + least-squares refit). Its seed is replaced by one derived
+  // from `seed` and the plane's rank, its min_inlier_fraction by the rules below, its threads by
+  // `threads`.
+  PlaneFitParams fit;
+  int max_planes = 4;  // planes at most (the first is fit_plane's dominant plane)
+  // A plane is kept when its extent (largest connected piece) holds at least this fraction of the
+  // cloud's valid points and at least min_extent_points points; the search stops at the first
+  // plane that does not. 3 % of a 320 x 240 frame is about 2300 points: a table top, not a box lid.
+  double min_extent_fraction = 0.03;
+  std::size_t min_extent_points = 200;
+  std::uint64_t seed = 0;  // same seed and cloud, same planes, whatever `threads` is
+  int threads = 1;
+
+  // Throws InvalidArgument naming the field: max_planes in [1, 32], min_extent_fraction in [0, 1],
+  // min_extent_points >= 3, threads >= 1, and fit's own checks.
+  void validate() const;
+  void validate(const std::string& path) const;
+};
+
+// A plane's extent: the convex hull of its largest connected piece, in the plane's own 2-D
+// coordinates (origin = the plane's point nearest the camera centre, axes e1, e2).
+struct PlaneExtent {
+  Eigen::Vector3f origin = Eigen::Vector3f::Zero();
+  Eigen::Vector3f e1 = Eigen::Vector3f::UnitX(), e2 = Eigen::Vector3f::UnitY();
+  std::vector<Eigen::Vector2f> hull;  // counter-clockwise in (e1, e2)
+
+  // The distance (metres) from the foot of p on the plane to the hull's boundary: > 0 inside,
+  // < 0 outside (the largest signed distance to the hull's edge lines, so the hull grown by a margin
+  // m is "inside_m(p) >= -m"). -infinity for an empty hull.
+  float inside_m(const Eigen::Vector3f& p) const;
+  float area_m2() const;
+};
+
+struct FoundPlane {
+  Plane plane;               // normal towards the sensor
+  Indices inliers;           // every point left at its turn within fit.distance_threshold_m, ascending
+  std::size_t extent_points = 0;  // the largest connected piece (all inliers on an unorganised cloud)
+  PlaneExtent extent;
+  float rms_m = 0.0f;        // of the least-squares refit
+};
+
+struct PlaneSet {
+  std::vector<FoundPlane> planes;  // in the order found: largest first
+  Reason reason = Reason::ok;      // too_few_points, no_plane_found (not even one plane)
+  std::string message;
+  bool ok() const { return reason == Reason::ok; }
+};
+
+// Sequential RANSAC on the valid points of `cloud`. On an organised cloud a plane's extent is its
+// largest 4-connected piece of inliers on the grid; on an unorganised one, all its inliers. Throws
+// InvalidArgument for bad parameters.
+PlaneSet fit_planes(const PointCloud& cloud, const PlaneSetParams& params = {});
+// The same into `out`, reusing its buffers; with `indices`, on those points only (an index out of
+// range is an InvalidArgument).
+void fit_planes(const PointCloud& cloud, const PlaneSetParams& params, PlaneSet& out);
+void fit_planes(const PointCloud& cloud, const Indices& indices, const PlaneSetParams& params, PlaneSet& out);
+
+enum class PlaneChoice : std::uint8_t {
+  supporting,  // the plane with the most object-like points standing on it (WorkspaceParams)
+  largest,     // the plane with the most inliers (fit_plane's answer, the only choice before the plane set)
+  nearest,     // the plane nearest the camera centre (smallest |d|)
+};
+const char* to_string(PlaneChoice choice);
+// "supporting", "largest" or "nearest"; throws InvalidArgument naming `what` otherwise.
+PlaneChoice plane_choice_from_string(const std::string& name, const std::string& what);
+
+// What stands on the support plane, and which plane that is.
+struct WorkspaceParams {
+  PlaneChoice choice = PlaneChoice::supporting;
+  // Object-like points: higher above the plane than the plane band (PlaneRemovalParams::distance_m)
+  // and at most max_height_m, with the foot on the plane inside the extent grown by margin_m. A
+  // tabletop object is at most 0.6 m high; a table top is 0.4-0.8 m above the floor, so (with the
+  // table top itself an inlier of its own plane, not counted) the floor scores only what stands on
+  // it directly. The margin keeps an object that overhangs the table's visible edge. A point
+  // stands on the nearest plane below it that holds it so (a mug is the table's, not the floor's),
+  // and the supporting plane is the one with the most such points.
+  double max_height_m = 0.6;
+  double margin_m = 0.03;
+  // supporting only: when `up` is non-zero (the world's up in the camera frame, from T_world_cam),
+  // only planes whose normal is within max_up_angle_rad of it compete (all planes when none is).
+  Eigen::Vector3f up = Eigen::Vector3f::Zero();
+  double max_up_angle_rad = 0.5236;  // 30 degrees
+  // Objects (the locator's clusters) lower than min_height_m or with a footprint longer than
+  // max_footprint_m (metres) are not reported: a 5 mm sliver is noise; what is longer than 0.6 m
+  // is furniture, a wall's foot or a second table, not an object on this one.
+  double min_height_m = 0.005;
+  double max_footprint_m = 0.6;
+  // Off: no workspace (every point above the chosen plane, anywhere, of any size, is a candidate,
+  // as before the plane set); the choice of the plane still uses max_height_m and margin_m.
+  bool restrict = true;
+
+  // Throws InvalidArgument naming the field: max_height_m > 0 (may be infinite), margin_m finite
+  // and >= 0, up finite, max_up_angle_rad in [0, pi], min_height_m finite and >= 0,
+  // max_footprint_m > 0 (may be infinite).
+  void validate() const;
+  void validate(const std::string& path) const;
+};
+
+struct SupportChoice {
+  std::size_t index = 0;                // into PlaneSet::planes
+  std::vector<std::size_t> standing;    // per plane: the object-like points standing on it (supporting only)
+};
+
+// Picks the support plane of a non-empty plane set (see PlaneChoice). `band_m` is the plane band
+// (PlaneRemovalParams::distance_m): points within it of a plane are that plane's. Ties go to the
+// earlier (larger) plane; when no plane has an object-like point, supporting picks the largest.
+SupportChoice choose_support_plane(const PointCloud& cloud, const PlaneSet& planes, const WorkspaceParams& params,
+                                   double band_m);
+
+// Keeps the points of `candidates` (standing on `plane`) that lie in its workspace: at most
+// params.max_height_m above it with their foot inside the extent grown by params.margin_m (all of
+// them when params.restrict is off). `out` may not alias `candidates`.
+void workspace_points(const PointCloud& cloud, const Indices& candidates, const FoundPlane& plane,
+                      const WorkspaceParams& params, Indices& out);
+
+}  // namespace pose6d::segment

@@ -1,0 +1,371 @@
+#include "pose6d/segment/plane_set.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+#include "detail.hpp"
+#include "param_checks.hpp"
+
+namespace pose6d::segment {
+
+namespace {
+
+// Andrew's monotone chain: the convex hull, counter-clockwise, without collinear points.
+std::vector<Eigen::Vector2f> convex_hull(std::vector<Eigen::Vector2f> p) {
+  std::sort(p.begin(), p.end(), [](const Eigen::Vector2f& a, const Eigen::Vector2f& b) {
+    return a.x() < b.x() || (a.x() == b.x() && a.y() < b.y());
+  });
+  p.erase(std::unique(p.begin(), p.end()), p.end());
+  if (p.size() < 3) return p;
+  const auto cross = [](const Eigen::Vector2f& o, const Eigen::Vector2f& a, const Eigen::Vector2f& b) {
+    return (a.x() - o.x()) * (b.y() - o.y()) - (a.y() - o.y()) * (b.x() - o.x());
+  };
+  std::vector<Eigen::Vector2f> h(2 * p.size());
+  std::size_t k = 0;
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    while (k >= 2 && cross(h[k - 2], h[k - 1], p[i]) <= 0) --k;
+    h[k++] = p[i];
+  }
+  for (std::size_t i = p.size() - 1, lower = k + 1; i-- > 0;) {
+    while (k >= lower && cross(h[k - 2], h[k - 1], p[i]) <= 0) --k;
+    h[k++] = p[i];
+  }
+  h.resize(k - 1);
+  return h;
+}
+
+// The plane's 2-D frame: e1 along the camera's x projected onto the plane (z when x is nearly
+// normal to it), origin the plane's point nearest the camera centre.
+void plane_frame(const Plane& plane, PlaneExtent& e) {
+  const Eigen::Vector3f n = plane.normal;
+  Eigen::Vector3f x = Eigen::Vector3f::UnitX() - n.dot(Eigen::Vector3f::UnitX()) * n;
+  if (x.norm() < 1e-3f) x = Eigen::Vector3f::UnitZ() - n.dot(Eigen::Vector3f::UnitZ()) * n;
+  e.e1 = x.normalized();
+  e.e2 = n.cross(e.e1);
+  e.origin = -plane.d * n;
+}
+
+Eigen::Vector3f point_of(const PointCloud& c, std::uint32_t i) { return {c.x[i], c.y[i], c.z[i]}; }
+
+// The largest 4-connected piece of `inliers` on the organised grid (the first found on a tie, in
+// pixel order), as a flag per point in `piece`; returns its size.
+std::size_t largest_piece(const PointCloud& cloud, const Indices& inliers, std::vector<std::uint8_t>& piece) {
+  const std::size_t n = cloud.size();
+  std::vector<std::int32_t> label(n, -1);
+  for (std::uint32_t i : inliers) label[i] = -2;  // an inlier not yet labelled
+  std::vector<std::uint32_t> stack;
+  std::int32_t best = -1, next = 0;
+  std::size_t best_size = 0;
+  const std::uint32_t w = cloud.width, h = cloud.height;
+  for (std::uint32_t seed : inliers) {
+    if (label[seed] != -2) continue;
+    const std::int32_t id = next++;
+    std::size_t size = 0;
+    label[seed] = id;
+    stack.assign(1, seed);
+    while (!stack.empty()) {
+      const std::uint32_t i = stack.back();
+      stack.pop_back();
+      ++size;
+      const std::uint32_t u = i % w, v = i / w;
+      const auto visit = [&](std::uint32_t j) {
+        if (label[j] == -2) {
+          label[j] = id;
+          stack.push_back(j);
+        }
+      };
+      if (u > 0) visit(i - 1);
+      if (u + 1 < w) visit(i + 1);
+      if (v > 0) visit(i - w);
+      if (v + 1 < h) visit(i + w);
+    }
+    if (size > best_size) {
+      best_size = size;
+      best = id;
+    }
+  }
+  piece.assign(n, 0);
+  for (std::uint32_t i : inliers) piece[i] = static_cast<std::uint8_t>(label[i] == best);
+  return best_size;
+}
+
+// The hull of a piece: on the grid, the hull of each row's first and last pixel is the hull of the
+// whole piece (the camera's projection maps the plane's convex sets to convex image regions and
+// back), so a few hundred points stand for tens of thousands.
+void extent_of(const PointCloud& cloud, const Indices& members, const std::vector<std::uint8_t>* piece, FoundPlane& f) {
+  plane_frame(f.plane, f.extent);
+  std::vector<Eigen::Vector2f> pts;
+  const auto add = [&](std::uint32_t i) {
+    const Eigen::Vector3f p = point_of(cloud, i) - f.extent.origin;
+    pts.emplace_back(p.dot(f.extent.e1), p.dot(f.extent.e2));
+  };
+  if (piece == nullptr) {
+    for (std::uint32_t i : members) add(i);
+  } else {
+    const std::uint32_t w = cloud.width;
+    std::uint32_t row = std::numeric_limits<std::uint32_t>::max(), last = 0;
+    for (std::uint32_t i : members) {  // ascending: row by row
+      if ((*piece)[i] == 0) continue;
+      if (i / w != row) {
+        if (row != std::numeric_limits<std::uint32_t>::max()) add(last);
+        row = i / w;
+        add(i);
+      }
+      last = i;
+    }
+    if (row != std::numeric_limits<std::uint32_t>::max()) add(last);
+  }
+  f.extent.hull = convex_hull(std::move(pts));
+}
+
+}  // namespace
+
+void PlaneSetParams::validate() const { validate("PlaneSetParams"); }
+
+void PlaneSetParams::validate(const std::string& path) const {
+  fit.validate(path + ".fit");
+  detail::check_field(max_planes >= 1 && max_planes <= 32, path, "max_planes", "in [1, 32]", std::to_string(max_planes));
+  detail::check_field(min_extent_fraction >= 0 && min_extent_fraction <= 1, path, "min_extent_fraction", "in [0, 1]",
+                      detail::num(min_extent_fraction));
+  detail::check_at_least(static_cast<long long>(std::min<std::size_t>(min_extent_points, 1u << 30)), 3, path,
+                         "min_extent_points");
+  detail::check_threads(threads, path);
+}
+
+float PlaneExtent::inside_m(const Eigen::Vector3f& p) const {
+  if (hull.size() < 3) return -std::numeric_limits<float>::infinity();
+  const Eigen::Vector3f q3 = p - origin;
+  const Eigen::Vector2f q(q3.dot(e1), q3.dot(e2));
+  float inside = std::numeric_limits<float>::infinity();
+  for (std::size_t i = 0; i < hull.size(); ++i) {
+    const Eigen::Vector2f a = hull[i], b = hull[(i + 1) % hull.size()];
+    const Eigen::Vector2f t = (b - a).normalized();
+    inside = std::min(inside, (q - a).dot(Eigen::Vector2f(-t.y(), t.x())));  // left of a CCW edge = inside
+  }
+  return inside;
+}
+
+float PlaneExtent::area_m2() const {
+  float twice = 0;
+  for (std::size_t i = 0; i < hull.size(); ++i) {
+    const Eigen::Vector2f a = hull[i], b = hull[(i + 1) % hull.size()];
+    twice += a.x() * b.y() - a.y() * b.x();
+  }
+  return 0.5f * std::abs(twice);
+}
+
+PlaneSet fit_planes(const PointCloud& cloud, const PlaneSetParams& params) {
+  PlaneSet out;
+  fit_planes(cloud, params, out);
+  return out;
+}
+
+namespace {
+void fit_planes_impl(const PointCloud& cloud, const Indices* given, const PlaneSetParams& params, PlaneSet& out) {
+  params.validate();
+  detail::check_cloud(cloud, "fit_planes: cloud");
+  if (given != nullptr) detail::check_indices(cloud, *given, "fit_planes: indices");
+  out.planes.clear();
+  out.reason = Reason::ok;
+  out.message.clear();
+
+  Indices remaining;
+  if (given != nullptr) {
+    for (std::uint32_t i : *given)
+      if (detail::valid_point(cloud, i)) remaining.push_back(i);
+  } else {
+    detail::valid_indices(cloud, remaining);
+  }
+  const std::size_t min_extent = std::max<std::size_t>(
+      params.min_extent_points,
+      static_cast<std::size_t>(std::ceil(params.min_extent_fraction * static_cast<double>(remaining.size()))));
+  const auto t = static_cast<float>(params.fit.distance_threshold_m);
+  Indices inliers, rest;
+  std::vector<std::uint8_t> piece;
+  for (int k = 0; k < params.max_planes; ++k) {
+    PlaneFitParams fit = params.fit;
+    fit.threads = params.threads;
+    // The first plane is exactly fit_plane's (same seed, same points, its inlier rule), so
+    // "largest" is the single-plane locator's answer; the others get their own stream and are
+    // judged by their extent instead.
+    PlaneFitResult r;
+    if (k == 0) {
+      fit.seed = params.seed;
+      r = given != nullptr ? fit_plane(cloud, *given, fit) : fit_plane(cloud, fit);
+      if (!r.ok()) {
+        out.reason = r.reason;
+        out.message = "fit_planes: " + r.message;
+        return;
+      }
+    } else {
+      if (remaining.size() < min_extent) break;
+      fit.seed = detail::stream_seed(params.seed, 41, static_cast<std::uint64_t>(k));
+      fit.min_inlier_fraction = 0;
+      r = fit_plane(cloud, remaining, fit);
+      if (!r.ok()) break;
+    }
+    inliers.clear();
+    rest.clear();
+    for (std::uint32_t i : remaining) {
+      (std::abs(r.plane.signed_distance(cloud.x[i], cloud.y[i], cloud.z[i])) <= t ? inliers : rest).push_back(i);
+    }
+    FoundPlane f;
+    f.plane = r.plane;
+    f.rms_m = r.rms_m;
+    if (cloud.is_organised()) {
+      f.extent_points = largest_piece(cloud, inliers, piece);
+      if (k > 0 && f.extent_points < min_extent) break;
+      extent_of(cloud, inliers, &piece, f);
+    } else {
+      f.extent_points = inliers.size();
+      if (k > 0 && f.extent_points < min_extent) break;
+      extent_of(cloud, inliers, nullptr, f);
+    }
+    f.inliers = inliers;
+    out.planes.push_back(std::move(f));
+    remaining.swap(rest);
+  }
+}
+}  // namespace
+
+void fit_planes(const PointCloud& cloud, const PlaneSetParams& params, PlaneSet& out) {
+  fit_planes_impl(cloud, nullptr, params, out);
+}
+
+void fit_planes(const PointCloud& cloud, const Indices& indices, const PlaneSetParams& params, PlaneSet& out) {
+  fit_planes_impl(cloud, &indices, params, out);
+}
+
+const char* to_string(PlaneChoice choice) {
+  switch (choice) {
+    case PlaneChoice::supporting: return "supporting";
+    case PlaneChoice::largest: return "largest";
+    case PlaneChoice::nearest: return "nearest";
+  }
+  return "?";
+}
+
+PlaneChoice plane_choice_from_string(const std::string& name, const std::string& what) {
+  if (name == "supporting") return PlaneChoice::supporting;
+  if (name == "largest") return PlaneChoice::largest;
+  if (name == "nearest") return PlaneChoice::nearest;
+  throw InvalidArgument(what + " must be supporting, largest or nearest, got '" + name + "'");
+}
+
+void WorkspaceParams::validate() const { validate("WorkspaceParams"); }
+
+void WorkspaceParams::validate(const std::string& path) const {
+  detail::check_field(max_height_m > 0, path, "max_height_m", "> 0 (may be infinite)", detail::num(max_height_m));
+  detail::check_finite_non_negative(margin_m, path, "margin_m");
+  detail::check_field(up.allFinite(), path, "up", "finite", "a non-finite vector");
+  detail::check_field(max_up_angle_rad >= 0 && max_up_angle_rad <= 3.14159265358979323846, path, "max_up_angle_rad",
+                      "in [0, pi]", detail::num(max_up_angle_rad));
+  detail::check_finite_non_negative(min_height_m, path, "min_height_m");
+  detail::check_field(max_footprint_m > 0, path, "max_footprint_m", "> 0 (may be infinite)", detail::num(max_footprint_m));
+}
+
+namespace {
+// "Is the foot of p inside the extent grown by the margin", as one affine function per hull edge of
+// the 3-D point (the plane's 2-D frame folded in), stopping at the first edge that says no: the
+// workspace test runs on every point of the frame.
+class ExtentTest {
+ public:
+  ExtentTest(const PlaneExtent& e, float margin) {
+    if (e.hull.size() < 3) return;
+    for (std::size_t i = 0; i < e.hull.size(); ++i) {
+      const Eigen::Vector2f a = e.hull[i], b = e.hull[(i + 1) % e.hull.size()];
+      const Eigen::Vector2f t = (b - a).normalized();
+      const Eigen::Vector2f inward(-t.y(), t.x());
+      const Eigen::Vector3f w = inward.x() * e.e1 + inward.y() * e.e2;
+      // inward . ((p - origin) in 2-D) - inward . a + margin >= 0
+      edges_.emplace_back(w.x(), w.y(), w.z(), -w.dot(e.origin) - inward.dot(a) + margin);
+    }
+  }
+  bool inside(const Eigen::Vector3f& p) const {
+    if (edges_.empty()) return false;
+    for (const Eigen::Vector4f& q : edges_)
+      if (q.x() * p.x() + q.y() * p.y() + q.z() * p.z() + q.w() < 0) return false;
+    return true;
+  }
+
+ private:
+  std::vector<Eigen::Vector4f> edges_;
+};
+}  // namespace
+
+SupportChoice choose_support_plane(const PointCloud& cloud, const PlaneSet& planes, const WorkspaceParams& params,
+                                   double band_m) {
+  params.validate();
+  detail::require(!planes.planes.empty(), "choose_support_plane: the plane set is empty");
+  SupportChoice choice;
+  const std::size_t n_planes = planes.planes.size();
+  choice.standing.assign(n_planes, 0);
+  if (params.choice == PlaneChoice::largest) return choice;  // index 0: the first found has the most inliers
+  if (params.choice == PlaneChoice::nearest) {
+    for (std::size_t k = 1; k < n_planes; ++k) {
+      if (std::abs(planes.planes[k].plane.d) < std::abs(planes.planes[choice.index].plane.d)) choice.index = k;
+    }
+    return choice;
+  }
+
+  // supporting: the candidates (those facing up, when up is known).
+  std::vector<std::size_t> candidates;
+  if (params.up.squaredNorm() > 0) {
+    const Eigen::Vector3f up = params.up.normalized();
+    const auto cos_max = static_cast<float>(std::cos(params.max_up_angle_rad));
+    for (std::size_t k = 0; k < n_planes; ++k)
+      if (planes.planes[k].plane.normal.dot(up) >= cos_max) candidates.push_back(k);
+  }
+  if (candidates.empty()) {
+    for (std::size_t k = 0; k < n_planes; ++k) candidates.push_back(k);
+  }
+  // A plane's own points, and those of the other planes (a table top is not an object on the
+  // floor), are not object-like. Each other point stands on the nearest plane below it whose
+  // workspace holds it: a mug on a table 0.45 m above the floor is the table's, not the floor's.
+  std::vector<std::uint8_t> on_a_plane(cloud.size(), 0);
+  for (const FoundPlane& f : planes.planes)
+    for (std::uint32_t i : f.inliers) on_a_plane[i] = 1;
+  const auto lo = static_cast<float>(band_m), hi = static_cast<float>(params.max_height_m),
+             margin = static_cast<float>(params.margin_m);
+  std::vector<ExtentTest> extents;
+  for (const FoundPlane& f : planes.planes) extents.emplace_back(f.extent, margin);
+  for (std::uint32_t i = 0; i < cloud.size(); ++i) {
+    if (on_a_plane[i] != 0 || !detail::valid_point(cloud, i)) continue;
+    const Eigen::Vector3f p = point_of(cloud, i);
+    std::size_t best = n_planes;  // none yet
+    float best_h = std::numeric_limits<float>::infinity();
+    for (std::size_t k = 0; k < n_planes; ++k) {
+      const float h = planes.planes[k].plane.signed_distance(p);
+      if (h > lo && h <= hi && h < best_h && extents[k].inside(p)) {
+        best = k;
+        best_h = h;
+      }
+    }
+    if (best < n_planes) ++choice.standing[best];
+  }
+  // Only the candidates compete; a plane that is not one keeps its count for the report.
+  choice.index = candidates.front();
+  for (std::size_t k : candidates)
+    if (choice.standing[k] > choice.standing[choice.index]) choice.index = k;
+  return choice;
+}
+
+void workspace_points(const PointCloud& cloud, const Indices& candidates, const FoundPlane& plane,
+                      const WorkspaceParams& params, Indices& out) {
+  params.validate();
+  detail::check_indices(cloud, candidates, "workspace_points: candidates");
+  out.clear();
+  if (!params.restrict) {
+    out = candidates;
+    return;
+  }
+  const auto hi = static_cast<float>(params.max_height_m);
+  const ExtentTest extent(plane.extent, static_cast<float>(params.margin_m));
+  for (std::uint32_t i : candidates) {  // above the band already
+    const Eigen::Vector3f p = point_of(cloud, i);
+    if (plane.plane.signed_distance(p) <= hi && extent.inside(p)) out.push_back(i);
+  }
+}
+
+}  // namespace pose6d::segment
