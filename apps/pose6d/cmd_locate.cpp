@@ -111,6 +111,13 @@ void print_human(const estimate::EstimateResult& r) {
     std::printf("plane: n = (%+.4f, %+.4f, %+.4f), d = %.4f m, %zu points\n", r.plane->normal.x(), r.plane->normal.y(),
                 r.plane->normal.z(), r.plane->d, r.plane->pixels.size());
   }
+  if (r.planes.size() > 1) {
+    for (std::size_t k = 0; k < r.planes.size(); ++k) {
+      const estimate::FramePlane& q = r.planes[k];
+      std::printf("  plane %zu%s: n = (%+.4f, %+.4f, %+.4f), d = %.4f m, %zu inliers, %zu standing\n", k + 1,
+                  q.support ? " (support)" : "", q.normal.x(), q.normal.y(), q.normal.z(), q.d, q.inliers, q.standing);
+    }
+  }
   for (std::size_t k = 0; k < r.detections.size(); ++k) {
     const estimate::Detection& o = r.detections[k];
     std::printf("object %zu: %zu points, %.1f x %.1f x %.1f mm\n", k + 1, o.point_count, o.extents_m.x() * 1e3,
@@ -145,9 +152,18 @@ nlohmann::json to_json(const estimate::EstimateResult& r) {
              {"d_m", r.plane->d},
              {"points", r.plane->pixels.size()}};
   }
+  nlohmann::json planes = nlohmann::json::array();
+  for (const estimate::FramePlane& q : r.planes) {
+    planes.push_back({{"normal", {q.normal.x(), q.normal.y(), q.normal.z()}},
+                      {"d_m", q.d},
+                      {"inliers", q.inliers},
+                      {"standing", q.standing},
+                      {"support", q.support}});
+  }
   return {{"status", r.ok() ? "ok" : segment::to_string(r.reason)},
           {"message", r.message},
           {"plane", plane},
+          {"planes", planes},
           {"objects", objects},
           {"timings_ms", timings}};
 }

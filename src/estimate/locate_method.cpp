@@ -25,6 +25,16 @@ MethodInfo locate_method() {
       {"radius_filter", "drop points with fewer than 3 others within 1 cm before clustering (on/off) [preset: off]", "", {}},
       {"surface_breaks", "split clusters at concave creases (stacked, touching objects) (on/off) [preset: on, fast off]", "", {}},
       {"occlusion_merge", "join the parts of a surface cut in two by an occluder (on/off) [preset: on, fast off]", "", {}},
+      {"plane", "which plane the objects stand on: supporting (most object-like points inside its extent, facing "
+                "--world-from-camera's up when given), largest (most inliers), nearest (closest to the camera)",
+       "supporting", {"supporting", "largest", "nearest"}},
+      {"max_planes", "planes fitted one after another (sequential RANSAC) to choose from [preset: 4]", "", {}},
+      {"workspace", "report only what stands inside the chosen plane's extent, with the heights and footprint "
+                    "below (on/off) [preset: on]", "", {}},
+      {"min_height", "lowest object reported, metres above the plane [preset: 0.005]", "", {}},
+      {"max_height", "highest point of an object, metres above the plane [preset: 0.6]", "", {}},
+      {"max_footprint", "longest footprint side reported, metres [preset: 0.6]", "", {}},
+      {"workspace_margin", "how far an object may stand past the plane's visible extent, metres [preset: 0.03]", "", {}},
       {"threads", "threads for the segment stages (the answer is the same for any count)", "1", {}},
       {"seed", "RANSAC seed (same seed and input, same answer)", "0", {}},
   };
@@ -75,6 +85,24 @@ LocateParams locate_params(const ParamValues& values) {
   if (const std::string* v = get("radius_filter")) p.segment.use_radius_filter = parse_bool_param(kName, "radius_filter", *v);
   if (const std::string* v = get("surface_breaks")) p.segment.use_surface_breaks = parse_bool_param(kName, "surface_breaks", *v);
   if (const std::string* v = get("occlusion_merge")) p.segment.use_occlusion_merge = parse_bool_param(kName, "occlusion_merge", *v);
+  const auto non_negative = [&](const char* name, double v) {
+    if (!(v >= 0)) throw InvalidArgument(kName + ": " + name + " must be >= 0, got " + std::to_string(v));
+    return v;
+  };
+  segment::WorkspaceParams& w = p.segment.workspace;
+  if (const std::string* v = get("plane")) w.choice = segment::plane_choice_from_string(*v, kName + ": plane");
+  if (const std::string* v = get("max_planes")) {
+    p.segment.planes.max_planes = static_cast<int>(count("max_planes", parse_integer_param(kName, "max_planes", *v), 1, 32));
+  }
+  if (const std::string* v = get("workspace")) w.restrict = parse_bool_param(kName, "workspace", *v);
+  if (const std::string* v = get("min_height")) w.min_height_m = non_negative("min_height", parse_double_param(kName, "min_height", *v));
+  if (const std::string* v = get("max_height")) w.max_height_m = positive("max_height", parse_double_param(kName, "max_height", *v));
+  if (const std::string* v = get("max_footprint")) {
+    w.max_footprint_m = positive("max_footprint", parse_double_param(kName, "max_footprint", *v));
+  }
+  if (const std::string* v = get("workspace_margin")) {
+    w.margin_m = non_negative("workspace_margin", parse_double_param(kName, "workspace_margin", *v));
+  }
   if (const std::string* v = get("threads")) {
     p.threads = static_cast<int>(count("threads", parse_integer_param(kName, "threads", *v), 1, 256));
   }
@@ -92,6 +120,10 @@ EstimateResult to_estimate_result(LocateResult&& r) {
   if (r.reason != segment::Reason::no_plane_found && r.reason != segment::Reason::too_few_points) {
     out.plane = SupportPlane{r.plane.normal, r.plane.d, std::move(r.plane_indices)};
   }
+  for (std::size_t k = 0; k < r.planes.size(); ++k) {
+    const LocatedPlane& q = r.planes[k];
+    out.planes.push_back({q.plane.normal, q.plane.d, q.inliers, q.standing, k == r.support_index});
+  }
   double all_points = 0;
   for (const LocatedObject& o : r.objects) all_points += static_cast<double>(o.point_count);
   for (LocatedObject& o : r.objects) {
@@ -106,8 +138,9 @@ EstimateResult to_estimate_result(LocateResult&& r) {
     out.detections.push_back(std::move(d));
   }
   const LocateTimings& t = r.timings;
-  out.timings.stages = {{"deproject", t.deproject_ms}, {"plane", t.plane_ms}, {"removal", t.removal_ms},
-                        {"cluster", t.cluster_ms},     {"pose", t.pose_ms}};
+  out.timings.stages = {{"deproject", t.deproject_ms}, {"plane", t.plane_ms},         {"choose", t.choice_ms},
+                        {"removal", t.removal_ms},     {"workspace", t.workspace_ms}, {"cluster", t.cluster_ms},
+                        {"pose", t.pose_ms}};
   out.timings.total_ms = t.total_ms;
   return out;
 }

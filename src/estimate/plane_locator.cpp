@@ -190,6 +190,7 @@ segment::PreprocessParams LocateParams::default_segment() {
   p.use_clip = false;  // the deprojection clips (LocateParams::depth)
   p.plane.refit_sample_size = 20000;
   p.use_radius_filter = false;
+  p.use_plane_set = true;
   return p;
 }
 
@@ -402,6 +403,8 @@ void reset(LocateResult& r) {
   r.reason = segment::Reason::ok;
   r.message.clear();
   r.plane = segment::Plane{};
+  r.planes.clear();
+  r.support_index = 0;
   r.plane_indices.clear();
   r.objects.clear();
   r.timings = LocateTimings{};
@@ -485,6 +488,8 @@ void PlaneLocator::run(const PointCloud& coarse, std::uint32_t step, const Pixel
   segment::PreprocessParams chain = params_.segment;
   chain.min_object_points = min_coarse_points;
   chain.breaks.min_piece_points = std::max<std::size_t>(1, chain.breaks.min_piece_points / step2);
+  // The world's up in the camera frame: the support plane faces it.
+  if (T_world_cam) chain.workspace.up = (T_world_cam->linear().transpose() * Eigen::Vector3d::UnitZ()).cast<float>();
   segment::SearchFilter search;
   if (region.roi || region.mask) {
     search = [&](std::uint32_t i) {
@@ -494,7 +499,9 @@ void PlaneLocator::run(const PointCloud& coarse, std::uint32_t step, const Pixel
   segment::preprocess(coarse, chain, chain_, search);
   const segment::StageTimes& times = chain_.times;
   result.timings.plane_ms = times.plane_ms;
+  result.timings.choice_ms = times.choice_ms;
   result.timings.removal_ms = times.removal_ms;
+  result.timings.workspace_ms = times.workspace_ms;
   result.timings.cluster_ms = times.filter_ms + times.dbscan_ms + times.breaks_ms + times.occlusion_ms;
   if (!chain_.plane.ok()) {  // no plane: the fit's own reason and message
     result.reason = chain_.plane.reason;
@@ -507,6 +514,11 @@ void PlaneLocator::run(const PointCloud& coarse, std::uint32_t step, const Pixel
     return;
   }
   result.plane = chain_.plane.plane;
+  for (std::size_t k = 0; k < chain_.planes.planes.size(); ++k) {
+    const segment::FoundPlane& f = chain_.planes.planes[k];
+    result.planes.push_back({f.plane, f.inliers.size(), f.extent_points, f.extent.area_m2(), chain_.support.standing[k]});
+  }
+  result.support_index = chain_.support.index;
   Stopwatch t;
   if (params_.report_plane_points) {
     if (full != nullptr && step > 1) {
@@ -531,7 +543,8 @@ void PlaneLocator::run(const PointCloud& coarse, std::uint32_t step, const Pixel
       result.objects.push_back(std::move(object));
     }
   } else {
-    const std::size_t standing = (search ? chain_.searched : chain_.removal.rest).size();
+    const bool workspace = chain.use_plane_set && chain.workspace.restrict;
+    const std::size_t standing = (search ? chain_.searched : workspace ? chain_.workspace : chain_.removal.rest).size();
     if (standing < min_coarse_points) {
       result.reason = segment::Reason::nothing_found;
       result.message = "nothing on the plane: " + std::to_string(standing * step2) + " points above it" +
@@ -551,6 +564,11 @@ void PlaneLocator::run(const PointCloud& coarse, std::uint32_t step, const Pixel
       }
       if (points.size() < params_.min_object_points) continue;
       LocatedObject object = box_on_plane(points, result.plane, params_);
+      // The workspace's object sizes (segment::WorkspaceParams): slivers and furniture are not objects.
+      if (workspace && (object.height < static_cast<float>(chain.workspace.min_height_m) ||
+                        std::max(object.length, object.width) > static_cast<float>(chain.workspace.max_footprint_m))) {
+        continue;
+      }
       object.indices = indices;
       if (T_world_cam) object.T_world_obj = *T_world_cam * object.T_cam_obj;
       result.objects.push_back(std::move(object));

@@ -111,7 +111,7 @@ TEST(Estimator, LocateThroughTheInterfaceIsThePlaneLocator) {
   EXPECT_NEAR(score_sum, 1.0, 1e-12);  // each object's share of the located points
   ASSERT_TRUE(r.plane.has_value());
   EXPECT_EQ(r.plane->pixels, expected.plane_indices);
-  EXPECT_EQ(r.timings.stages.size(), 5u);
+  EXPECT_EQ(r.timings.stages.size(), 7u);  // deproject plane choose removal workspace cluster pose
   EXPECT_GT(r.timings.total_ms, 0.0);
 
   // The label image: 1 on the plane's pixels, 2 on the first object's, 0 elsewhere.

@@ -38,11 +38,21 @@ struct SupportPlane {
   std::vector<std::uint32_t> pixels;                  // its points (full resolution)
 };
 
+// Every plane a method found in the frame, the support among them.
+struct FramePlane {
+  Eigen::Vector3f normal = Eigen::Vector3f::UnitZ();  // camera frame, towards the camera
+  float d = 0;                                        // metres
+  std::size_t inliers = 0;   // its points where it was found (the locator: on the decimated grid)
+  std::size_t standing = 0;  // object-like points inside its extent (the supporting choice's score)
+  bool support = false;      // the plane `plane` is
+};
+
 struct EstimateResult {
   segment::Reason reason = segment::Reason::ok;  // why there is no detection (too_few_points, ...)
   std::string message;
   std::vector<Detection> detections;  // best first
   std::optional<SupportPlane> plane;  // methods that find the support plane report it
+  std::vector<FramePlane> planes;     // and may report every plane they found
   Timings timings;
   bool ok() const { return reason == segment::Reason::ok; }
 };

@@ -9,7 +9,8 @@
 namespace pose6d::estimate {
 
 // The method's name, summary and parameters (preset, size, plane_threshold, max_iterations, eps,
-// min_object_points, decimation, radius_filter, surface_breaks, occlusion_merge, threads, seed).
+// min_object_points, decimation, radius_filter, surface_breaks, occlusion_merge, plane, max_planes,
+// workspace, min_height, max_height, max_footprint, workspace_margin, threads, seed).
 MethodInfo locate_method();
 
 // LocateParams from named values: the preset first, then each given parameter on top of it.
@@ -18,7 +19,8 @@ LocateParams locate_params(const ParamValues& values);
 
 // A LocateResult as the estimator interface reports it: one Detection per object (obj_id 0,
 // extents = length, width, height; score = the object's share of all located points), the plane
-// with its pixels, the stage timings (deproject, plane, removal, cluster, pose).
+// with its pixels, every plane found, the stage timings (deproject, plane, choose, removal,
+// workspace, cluster, pose).
 EstimateResult to_estimate_result(LocateResult&& located);
 
 class LocateEstimator : public Estimator {

@@ -9,6 +9,14 @@
 //   find-segment algorithm when the size is known, minimum-area rectangle otherwise), height above
 //   the plane -> T_cam_obj (and T_world_obj)
 //
+// Which plane: a room holds a floor, tables, walls and chairs. The chain fits up to
+// segment.planes.max_planes planes (sequential RANSAC, each with its extent on the image) and takes
+// the one the objects stand on (segment.workspace.choice, default supporting: the plane with the
+// most object-like points standing inside its extent, among those facing T_world_cam's up when it
+// is given); objects are then only what stands inside that plane's extent (with a margin), no
+// higher than 0.6 m, at least 5 mm high and with a footprint of at most 0.6 m
+// (segment::WorkspaceParams). The other planes are reported in LocateResult::planes.
+//
 // Why decimate: finding the plane and the clusters needs far fewer points than a 640x480 frame
 // has (a 2000-point subset already pins the plane's inlier ratio to ~1 %), and every stage after
 // the plane fit is linear in the points. Segmenting every 2nd pixel of each row and column costs a
@@ -48,6 +56,9 @@ struct LocateParams {
   // the radius outlier filter ([PointNetGrasp] Alg. 2), DBSCAN (eps 2 cm, min_points 10,
   // [PointNetGrasp] Alg. 3), the split at surface breaks, the join of occluded parts. Its clip is
   // off (the deprojection clips) and its min_object_points is set from min_object_points below.
+  // Its plane set is on: up to 4 planes, each with an extent of >= 3 % of the points, the
+  // supporting one chosen, only its workspace searched (segment::PlaneSetParams, WorkspaceParams;
+  // workspace.up is set from T_world_cam per frame).
   segment::PreprocessParams segment = default_segment();
   std::size_t min_object_points = 50;  // smaller objects (full-resolution points) are not reported
   // Approximate length and width of the object (metres, length >= width), [PlaneIso]'s "approximate
@@ -108,14 +119,28 @@ struct LocatedObject {
 // Milliseconds per stage. deproject_ms: depth -> (decimated) organised cloud, or the decimation of
 // an input cloud; removal_ms includes the full-resolution plane points when they are reported;
 // cluster_ms: the radius filter, DBSCAN, the surface-break split and the occlusion merge.
+// plane_ms: every plane of the set; choice_ms: the choice of the support among them; workspace_ms:
+// keeping what stands in its workspace.
 struct LocateTimings {
-  double deproject_ms = 0, plane_ms = 0, removal_ms = 0, cluster_ms = 0, pose_ms = 0, total_ms = 0;
+  double deproject_ms = 0, plane_ms = 0, choice_ms = 0, removal_ms = 0, workspace_ms = 0, cluster_ms = 0,
+         pose_ms = 0, total_ms = 0;
+};
+
+// One plane of the frame (counts on the decimated grid the planes were found on).
+struct LocatedPlane {
+  segment::Plane plane;            // camera frame, normal towards the camera
+  std::size_t inliers = 0;         // its points when it was found (after the planes before it)
+  std::size_t extent_points = 0;   // its largest connected piece
+  float extent_area_m2 = 0;        // the area of that piece's convex hull
+  std::size_t standing = 0;        // object-like points inside its extent (supporting only; else 0)
 };
 
 struct LocateResult {
   segment::Reason reason = segment::Reason::ok;  // no_plane_found, nothing_found, too_few_points
   std::string message;
-  segment::Plane plane;                 // camera frame, normal towards the camera
+  segment::Plane plane;                 // the support: camera frame, normal towards the camera
+  std::vector<LocatedPlane> planes;     // every plane found, the support among them (largest first)
+  std::size_t support_index = 0;        // planes[support_index] is `plane`
   segment::Indices plane_indices;       // the plane's points (full resolution; see report_plane_points)
   std::vector<LocatedObject> objects;   // largest first
   LocateTimings timings;
