@@ -31,7 +31,8 @@ MethodInfo locate_method() {
       {"max_planes", "planes fitted one after another (sequential RANSAC) to choose from [preset: 4]", "", {}},
       {"workspace", "report only what stands inside the chosen plane's extent, with the heights and footprint "
                     "below (on/off) [preset: on]", "", {}},
-      {"min_height", "lowest object reported, metres above the plane [preset: 0.005]", "", {}},
+      {"min_height", "lowest object reported, metres above the plane [preset: 0.015]", "", {}},
+      {"min_footprint", "narrowest footprint side reported, metres [preset: 0.01]", "", {}},
       {"max_height", "highest point of an object, metres above the plane [preset: 0.6]", "", {}},
       {"max_footprint", "longest footprint side reported, metres [preset: 0.6]", "", {}},
       {"workspace_margin", "how far an object may stand past the plane's visible extent, metres [preset: 0.03]", "", {}},
@@ -97,6 +98,9 @@ LocateParams locate_params(const ParamValues& values) {
   if (const std::string* v = get("workspace")) w.restrict = parse_bool_param(kName, "workspace", *v);
   if (const std::string* v = get("min_height")) w.min_height_m = non_negative("min_height", parse_double_param(kName, "min_height", *v));
   if (const std::string* v = get("max_height")) w.max_height_m = positive("max_height", parse_double_param(kName, "max_height", *v));
+  if (const std::string* v = get("min_footprint")) {
+    w.min_footprint_m = non_negative("min_footprint", parse_double_param(kName, "min_footprint", *v));
+  }
   if (const std::string* v = get("max_footprint")) {
     w.max_footprint_m = positive("max_footprint", parse_double_param(kName, "max_footprint", *v));
   }

@@ -566,6 +566,7 @@ void PlaneLocator::run(const PointCloud& coarse, std::uint32_t step, const Pixel
       LocatedObject object = box_on_plane(points, result.plane, params_);
       // The workspace's object sizes (segment::WorkspaceParams): slivers and furniture are not objects.
       if (workspace && (object.height < static_cast<float>(chain.workspace.min_height_m) ||
+                        std::min(object.length, object.width) < static_cast<float>(chain.workspace.min_footprint_m) ||
                         std::max(object.length, object.width) > static_cast<float>(chain.workspace.max_footprint_m))) {
         continue;
       }

@@ -48,19 +48,20 @@ void plane_frame(const Plane& plane, PlaneExtent& e) {
 
 Eigen::Vector3f point_of(const PointCloud& c, std::uint32_t i) { return {c.x[i], c.y[i], c.z[i]}; }
 
-// The largest 4-connected piece of `inliers` on the organised grid (the first found on a tie, in
-// pixel order), as a flag per point in `piece`; returns its size.
-std::size_t largest_piece(const PointCloud& cloud, const Indices& inliers, std::vector<std::uint8_t>& piece) {
+// The 4-connected pieces of `inliers` on the organised grid that hold at least min_fraction of them
+// (a table top cut into pieces by the objects on it is all of them; speckle on object bottoms is
+// not), as a flag per point in `piece`; returns their points.
+std::size_t large_pieces(const PointCloud& cloud, const Indices& inliers, double min_fraction,
+                         std::vector<std::uint8_t>& piece) {
   const std::size_t n = cloud.size();
   std::vector<std::int32_t> label(n, -1);
   for (std::uint32_t i : inliers) label[i] = -2;  // an inlier not yet labelled
   std::vector<std::uint32_t> stack;
-  std::int32_t best = -1, next = 0;
-  std::size_t best_size = 0;
+  std::vector<std::size_t> sizes;
   const std::uint32_t w = cloud.width, h = cloud.height;
   for (std::uint32_t seed : inliers) {
     if (label[seed] != -2) continue;
-    const std::int32_t id = next++;
+    const auto id = static_cast<std::int32_t>(sizes.size());
     std::size_t size = 0;
     label[seed] = id;
     stack.assign(1, seed);
@@ -80,18 +81,21 @@ std::size_t largest_piece(const PointCloud& cloud, const Indices& inliers, std::
       if (v > 0) visit(i - w);
       if (v + 1 < h) visit(i + w);
     }
-    if (size > best_size) {
-      best_size = size;
-      best = id;
-    }
+    sizes.push_back(size);
   }
+  const double min_size = min_fraction * static_cast<double>(inliers.size());
   piece.assign(n, 0);
-  for (std::uint32_t i : inliers) piece[i] = static_cast<std::uint8_t>(label[i] == best);
-  return best_size;
+  std::size_t kept = 0;
+  for (std::uint32_t i : inliers) {
+    const bool large = static_cast<double>(sizes[static_cast<std::size_t>(label[i])]) >= min_size;
+    piece[i] = static_cast<std::uint8_t>(large);
+    kept += large;
+  }
+  return kept;
 }
 
-// The hull of a piece: on the grid, the hull of each row's first and last pixel is the hull of the
-// whole piece (the camera's projection maps the plane's convex sets to convex image regions and
+// The hull of the pieces: on the grid, the hull of each row's first and last pixel is the hull of
+// them all (the camera's projection maps the plane's convex sets to convex image regions and
 // back), so a few hundred points stand for tens of thousands.
 void extent_of(const PointCloud& cloud, const Indices& members, const std::vector<std::uint8_t>* piece, FoundPlane& f) {
   plane_frame(f.plane, f.extent);
@@ -214,7 +218,7 @@ void fit_planes_impl(const PointCloud& cloud, const Indices* given, const PlaneS
     f.plane = r.plane;
     f.rms_m = r.rms_m;
     if (cloud.is_organised()) {
-      f.extent_points = largest_piece(cloud, inliers, piece);
+      f.extent_points = large_pieces(cloud, inliers, 0.02, piece);
       if (k > 0 && f.extent_points < min_extent) break;
       extent_of(cloud, inliers, &piece, f);
     } else {
@@ -262,7 +266,10 @@ void WorkspaceParams::validate(const std::string& path) const {
   detail::check_field(max_up_angle_rad >= 0 && max_up_angle_rad <= 3.14159265358979323846, path, "max_up_angle_rad",
                       "in [0, pi]", detail::num(max_up_angle_rad));
   detail::check_finite_non_negative(min_height_m, path, "min_height_m");
-  detail::check_field(max_footprint_m > 0, path, "max_footprint_m", "> 0 (may be infinite)", detail::num(max_footprint_m));
+  detail::check_finite_non_negative(min_footprint_m, path, "min_footprint_m");
+  detail::check_finite_non_negative(min_support_height_m, path, "min_support_height_m");
+  detail::check_field(max_footprint_m > 0 && max_footprint_m >= min_footprint_m, path, "max_footprint_m",
+                      "> 0 (may be infinite) and >= min_footprint_m", detail::num(max_footprint_m));
 }
 
 namespace {
@@ -309,33 +316,54 @@ SupportChoice choose_support_plane(const PointCloud& cloud, const PlaneSet& plan
     return choice;
   }
 
-  // supporting: the candidates (those facing up, when up is known).
+  const auto margin = static_cast<float>(params.margin_m);
+  std::vector<ExtentTest> extents;
+  for (const FoundPlane& f : planes.planes) extents.emplace_back(f.extent, margin);
+  // Object tops (WorkspaceParams::min_support_height_m): judged by the mean of their inliers.
+  std::vector<std::uint8_t> object_top(n_planes, 0);
+  for (std::size_t b = 0; b < n_planes; ++b) {
+    const FoundPlane& top = planes.planes[b];
+    if (top.inliers.empty()) continue;
+    Eigen::Vector3f c = Eigen::Vector3f::Zero();
+    for (std::uint32_t i : top.inliers) c += point_of(cloud, i);
+    c /= static_cast<float>(top.inliers.size());
+    for (std::size_t a = 0; a < n_planes && object_top[b] == 0; ++a) {
+      const Plane& below = planes.planes[a].plane;
+      if (a == b || below.normal.dot(top.plane.normal) < 0.9848f) continue;  // 10 degrees
+      const float h = below.signed_distance(c);
+      if (h > static_cast<float>(band_m) && h < static_cast<float>(params.min_support_height_m) && extents[a].inside(c)) {
+        object_top[b] = 1;
+      }
+    }
+  }
+  // supporting: the candidates (not object tops; those facing up, when up is known).
   std::vector<std::size_t> candidates;
   if (params.up.squaredNorm() > 0) {
     const Eigen::Vector3f up = params.up.normalized();
     const auto cos_max = static_cast<float>(std::cos(params.max_up_angle_rad));
     for (std::size_t k = 0; k < n_planes; ++k)
-      if (planes.planes[k].plane.normal.dot(up) >= cos_max) candidates.push_back(k);
+      if (object_top[k] == 0 && planes.planes[k].plane.normal.dot(up) >= cos_max) candidates.push_back(k);
   }
   if (candidates.empty()) {
-    for (std::size_t k = 0; k < n_planes; ++k) candidates.push_back(k);
+    for (std::size_t k = 0; k < n_planes; ++k)
+      if (object_top[k] == 0) candidates.push_back(k);
   }
+  if (candidates.empty()) candidates.push_back(0);  // every plane on another: cannot happen for the lowest
   // A plane's own points, and those of the other planes (a table top is not an object on the
   // floor), are not object-like. Each other point stands on the nearest plane below it whose
   // workspace holds it: a mug on a table 0.45 m above the floor is the table's, not the floor's.
   std::vector<std::uint8_t> on_a_plane(cloud.size(), 0);
-  for (const FoundPlane& f : planes.planes)
-    for (std::uint32_t i : f.inliers) on_a_plane[i] = 1;
-  const auto lo = static_cast<float>(band_m), hi = static_cast<float>(params.max_height_m),
-             margin = static_cast<float>(params.margin_m);
-  std::vector<ExtentTest> extents;
-  for (const FoundPlane& f : planes.planes) extents.emplace_back(f.extent, margin);
+  for (std::size_t k = 0; k < n_planes; ++k)
+    if (object_top[k] == 0)
+      for (std::uint32_t i : planes.planes[k].inliers) on_a_plane[i] = 1;
+  const auto lo = static_cast<float>(band_m), hi = static_cast<float>(params.max_height_m);
   for (std::uint32_t i = 0; i < cloud.size(); ++i) {
     if (on_a_plane[i] != 0 || !detail::valid_point(cloud, i)) continue;
     const Eigen::Vector3f p = point_of(cloud, i);
     std::size_t best = n_planes;  // none yet
     float best_h = std::numeric_limits<float>::infinity();
     for (std::size_t k = 0; k < n_planes; ++k) {
+      if (object_top[k] != 0) continue;
       const float h = planes.planes[k].plane.signed_distance(p);
       if (h > lo && h <= hi && h < best_h && extents[k].inside(p)) {
         best = k;

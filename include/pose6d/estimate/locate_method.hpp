@@ -10,7 +10,7 @@ namespace pose6d::estimate {
 
 // The method's name, summary and parameters (preset, size, plane_threshold, max_iterations, eps,
 // min_object_points, decimation, radius_filter, surface_breaks, occlusion_merge, plane, max_planes,
-// workspace, min_height, max_height, max_footprint, workspace_margin, threads, seed).
+// workspace, min_height, max_height, min_footprint, max_footprint, workspace_margin, threads, seed).
 MethodInfo locate_method();
 
 // LocateParams from named values: the preset first, then each given parameter on top of it.

@@ -4,8 +4,8 @@
 // A room seen by a RealSense holds a floor, a table, walls and chairs; the largest plane is often
 // the floor, not the table the objects stand on. fit_planes runs sequential RANSAC ([RANSAC],
 // [PlaneIso] Alg. 1 for each plane): fit the dominant plane of the points left, take its inliers
-// out, fit again. Each plane carries its inliers and its extent, the convex hull of its largest
-// connected piece on the organised grid, so that "stands on the table" can mean "its foot is on the
+// out, fit again. Each plane carries its inliers and its extent, the convex hull of its large
+// connected pieces on the organised grid (each >= 2 % of its inliers), so that "stands on the table" can mean "its foot is on the
 // table top", not "somewhere above the table's infinite plane". choose_support_plane then picks the
 // plane a person would call the support ([PlaneIso]: objects on a plane), and WorkspaceParams says
 // what counts as an object standing on it.
@@ -28,7 +28,7 @@ struct PlaneSetParams {
   // `threads`.
   PlaneFitParams fit;
   int max_planes = 4;  // planes at most (the first is fit_plane's dominant plane)
-  // A plane is kept when its extent (largest connected piece) holds at least this fraction of the
+  // A plane is kept when its extent (its large connected pieces) holds at least this fraction of the
   // cloud's valid points and at least min_extent_points points; the search stops at the first
   // plane that does not. 3 % of a 320 x 240 frame is about 2300 points: a table top, not a box lid.
   double min_extent_fraction = 0.03;
@@ -42,7 +42,7 @@ struct PlaneSetParams {
   void validate(const std::string& path) const;
 };
 
-// A plane's extent: the convex hull of its largest connected piece, in the plane's own 2-D
+// A plane's extent: the convex hull of its large connected pieces, in the plane's own 2-D
 // coordinates (origin = the plane's point nearest the camera centre, axes e1, e2).
 struct PlaneExtent {
   Eigen::Vector3f origin = Eigen::Vector3f::Zero();
@@ -59,7 +59,7 @@ struct PlaneExtent {
 struct FoundPlane {
   Plane plane;               // normal towards the sensor
   Indices inliers;           // every point left at its turn within fit.distance_threshold_m, ascending
-  std::size_t extent_points = 0;  // the largest connected piece (all inliers on an unorganised cloud)
+  std::size_t extent_points = 0;  // in its large pieces (all inliers on an unorganised cloud)
   PlaneExtent extent;
   float rms_m = 0.0f;        // of the least-squares refit
 };
@@ -71,8 +71,8 @@ struct PlaneSet {
   bool ok() const { return reason == Reason::ok; }
 };
 
-// Sequential RANSAC on the valid points of `cloud`. On an organised cloud a plane's extent is its
-// largest 4-connected piece of inliers on the grid; on an unorganised one, all its inliers. Throws
+// Sequential RANSAC on the valid points of `cloud`. On an organised cloud a plane's extent is the
+// hull of its 4-connected pieces of inliers on the grid that hold >= 2 % of them each; on an unorganised one, all its inliers. Throws
 // InvalidArgument for bad parameters.
 PlaneSet fit_planes(const PointCloud& cloud, const PlaneSetParams& params = {});
 // The same into `out`, reusing its buffers; with `indices`, on those points only (an index out of
@@ -105,18 +105,26 @@ struct WorkspaceParams {
   // only planes whose normal is within max_up_angle_rad of it compete (all planes when none is).
   Eigen::Vector3f up = Eigen::Vector3f::Zero();
   double max_up_angle_rad = 0.5236;  // 30 degrees
-  // Objects (the locator's clusters) lower than min_height_m or with a footprint longer than
-  // max_footprint_m (metres) are not reported: a 5 mm sliver is noise; what is longer than 0.6 m
-  // is furniture, a wall's foot or a second table, not an object on this one.
-  double min_height_m = 0.005;
+  // A plane parallel to another (within 10 degrees), less than this above it and inside its extent
+  // is the top of an object standing on it (a box lid in a stack), not a support: it does not
+  // compete, and its points count as object-like for the plane below. Tables are higher.
+  double min_support_height_m = 0.3;
+  // Objects (the locator's clusters) lower than min_height_m, with a footprint narrower than
+  // min_footprint_m or longer than max_footprint_m (metres) are not reported. On the uoc RealSense
+  // tables the clusters 12-14 mm high (a top 2-4 mm above the 1 cm plane band) and 3-9 mm wide
+  // were the band's ragged edge and flying pixels, never an object; what is longer than 0.6 m is
+  // furniture, a wall's foot or a second table, not an object on this one.
+  double min_height_m = 0.015;
+  double min_footprint_m = 0.01;
   double max_footprint_m = 0.6;
   // Off: no workspace (every point above the chosen plane, anywhere, of any size, is a candidate,
   // as before the plane set); the choice of the plane still uses max_height_m and margin_m.
   bool restrict = true;
 
   // Throws InvalidArgument naming the field: max_height_m > 0 (may be infinite), margin_m finite
-  // and >= 0, up finite, max_up_angle_rad in [0, pi], min_height_m finite and >= 0,
-  // max_footprint_m > 0 (may be infinite).
+  // and >= 0, up finite, max_up_angle_rad in [0, pi], min_height_m and min_footprint_m finite and
+  // >= 0, max_footprint_m > 0 (may be infinite) and >= min_footprint_m, min_support_height_m
+  // finite and >= 0.
   void validate() const;
   void validate(const std::string& path) const;
 };
