@@ -2,6 +2,8 @@
 # Per-frame times of `pose6d locate` (its own total_ms, file reading excluded) on the uoc RealSense
 # frames and the six mOSD clouds: the median of REPEAT runs per frame, on one core.
 #   scripts/time_locate_frames.sh [POSE6D_BINARY] [REPEAT]     (defaults: build/pose6d, 7)
+# UOC_CAMERA=cam.json names a camera file in the BOP format for a binary that cannot read
+# camera_params.json.
 # docs/benchmarks.md ("Rooms: the plane set and the workspace") has the table this prints.
 set -euo pipefail
 bin=${1:-build/pose6d}
@@ -19,7 +21,7 @@ run() {  # name, then the locate arguments
   printf '%-8s %8s ms  %3s objects\n' "$name" "$(printf '%s\n' "${times[@]}" | median)" "$objects"
 }
 for f in 000000 000005 000007; do
-  run "$f" --depth "$data/uoc/$f-depth.png" --camera "$data/uoc/camera_params.json"
+  run "$f" --depth "$data/uoc/$f-depth.png" --camera "${UOC_CAMERA:-$data/uoc/camera_params.json}"
 done
 for s in test0 test16 test24 test31 test43 test55; do
   run "$s" --cloud "$data/mosd/test/$s.pcd"

@@ -199,7 +199,7 @@ void fit_planes_impl(const PointCloud& cloud, const Indices* given, const PlaneS
       r = given != nullptr ? fit_plane(cloud, *given, fit) : fit_plane(cloud, fit);
       if (!r.ok()) {
         out.reason = r.reason;
-        out.message = "fit_planes: " + r.message;
+        out.message = r.message;  // fit_plane's own: the frame has no plane at all
         return;
       }
     } else {
@@ -362,6 +362,7 @@ SupportChoice choose_support_plane(const PointCloud& cloud, const PlaneSet& plan
     const Eigen::Vector3f p = point_of(cloud, i);
     std::size_t best = n_planes;  // none yet
     float best_h = std::numeric_limits<float>::infinity();
+    std::size_t under = n_planes;  // a support above the point whose extent holds it
     for (std::size_t k = 0; k < n_planes; ++k) {
       if (object_top[k] != 0) continue;
       const float h = planes.planes[k].plane.signed_distance(p);
@@ -369,8 +370,13 @@ SupportChoice choose_support_plane(const PointCloud& cloud, const PlaneSet& plan
         best = k;
         best_h = h;
       }
+      if (h < -lo && under == n_planes && extents[k].inside(p)) under = k;
     }
-    if (best < n_planes) ++choice.standing[best];
+    if (best == n_planes) continue;
+    // Under a support parallel to the one it stands on, inside its extent: the table's own legs
+    // and edges, not an object on the floor below (a wall seen from the front is not parallel).
+    if (under < n_planes && planes.planes[under].plane.normal.dot(planes.planes[best].plane.normal) > 0.9848f) continue;
+    ++choice.standing[best];
   }
   // Only the candidates compete; a plane that is not one keeps its count for the report.
   choice.index = candidates.front();

@@ -76,11 +76,17 @@ TEST(PlaneSet, FindsTheFloorFirstAndTheTableTopSecond) {
   std::size_t on_top = 0;
   for (std::uint32_t i : set.planes[1].inliers) on_top += s.truth[i] == 1;
   EXPECT_GT(static_cast<double>(on_top) / set.planes[1].inliers.size(), 0.97);
-  EXPECT_GT(static_cast<double>(on_top) / count_label(s, 1), 0.95);
+  // Recall over the top face only (label 1 is the whole 3 cm slab, its sides included).
+  std::size_t top_face = 0;
+  for (std::size_t i = 0; i < s.truth.size(); ++i) {
+    if (s.truth[i] != 1) continue;
+    top_face += std::abs(table.signed_distance(s.cloud.x[i], s.cloud.y[i], s.cloud.z[i])) <= 0.01f;
+  }
+  EXPECT_GT(static_cast<double>(on_top) / top_face, 0.95);
   // Its extent is the 0.6 x 0.5 m top (the boxes standing on it hide part, not its outline).
   EXPECT_NEAR(set.planes[1].extent.area_m2(), 0.30, 0.03);
   // The middle of the table top's pixels is deep inside the extent (the top is 0.5 m wide); floor
-  // pixels more than 0.6 m from it are well outside.
+  // pixels more than 0.75 m from it (0.63 m along the floor; the top is 0.6 x 0.5 m) are outside.
   Eigen::Vector3f middle = Eigen::Vector3f::Zero();
   for (std::size_t i = 0; i < s.truth.size(); ++i)
     if (s.truth[i] == 1) middle += Eigen::Vector3f(s.cloud.x[i], s.cloud.y[i], s.cloud.z[i]);
@@ -89,7 +95,7 @@ TEST(PlaneSet, FindsTheFloorFirstAndTheTableTopSecond) {
   std::size_t far_floor = 0;
   for (std::size_t i = 0; i < s.truth.size(); i += 7) {
     const Eigen::Vector3f p(s.cloud.x[i], s.cloud.y[i], s.cloud.z[i]);
-    if (s.truth[i] != 0 || (p - middle).norm() < 0.6f) continue;
+    if (s.truth[i] != 0 || (p - middle).norm() < 0.75f) continue;
     ++far_floor;
     EXPECT_LT(set.planes[1].extent.inside_m(p), -0.1f);
   }

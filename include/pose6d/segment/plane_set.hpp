@@ -98,7 +98,9 @@ struct WorkspaceParams {
   // table top itself an inlier of its own plane, not counted) the floor scores only what stands on
   // it directly. The margin keeps an object that overhangs the table's visible edge. A point
   // stands on the nearest plane below it that holds it so (a mug is the table's, not the floor's),
-  // and the supporting plane is the one with the most such points.
+  // and the supporting plane is the one with the most such points. A point under a parallel
+  // plane, inside that plane's extent, is not counted (a table's legs and edges are not objects on
+  // the floor).
   double max_height_m = 0.6;
   double margin_m = 0.03;
   // supporting only: when `up` is non-zero (the world's up in the camera frame, from T_world_cam),
