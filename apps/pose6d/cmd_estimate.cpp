@@ -1,14 +1,11 @@
 // pose6d estimate: run a pose method over the frames of a BOP dataset and write BOP results.
 #include <algorithm>
-#include <chrono>
 #include <cstdio>
-#include <filesystem>
 #include <map>
 #include <memory>
-#include <numeric>
-#include <optional>
 #include <set>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "commands.hpp"
@@ -19,8 +16,6 @@
 #include "pose6d/estimate/estimator.hpp"
 #include "pose6d/io/bop.hpp"
 #include "pose6d/io/bop_frames.hpp"
-
-namespace fs = std::filesystem;
 
 namespace pose6d::cli {
 
@@ -47,49 +42,35 @@ std::set<int> parse_ids(const std::string& text, const char* option) {
 }
 
 void run_estimate(const EstimateOptions& o) {
-  const estimate::MethodInfo& method = estimate::find_method(o.method);
   const io::BopDataset dataset(o.dataset);
-  const std::string targets_path = o.targets.empty() ? dataset.targets_path() : o.targets;
-  io::BopFrameSelection selection;
-  selection.split = o.split;
-  selection.scenes = parse_ids(o.scenes, "--scenes");
-  selection.images = parse_ids(o.images, "--images");
-  if (!o.shard.empty()) selection.shard = io::parse_shard(o.shard, "--shard");
-  if (fs::is_regular_file(targets_path)) {
-    selection.targets = io::read_targets(targets_path);
-  } else if (!o.targets.empty()) {
-    throw IoError(o.targets, "no such targets file");
-  } else if (o.obj_id <= 0) {
-    throw InvalidArgument("estimate: " + targets_path +
-                          " is missing, so which object each frame shows is unknown: give --obj-id K (the "
-                          "unidentified detections, best first, are reported as obj K)");
-  }
-  const io::BopFrameList list = io::list_bop_frames(dataset, selection);
-  if (!list.skipped.empty()) {
+  estimate::DatasetRunOptions run;
+  run.method = o.method;
+  run.params = given_values(o.params);
+  run.split = o.split;
+  run.scenes = parse_ids(o.scenes, "--scenes");
+  run.images = parse_ids(o.images, "--images");
+  run.targets = o.targets;
+  run.obj_id = o.obj_id;
+  if (!o.shard.empty()) run.shard = io::parse_shard(o.shard, "--shard");
+  estimate::DatasetRunPlan plan = estimate::plan_dataset_run(dataset, run);
+  if (!plan.skipped.empty()) {
     std::fprintf(stderr, "pose6d estimate: warning: %zu selected image(s) have no depth image and are skipped (first: %s)\n",
-                 list.skipped.size(), list.skipped.front().c_str());
+                 plan.skipped.size(), plan.skipped.front().c_str());
   }
-  estimate::TargetAssignment assignment;
-  assignment.obj_id = o.obj_id;
-  assignment.have_targets = selection.targets.has_value();
-  assignment.model_volumes_m3 = estimate::model_volumes(dataset);
-  const auto estimator = estimate::make_estimator(method.name, given_values(o.params));
+  const ProgressBar progress("estimate", static_cast<int>(plan.frames.size()), "frames", !o.quiet);
+  const estimate::DatasetRun done = estimate::run_dataset(
+      std::move(plan), run, [&](std::size_t n, std::size_t) { progress.update(static_cast<int>(n)); });
+  io::write_results_csv(o.out, done.rows);
 
-  const ProgressBar progress("estimate", static_cast<int>(list.frames.size()), "frames", !o.quiet);
-  estimate::BopRunStats stats;
-  const std::vector<io::BopResult> rows = estimate::run_bop(
-      *estimator, list.frames, assignment, stats, false,
-      [&](std::size_t done, std::size_t) { progress.update(static_cast<int>(done)); });
-  io::write_results_csv(o.out, rows);
-
+  const estimate::BopRunStats& stats = done.stats;
   std::set<int> scenes;
-  for (const io::BopFrame& f : list.frames) scenes.insert(f.scene_id);
+  for (const io::BopFrame& f : done.plan.frames) scenes.insert(f.scene_id);
   std::printf("pose6d estimate: method %s on %s (split '%s'", o.method.c_str(), dataset.root.c_str(), o.split.c_str());
-  if (!selection.shard.whole()) std::printf(", shard %s", selection.shard.text().c_str());
+  if (!run.shard.whole()) std::printf(", shard %s", run.shard.text().c_str());
   std::printf("): %zu frame(s) of %zu scene(s), %zu with an object", stats.frames, scenes.size(), stats.with_detection);
   for (const auto& [reason, count] : stats.reasons) std::printf(", %d %s", count, reason.c_str());
-  if (!list.skipped.empty()) std::printf("; %zu image(s) without depth skipped", list.skipped.size());
-  std::printf("\n  wrote %zu result row(s) to %s (objects as %s)\n", rows.size(), o.out.c_str(),
+  if (!done.plan.skipped.empty()) std::printf("; %zu image(s) without depth skipped", done.plan.skipped.size());
+  std::printf("\n  wrote %zu result row(s) to %s (objects as %s)\n", done.rows.size(), o.out.c_str(),
               o.obj_id > 0 ? ("obj " + std::to_string(o.obj_id)).c_str() : "the targets' objects, largest first");
   std::printf("  median per frame: %s %.2f ms, reading the depth %.2f ms; total %.2f s\n", o.method.c_str(),
               median(stats.estimate_ms), median(stats.read_ms), progress.seconds());

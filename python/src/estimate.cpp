@@ -1,14 +1,18 @@
 // pose6d estimate: the methods by name, the Estimator on numpy frames, the BOP runner; and the
 // model database the methods that need models (and the metrics) take.
 #include <mutex>
+#include <set>
+#include <utility>
 
 #include <pybind11/functional.h>
 #include <pybind11/stl.h>
 
 #include "bindings.hpp"
 #include "numpy_convert.hpp"
+#include "pose6d/core/stopwatch.hpp"
 #include "pose6d/estimate/bop_runner.hpp"
 #include "pose6d/estimate/estimator.hpp"
+#include "pose6d/io/shard.hpp"
 #include "pose6d/model/model_database.hpp"
 
 namespace pose6d::python {
@@ -73,6 +77,87 @@ Frame frame_of(const py::object& depth, const py::object& points, const CameraIn
   if (!mask.is_none()) f.region.mask = label_image(mask, "mask");
   if (!labels.is_none()) f.region.labels = label_image(labels, "labels");
   return f;
+}
+
+py::dict stats_dict(const BopRunStats& stats) {
+  py::dict s;
+  s["frames"] = stats.frames;
+  s["with_detection"] = stats.with_detection;
+  s["reasons"] = stats.reasons;
+  s["estimate_ms"] = stats.estimate_ms;
+  s["read_ms"] = stats.read_ms;
+  s["seconds"] = stats.seconds;
+  return s;
+}
+
+// estimate_bop's arguments as the library's DatasetRunOptions (paths may be str or os.PathLike).
+DatasetRunOptions run_options(const std::string& method, int obj_id, const std::string& split, const std::set<int>& scenes,
+                              const std::set<int>& images, const py::object& targets, const py::object& shard,
+                              std::shared_ptr<model::ModelDatabase> models, const py::kwargs& params) {
+  DatasetRunOptions o;
+  o.method = method;
+  o.obj_id = obj_id;
+  o.split = split;
+  o.scenes = scenes;
+  o.images = images;
+  if (!targets.is_none()) o.targets = py::str(targets);
+  if (!shard.is_none()) o.shard = io::parse_shard(py::str(shard), "shard");
+  o.models = std::move(models);
+  for (const auto& [key, value] : params) o.params[py::str(key)] = parameter_text(value);
+  return o;
+}
+
+void bind_dataset_run(py::module_& m) {
+  m.def(
+      "estimate_bop",
+      [](const py::object& dataset, const std::string& method, int obj_id, const std::string& split,
+         const std::set<int>& scenes, const std::set<int>& images, const py::object& targets, const py::object& shard,
+         std::shared_ptr<model::ModelDatabase> models, const std::function<void(std::size_t, std::size_t)>& progress,
+         const py::kwargs& params) {
+        const DatasetRunOptions o = run_options(method, obj_id, split, scenes, images, targets, shard, std::move(models), params);
+        const std::string root = py::str(dataset);
+        Progress call_back;
+        if (progress) {
+          call_back = [&progress](std::size_t done, std::size_t total) {
+            py::gil_scoped_acquire acquire;  // Python code needs the GIL the run released
+            progress(done, total);
+          };
+        }
+        DatasetRun run;
+        {
+          py::gil_scoped_release release;
+          run = run_dataset(io::BopDataset(root), o, call_back);
+        }
+        py::dict s = stats_dict(run.stats);
+        s["skipped"] = run.plan.skipped;
+        return py::make_tuple(run.rows, s);
+      },
+      py::arg("dataset"), py::arg("method") = "locate", py::arg("obj_id") = 0, py::arg("split") = "test",
+      py::arg("scenes") = std::set<int>{}, py::arg("images") = std::set<int>{}, py::arg("targets") = py::none(),
+      py::arg("shard") = py::none(), py::arg("models") = nullptr, py::arg("progress") = nullptr,
+      "Runs `method` (its parameters as keyword arguments) over a BOP dataset's frames, exactly as `pose6d "
+      "estimate` does (one implementation, estimate::run_dataset): (rows, stats). Frames and object ids: the "
+      "targets file (default <dataset>/test_targets_bop19.json) when there is one, else every image reported as "
+      "obj_id (then required); shard 'K/N' runs frame i of that list when i mod N = K - 1. The colour images are "
+      "read when the method uses colour. progress(done, total) is called after each frame.");
+  m.def(
+      "estimate_bop_frames",
+      [](const py::object& dataset, const std::string& method, int obj_id, const std::string& split,
+         const std::set<int>& scenes, const std::set<int>& images, const py::object& targets, const py::object& shard) {
+        const DatasetRunOptions o = run_options(method, obj_id, split, scenes, images, targets, shard, nullptr, py::kwargs());
+        const std::string root = py::str(dataset);
+        DatasetRunPlan plan;
+        {
+          py::gil_scoped_release release;
+          plan = plan_dataset_run(io::BopDataset(root), o);
+        }
+        return py::make_tuple(plan.frames, plan.skipped);
+      },
+      py::arg("dataset"), py::arg("method") = "locate", py::arg("obj_id") = 0, py::arg("split") = "test",
+      py::arg("scenes") = std::set<int>{}, py::arg("images") = std::set<int>{}, py::arg("targets") = py::none(),
+      py::arg("shard") = py::none(),
+      "The frames estimate_bop with these arguments runs on, without running: (frames, skipped depth paths). "
+      "Raises what estimate_bop raises for an unknown method, a dataset without frames or a missing targets file.");
 }
 
 void bind_results(py::module_& m) {
@@ -166,10 +251,10 @@ void bind_estimate(py::module_& m) {
   bind_methods(m);
   bind_models(m);
 
-  py::class_<PyEstimator>(m, "Estimator",
+  py::class_<PyEstimator> estimator_class(m, "Estimator",
                           "A pose method by name, its parameters as keyword arguments with the CLI's names and "
-                          "values (pose6d.methods() lists them): Estimator('locate', preset='fast', eps=0.02).")
-      .def(py::init(&make_py_estimator), py::arg("name"), py::arg("models") = nullptr,
+                          "values (pose6d.methods() lists them): Estimator('locate', preset='fast', eps=0.02).");
+  estimator_class.def(py::init(&make_py_estimator), py::arg("name"), py::arg("models") = nullptr,
            "Unknown methods or parameters and bad values raise InvalidArgument naming them.")
       .def_property_readonly("name", [](const PyEstimator& e) { return e.impl->name(); })
       .def_property_readonly("params", [](const PyEstimator& e) { return e.params; }, "the given parameters, as text")
@@ -188,6 +273,26 @@ void bind_estimate(py::module_& m) {
           py::arg("labels") = py::none(), py::arg("points") = py::none(), py::arg("name") = "",
           "Poses in one frame: depth uint16 (H, W) in camera.depth_scale units (or points (N, 3) / (H, W, 3) "
           "metres), optional rgb uint8 (H, W, 3), T_world_cam 4x4, roi (x, y, w, h), mask and labels (H, W).");
+  // The C++ side of bench/python_overhead.py: the same call timed from outside the estimator, in C++,
+  // on one frame made once, so that the Python wall time of estimate() has a fair baseline (total_ms
+  // is the estimator's own timer and leaves out what it does outside it). Private: a bench helper.
+  estimator_class.def(
+      "_time_calls",
+      [](PyEstimator& e, const py::object& depth, const CameraIntrinsics& camera, int repetitions) {
+        if (repetitions < 1) throw InvalidArgument("_time_calls: repetitions must be >= 1, got " + std::to_string(repetitions));
+        const Frame frame = frame_of(depth, py::none(), camera, py::none(), py::none(), py::none(), py::none(), py::none(), "");
+        std::vector<double> ms;
+        py::gil_scoped_release release;
+        const std::lock_guard<std::mutex> lock(e.busy);
+        for (int k = 0; k < repetitions; ++k) {
+          const Stopwatch call;
+          const EstimateResult r = e.impl->estimate(frame);
+          ms.push_back(call.ms());
+        }
+        return ms;
+      },
+      py::arg("depth"), py::arg("camera"), py::arg("repetitions"),
+      "Wall ms of each of `repetitions` C++ calls of estimate on one frame (bench/python_overhead.py).");
   m.def("make_estimator", &make_py_estimator, py::arg("name"), py::arg("models") = nullptr,
         "Estimator(name, models, **params).");
 
@@ -217,19 +322,13 @@ void bind_estimate(py::module_& m) {
           const std::lock_guard<std::mutex> lock(e.busy);
           rows = run_bop(*e.impl, frames, assignment, stats, with_color, call_back);
         }
-        py::dict s;
-        s["frames"] = stats.frames;
-        s["with_detection"] = stats.with_detection;
-        s["reasons"] = stats.reasons;
-        s["estimate_ms"] = stats.estimate_ms;
-        s["read_ms"] = stats.read_ms;
-        s["seconds"] = stats.seconds;
-        return py::make_tuple(rows, s);
+        return py::make_tuple(rows, stats_dict(stats));
       },
       py::arg("estimator"), py::arg("frames"), py::arg("assignment"), py::arg("with_color") = false,
       py::arg("progress") = nullptr,
       "Runs the estimator on BopFrames (list_bop_frames): (result rows, stats). progress(done, total) is called "
       "after each frame.");
+  bind_dataset_run(m);
 }
 
 }  // namespace pose6d::python

@@ -10,6 +10,7 @@
 #include "pose6d/io/image_io.hpp"
 #include "pose6d/io/overlay.hpp"
 #include "pose6d/io/pose_json.hpp"
+#include "pose6d/io/results_merge.hpp"
 
 namespace pose6d::python {
 
@@ -62,7 +63,30 @@ void bind_bop(py::module_& m) {
           "t_mm", [](const io::BopResult& r) { return matrix_to_numpy(r.t_mm).attr("ravel")(); },
           [](io::BopResult& r, const py::handle& t) { r.t_mm = vector3_from_numpy(t, "t_mm"); })
       .def_property_readonly("T_cam_obj", [](const io::BopResult& r) { return pose_to_numpy(r.T_cam_obj()); },
-                             "The pose in metres (4x4).");
+                             "The pose in metres (4x4).")
+      // Picklable, so that rows travel between processes (pose6d.dask's workers return them); the
+      // doubles as Python floats, so a row arrives bit for bit.
+      .def(py::pickle(
+          [](const io::BopResult& r) {
+            return py::make_tuple(r.scene_id, r.im_id, r.obj_id, r.score,
+                                  std::vector<double>(r.R.data(), r.R.data() + 9),
+                                  std::vector<double>(r.t_mm.data(), r.t_mm.data() + 3), r.time_s);
+          },
+          [](const py::tuple& state) {
+            if (state.size() != 7) throw InvalidArgument("BopResult: a pickled row has 7 fields, got " + std::to_string(state.size()));
+            io::BopResult r;
+            r.scene_id = state[0].cast<int>();
+            r.im_id = state[1].cast<int>();
+            r.obj_id = state[2].cast<int>();
+            r.score = state[3].cast<double>();
+            const auto R = state[4].cast<std::vector<double>>();
+            const auto t = state[5].cast<std::vector<double>>();
+            if (R.size() != 9 || t.size() != 3) throw InvalidArgument("BopResult: a pickled row needs 9 R and 3 t values");
+            r.R = Eigen::Map<const Eigen::Matrix3d>(R.data());
+            r.t_mm = Eigen::Map<const Eigen::Vector3d>(t.data());
+            r.time_s = state[6].cast<double>();
+            return r;
+          }));
 
   m.def("read_scene_gt", &io::read_scene_gt, py::arg("path"), "scene_gt.json: {im_id: [GtPose, ...]}.");
   m.def("read_scene_camera", &io::read_scene_camera, py::arg("path"), "scene_camera.json: {im_id: SceneCamera}.");
@@ -71,6 +95,19 @@ void bind_bop(py::module_& m) {
         "A BOP results CSV (scene_id,im_id,obj_id,score,R,t,time): [BopResult, ...]. FormatError names the line.");
   m.def("write_results_csv", &io::write_results_csv, py::arg("path"), py::arg("results"),
         "Writes [BopResult, ...] as a BOP results CSV (the format the CLI's estimate writes).");
+
+  m.def(
+      "merge_results",
+      [](const std::vector<std::pair<std::string, std::vector<io::BopResult>>>& files) {
+        std::vector<io::ResultsFile> in;
+        for (const auto& [path, rows] : files) in.push_back({path, rows});
+        return io::merge_results(in);
+      },
+      py::arg("files"),
+      "[(name, rows), ...] -> the rows in the single run's order (pose6d merge); InvalidArgument when one "
+      "(scene, image, object) has rows in two of them, naming both.");
+  m.def("merge_results_csvs", &io::merge_results_csvs, py::arg("paths"),
+        "merge_results of the results CSVs at paths (pose6d merge).");
 
   py::class_<io::BopDataset>(m, "BopDataset", "A BOP dataset folder (camera.json, models/, <split>/<scene>/...).")
       .def(py::init<std::string>(), py::arg("root"), "Raises IoError when root is not a folder.")

@@ -37,8 +37,13 @@ template <typename T>
 Image<T> image_from(const py::handle& object, int channels, const std::string& what, const std::string& expected) {
   const auto array = checked<T>(object, channels == 1 ? 2 : 3, what, expected);
   if (channels != 1 && array.shape(2) != channels) throw InvalidArgument(what + " must be " + expected + ", got " + describe(object));
-  Image<T> image(static_cast<int>(array.shape(1)), static_cast<int>(array.shape(0)), channels);
-  std::memcpy(image.data.data(), array.data(), image.data.size() * sizeof(T));
+  // One pass over the pixels: the buffer is made from the array's (Image(w, h) would zero it first,
+  // a second pass over the 600 kB of a 640x480 depth).
+  Image<T> image;
+  image.width = static_cast<int>(array.shape(1));
+  image.height = static_cast<int>(array.shape(0));
+  image.channels = channels;
+  image.data.assign(array.data(), array.data() + array.size());
   return image;
 }
 

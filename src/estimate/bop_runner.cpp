@@ -123,4 +123,46 @@ std::vector<io::BopResult> run_bop(Estimator& estimator, const std::vector<io::B
   return rows;
 }
 
+DatasetRunPlan plan_dataset_run(const io::BopDataset& dataset, const DatasetRunOptions& o) {
+  find_method(o.method);  // an unknown name fails before any file is read
+  const std::string targets_path = o.targets.empty() ? dataset.targets_path() : o.targets;
+  io::BopFrameSelection selection;
+  selection.split = o.split;
+  selection.scenes = o.scenes;
+  selection.images = o.images;
+  selection.shard = o.shard;
+  if (fs::is_regular_file(targets_path)) {
+    selection.targets = io::read_targets(targets_path);
+  } else if (!o.targets.empty()) {
+    throw IoError(o.targets, "no such targets file");
+  } else if (o.obj_id <= 0) {
+    throw InvalidArgument("estimate: " + targets_path +
+                          " is missing, so which object each frame shows is unknown: give the object id "
+                          "(--obj-id K, obj_id=K in Python; the unidentified detections, best first, are reported "
+                          "as obj K)");
+  }
+  io::BopFrameList list = io::list_bop_frames(dataset, selection);
+  DatasetRunPlan plan;
+  plan.frames = std::move(list.frames);
+  plan.skipped = std::move(list.skipped);
+  plan.assignment.obj_id = o.obj_id;
+  plan.assignment.have_targets = selection.targets.has_value();
+  plan.assignment.model_volumes_m3 = model_volumes(dataset);
+  plan.assignment.validate();
+  return plan;
+}
+
+DatasetRun run_dataset(DatasetRunPlan plan, const DatasetRunOptions& o, const Progress& progress) {
+  const MethodInfo& method = find_method(o.method);
+  const std::unique_ptr<Estimator> estimator = make_estimator(method.name, o.params, o.models);
+  DatasetRun run;
+  run.rows = run_bop(*estimator, plan.frames, plan.assignment, run.stats, method.uses_color, progress);
+  run.plan = std::move(plan);
+  return run;
+}
+
+DatasetRun run_dataset(const io::BopDataset& dataset, const DatasetRunOptions& o, const Progress& progress) {
+  return run_dataset(plan_dataset_run(dataset, o), o, progress);
+}
+
 }  // namespace pose6d::estimate

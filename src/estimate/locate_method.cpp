@@ -13,6 +13,7 @@ MethodInfo locate_method() {
   m.name = kName;
   m.summary = "objects standing on a plane, each as a box";
   m.needs_models = false;
+  m.uses_color = false;  // depth only: the locator segments the geometry
   m.params = {
       {"preset", "speed/accuracy trade-off: fast (every 4th pixel, small RANSAC), standard, accurate (every pixel)",
        "standard", {"fast", "standard", "accurate"}},

@@ -3,6 +3,8 @@
 // `pose6d estimate`, the Python module and the benchmarks share this loop.
 #include <functional>
 #include <map>
+#include <memory>
+#include <set>
 #include <string>
 #include <vector>
 
@@ -49,5 +51,49 @@ using Progress = std::function<void(std::size_t done, std::size_t total)>;
 std::vector<io::BopResult> run_bop(Estimator& estimator, const std::vector<io::BopFrame>& frames,
                                    const TargetAssignment& assignment, BopRunStats& stats, bool with_color = false,
                                    const Progress& progress = nullptr);
+
+// A dataset run as `pose6d estimate` makes it: which frames (the selection, with the targets file
+// when there is one), which object id each detection is reported as, and the method by name. The
+// CLI, the Python module's estimate_bop and pose6d.dask (one shard per task) all run through
+// run_dataset, so that their rows are the same.
+struct DatasetRunOptions {
+  std::string method = "locate";
+  ParamValues params;  // the method's parameters by name (the CLI's options, Python's keywords)
+  std::shared_ptr<const model::ModelDatabase> models;  // for methods that need models
+  std::string split = "test";
+  std::set<int> scenes;  // empty: every scene of the split
+  std::set<int> images;  // empty: every target image (or every image without targets)
+  // The targets file; "" = <dataset>/test_targets_bop19.json when it exists. Without one, every
+  // image is run and its detections are reported as obj_id (then required).
+  std::string targets;
+  int obj_id = 0;  // > 0: unidentified detections are this object (TargetAssignment::obj_id)
+  io::Shard shard;  // the part of the frame list to run (io/shard.hpp); 1/1 = all
+};
+
+// The frames a run covers and how their detections become rows.
+struct DatasetRunPlan {
+  std::vector<io::BopFrame> frames;
+  std::vector<std::string> skipped;  // selected images without a depth image
+  TargetAssignment assignment;
+};
+
+// Checks the method name first (InvalidArgument listing the methods), then lists the frames
+// (io::list_bop_frames' errors: IoError for a dataset without the split or without depth images).
+// Throws IoError when an explicitly given targets file is missing, InvalidArgument when there is
+// no targets file and no obj_id.
+DatasetRunPlan plan_dataset_run(const io::BopDataset& dataset, const DatasetRunOptions& options);
+
+struct DatasetRun {
+  std::vector<io::BopResult> rows;  // in frame order: the results CSV of the run
+  BopRunStats stats;
+  DatasetRunPlan plan;
+};
+
+// Makes the method's estimator and runs it over the plan's frames (run_bop), reading each frame's
+// colour image too when the method uses colour (MethodInfo::uses_color).
+DatasetRun run_dataset(DatasetRunPlan plan, const DatasetRunOptions& options, const Progress& progress = nullptr);
+// plan_dataset_run, then the run.
+DatasetRun run_dataset(const io::BopDataset& dataset, const DatasetRunOptions& options,
+                       const Progress& progress = nullptr);
 
 }  // namespace pose6d::estimate

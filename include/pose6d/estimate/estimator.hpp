@@ -47,6 +47,9 @@ struct MethodInfo {
   std::string name;     // "locate"
   std::string summary;  // one line for --help
   bool needs_models = false;
+  // The method reads Frame::color: dataset runs read each frame's colour image only for these
+  // (reading it costs as much as the depth, for nothing, when the method ignores it).
+  bool uses_color = false;
   std::vector<ParamSpec> params;
   // Makes the estimator from named values (unknown names and bad values are InvalidArgument
   // naming the parameter) and the model database (may be null when !needs_models).
