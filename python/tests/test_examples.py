@@ -7,6 +7,7 @@ import subprocess
 import sys
 
 import numpy as np
+import pytest
 
 import pose6d
 from conftest import SOURCE_DIR
@@ -40,3 +41,16 @@ def test_evaluate_example_writes_the_report(synth_dataset, tmp_path, cli):
     scores = json.loads((tmp_path / "rep" / "scores.json").read_text())
     assert f"{scores['bop19_average_recall_mssd']:.4f}" in out
     assert any(p.suffix == ".png" for p in (tmp_path / "rep").iterdir())
+
+
+def test_dask_example_writes_the_cli_rows(synth_dataset, tmp_path, cli):
+    pytest.importorskip("distributed")
+    cli("estimate", "--dataset", synth_dataset, "--preset", "fast", "--out", tmp_path / "cli.csv", "-q")
+    out = run("dask_estimate.py", "--dataset", synth_dataset, "--out", tmp_path / "d.csv", "--images-per-task", 1,
+              cwd=tmp_path)
+    assert "3 frames in 3 tasks on 2 workers" in out
+    rows = [(r.scene_id, r.im_id, r.obj_id, r.score, r.R.tolist(), r.t_mm.tolist())
+            for r in pose6d.read_results_csv(str(tmp_path / "d.csv"))]
+    expected = [(r.scene_id, r.im_id, r.obj_id, r.score, r.R.tolist(), r.t_mm.tolist())
+                for r in pose6d.read_results_csv(str(tmp_path / "cli.csv"))]
+    assert rows == expected and len(rows) > 3
