@@ -146,7 +146,7 @@ class EstimateResult:
 class ParamSpec:
     name: str; help: str; default: str; choices: List[str]
 class MethodInfo:
-    name: str; summary: str; needs_models: bool; params: List[ParamSpec]
+    name: str; summary: str; needs_models: bool; uses_color: bool; params: List[ParamSpec]
 def methods() -> List[MethodInfo]: ...
 def find_method(name: str) -> MethodInfo: ...
 class ModelDatabase:

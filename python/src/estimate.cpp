@@ -205,10 +205,11 @@ void bind_methods(py::module_& m) {
       .def_readonly("help", &ParamSpec::help)
       .def_readonly("default", &ParamSpec::default_value)
       .def_readonly("choices", &ParamSpec::choices);
-  py::class_<MethodInfo>(m, "MethodInfo", "A pose method: name, summary, needs_models, params.")
+  py::class_<MethodInfo>(m, "MethodInfo", "A pose method: name, summary, needs_models, uses_color, params.")
       .def_readonly("name", &MethodInfo::name)
       .def_readonly("summary", &MethodInfo::summary)
       .def_readonly("needs_models", &MethodInfo::needs_models)
+      .def_readonly("uses_color", &MethodInfo::uses_color, "dataset runs read the colour images for it")
       .def_readonly("params", &MethodInfo::params);
   m.def("methods", &methods, py::return_value_policy::reference, "Every pose method, in a fixed order.");
   m.def("find_method", &find_method, py::arg("name"), py::return_value_policy::reference,

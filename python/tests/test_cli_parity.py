@@ -4,6 +4,7 @@ import csv
 import json
 
 import numpy as np
+import pytest
 
 import pose6d
 
@@ -68,3 +69,38 @@ def test_eval_same_scores_as_cli(cli, synth_dataset, tmp_path):
     assert 0.0 < evaluation.bop19_average_recall_mssd < 1.0
     assert f"{evaluation.bop19_average_recall_mssd:.4f}" in printed
     assert evaluation.bop19_average_time_per_image == 0.5
+
+
+
+def _key(row):
+    return (row.scene_id, row.im_id, row.obj_id, row.score, row.R.tolist(), row.t_mm.tolist())
+
+
+def test_shards_of_estimate_bop_merge_into_the_whole_run(cli, synth_dataset, tmp_path):
+    whole, _ = pose6d.estimate_bop(synth_dataset, "locate", eps=0.015)
+    parts = [pose6d.estimate_bop(synth_dataset, "locate", shard=f"{k}/2", eps=0.015) for k in (1, 2)]
+    assert [s["frames"] for _, s in parts] == [2, 1]  # frames 0 and 2 to shard 1, frame 1 to shard 2
+    merged = pose6d.merge_results([(f"shard {k}", rows) for k, (rows, _) in enumerate(parts, 1)])
+    assert [_key(r) for r in merged] == [_key(r) for r in whole] and len(whole) > 3
+    # The CLI's --shard 2/2 is the same run.
+    cli("estimate", "--dataset", synth_dataset, "--eps", "0.015", "--shard", "2/2", "--out", tmp_path / "s.csv", "-q")
+    assert [_key(r) for r in pose6d.read_results_csv(str(tmp_path / "s.csv"))] == [_key(r) for r in parts[1][0]]
+
+
+def test_estimate_bop_bad_input_names_it(synth_dataset, tmp_path):
+    with pytest.raises(pose6d.InvalidArgument, match="3/2"):
+        pose6d.estimate_bop(synth_dataset, "locate", shard="3/2")
+    with pytest.raises(pose6d.InvalidArgument, match="unknown method 'icp'"):
+        pose6d.estimate_bop(synth_dataset, "icp")
+    with pytest.raises(pose6d.IoError, match="no such targets file"):
+        pose6d.estimate_bop(synth_dataset, "locate", targets=tmp_path / "none.json")
+    # Without a targets file the object id must be given; with it, every image is run as that object.
+    untargeted = tmp_path / "D"
+    untargeted.mkdir()
+    for entry in synth_dataset.iterdir():
+        if entry.name != "test_targets_bop19.json":
+            (untargeted / entry.name).symlink_to(entry)
+    with pytest.raises(pose6d.InvalidArgument, match="obj_id=K"):
+        pose6d.estimate_bop(untargeted, "locate")
+    rows, stats = pose6d.estimate_bop(untargeted, "locate", obj_id=2)
+    assert stats["frames"] == 3 and len(rows) == 3 and {r.obj_id for r in rows} == {2}
