@@ -327,9 +327,9 @@ SupportChoice choose_support_plane(const PointCloud& cloud, const PlaneSet& plan
     Eigen::Vector3f c = Eigen::Vector3f::Zero();
     for (std::uint32_t i : top.inliers) c += point_of(cloud, i);
     c /= static_cast<float>(top.inliers.size());
-    for (std::size_t a = 0; a < n_planes && object_top[b] == 0; ++a) {
+    for (std::size_t a = 0; a < b && object_top[b] == 0; ++a) {  // the larger planes, found before it
       const Plane& below = planes.planes[a].plane;
-      if (a == b || below.normal.dot(top.plane.normal) < 0.9848f) continue;  // 10 degrees
+      if (below.normal.dot(top.plane.normal) < 0.7071f) continue;  // 45 degrees
       const float h = below.signed_distance(c);
       if (h > static_cast<float>(band_m) && h < static_cast<float>(params.min_support_height_m) && extents[a].inside(c)) {
         object_top[b] = 1;

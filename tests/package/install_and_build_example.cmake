@@ -59,4 +59,22 @@ endif()
 if(NOT output MATCHES "centre error [0-4]\\.[0-9] mm")
   message(FATAL_ERROR "install_and_build_example: centre more than 5 mm from the truth:\n${output}")
 endif()
+# The Python module, when the build has it: installed into the prefix's site folder, and imported
+# from there by the interpreter the build used (not from the build tree).
+load_cache("${BUILD_DIR}" READ_WITH_PREFIX cache_ POSE6D_PYTHON POSE6D_PYTHON_INSTALL_DIR Python_EXECUTABLE)
+if(cache_POSE6D_PYTHON)
+  set(site "${prefix}/${cache_POSE6D_PYTHON_INSTALL_DIR}")
+  set(python "${cache_Python_EXECUTABLE}")
+  if(NOT python)  # the top CMakeLists.txt sets it as a normal variable when it picks /usr/bin/python3
+    set(python /usr/bin/python3)
+  endif()
+  if(NOT EXISTS "${site}/pose6d/__init__.py")
+    message(FATAL_ERROR "install_and_build_example: the Python package was not installed in ${site}")
+  endif()
+  run("importing the installed pose6d" "${CMAKE_COMMAND}" -E env "PYTHONPATH=${site}" "${python}" -c
+      "import pose6d\nprint(pose6d.__file__)\nprint(','.join(m.name for m in pose6d.methods()))")  # no ';': CMake splits lists there
+  if(NOT output MATCHES "^${site}/pose6d/__init__.py" OR NOT output MATCHES "locate")
+    message(FATAL_ERROR "install_and_build_example: the installed module imported wrongly:\n${output}")
+  endif()
+endif()
 file(REMOVE_RECURSE "${WORK_DIR}")

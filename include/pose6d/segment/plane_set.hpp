@@ -107,9 +107,11 @@ struct WorkspaceParams {
   // only planes whose normal is within max_up_angle_rad of it compete (all planes when none is).
   Eigen::Vector3f up = Eigen::Vector3f::Zero();
   double max_up_angle_rad = 0.5236;  // 30 degrees
-  // A plane parallel to another (within 10 degrees), less than this above it and inside its extent
-  // is the top of an object standing on it (a box lid in a stack), not a support: it does not
-  // compete, and its points count as object-like for the plane below. Tables are higher.
+  // A plane found after a larger one, within 45 degrees of it, less than this above it and inside
+  // its extent is a face of an object standing on it (a box lid in a stack, the slanted top of a
+  // wedge), not a support: it does not compete, and its points count as object-like for the plane
+  // below. Tables are higher; walls are steeper. (Parallel planes only, within 10 degrees, let the
+  // 13-degree slanted top of a synthetic primitive win over the table in 4 of 120 D435 frames.)
   double min_support_height_m = 0.3;
   // Objects (the locator's clusters) lower than min_height_m, with a footprint narrower than
   // min_footprint_m or longer than max_footprint_m (metres) are not reported. On the uoc RealSense
