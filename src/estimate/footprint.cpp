@@ -96,22 +96,32 @@ float cross(const Eigen::Vector2f& o, const Eigen::Vector2f& a, const Eigen::Vec
 // object's footprint for the O(n log n) sort.
 std::vector<Eigen::Vector2f> drop_interior(const std::vector<Eigen::Vector2f>& p) {
   if (p.size() < 64) return p;
-  std::array<std::size_t, 8> ext{};  // argmin/argmax of x, y, x + y, x - y, counter-clockwise below
-  const auto key = [](const Eigen::Vector2f& q, int k) {
-    switch (k) {
-      case 0: return q.x();
-      case 1: return q.x() + q.y();
-      case 2: return q.y();
-      case 3: return q.y() - q.x();
-      case 4: return -q.x();
-      case 5: return -q.x() - q.y();
-      case 6: return -q.y();
-      default: return q.x() - q.y();
-    }
+  // argmax of x, x + y, y, y - x, -x, -x - y, -y, x - y (counter-clockwise), each key computed once
+  // per point in straight-line code: a switch on the key inside the point loop cost ~400
+  // instructions a point, most of the pose step on a large object.
+  std::array<std::size_t, 8> ext{};
+  std::array<float, 8> best{};
+  const auto keys = [](const Eigen::Vector2f& q, std::array<float, 8>& k) {
+    k[0] = q.x();
+    k[1] = q.x() + q.y();
+    k[2] = q.y();
+    k[3] = q.y() - q.x();
+    k[4] = -q.x();
+    k[5] = -q.x() - q.y();
+    k[6] = -q.y();
+    k[7] = q.x() - q.y();
   };
-  for (std::size_t i = 1; i < p.size(); ++i)
-    for (int k = 0; k < 8; ++k)
-      if (key(p[i], k) > key(p[ext[static_cast<std::size_t>(k)]], k)) ext[static_cast<std::size_t>(k)] = i;
+  keys(p[0], best);
+  std::array<float, 8> key{};
+  for (std::size_t i = 1; i < p.size(); ++i) {
+    keys(p[i], key);
+    for (std::size_t k = 0; k < 8; ++k) {
+      if (key[k] > best[k]) {
+        best[k] = key[k];
+        ext[k] = i;
+      }
+    }
+  }
   // ext in angular order: +x, +(x+y), +y, +(y-x), -x, -(x+y), -y, +(x-y): a convex polygon, ccw.
   std::vector<Eigen::Vector2f> octagon;
   for (std::size_t e : ext)

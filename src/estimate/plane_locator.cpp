@@ -324,20 +324,27 @@ LocatedObject box_on_plane(const std::vector<Eigen::Vector3f>& points, const seg
 
   std::vector<Eigen::Vector2f> footprint_points;
   std::vector<float> heights;
-  footprint_points.reserve(points.size());
-  heights.reserve(points.size());
+  footprint_points.reserve(std::min(points.size(), params.max_pose_points == 0 ? points.size() : params.max_pose_points));
+  heights.reserve(footprint_points.capacity());
   if (!plane.normal.allFinite() || !std::isfinite(plane.d) || std::abs(plane.normal.norm() - 1.0f) > 1e-3f) {
     throw InvalidArgument("box_on_plane: the plane's normal must be a finite unit vector and d finite");
   }
+  std::size_t valid = 0;
+  for (const Eigen::Vector3f& q : points) valid += q.allFinite() ? 1u : 0u;  // NaN: in no footprint
+  // LocateParams::max_pose_points: every stride-th valid point, in their order.
+  const std::size_t cap = params.max_pose_points;
+  const std::size_t stride = cap == 0 || valid <= cap ? 1 : (valid + cap - 1) / cap;
+  std::size_t k = 0;
   for (const Eigen::Vector3f& q : points) {
-    if (!q.allFinite()) continue;  // invalid points (NaN) are not part of any footprint
+    if (!q.allFinite()) continue;
+    if (k++ % stride != 0) continue;
     const Eigen::Vector3f p = q - origin;
     footprint_points.emplace_back(p.dot(e1), p.dot(e2));
     heights.push_back(p.dot(n));
   }
 
   LocatedObject object;
-  object.point_count = heights.size();
+  object.point_count = valid;
   if (heights.empty()) return object;
   Footprint f;
   if (params.size_m) {

@@ -157,7 +157,9 @@ void preprocess(const PointCloud& cloud, const PreprocessParams& params, Preproc
   }
   t.restart();
   if (search) {
-    for (std::uint32_t i : out.removal.rest)
+    // Of the workspace, not of everything above the plane: the clustering and the pose step see
+    // only what is in both.
+    for (std::uint32_t i : *standing)
       if (search(i)) out.searched.push_back(i);
     standing = &out.searched;
   }

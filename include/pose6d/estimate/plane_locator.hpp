@@ -80,6 +80,13 @@ struct LocateParams {
   // quantile alone sits about two noise sigmas above a noisy flat top (+2.6 mm median on D435 boxes).
   float height_quantile = 0.98f;
   float top_window_m = 0.01f;
+  // The footprint and the height use at most this many of an object's points: beyond it an evenly
+  // strided subset (deterministic, every k-th in pixel order, so it spans the whole object). The
+  // hull, the trimmed extents, the yaw sweep and the height quantile cost O(n) to O(n log n) in the
+  // object's full-resolution pixels (40k for a large mOSD box); 8000 points keep the 0.5 % trim at
+  // 40 points a side and the sweep's 2000-point subset unchanged. point_count is still every
+  // point. 0 = all points.
+  std::size_t max_pose_points = 8000;
   // Fill LocateResult::plane_indices with every full-resolution pixel within the removal distance of
   // the plane (a pass over the whole frame; turn off in a loop that does not need them).
   bool report_plane_points = true;

@@ -76,7 +76,7 @@ struct PreprocessResult {
   SupportChoice support;       // with use_plane_set: which of them is the support
   PlaneRemovalResult removal;  // removal.plane: the support plane's points
   Indices workspace;           // with use_plane_set: removal.rest inside the support's workspace
-  Indices searched;            // removal.rest inside the search region (only with a SearchFilter)
+  Indices searched;            // the workspace (removal.rest without one) inside the search region (only with a SearchFilter)
   RadiusFilterResult filter;
   Clusters dbscan;             // DBSCAN's clusters, before splitting and joining
   Clusters pieces;             // after the surface-break split (empty when it is off)
