@@ -343,3 +343,35 @@ TEST(PlaneLocator, BoxOnPlaneSkipsInvalidPointsAndRefusesBadIndices) {
   bad.normal *= 2.0f;
   EXPECT_THROW(box_on_plane(cloud, r.objects[0].indices, bad, params), InvalidArgument);
 }
+
+TEST(PlaneLocator, PosePointCapKeepsTheBoxAndCountsEveryPoint) {
+  // The demo box fills ~13k full-resolution pixels: capped at 8000 (the default) and at 2000 the
+  // strided subset gives the pose of all points to a fraction of the accuracy targets, and
+  // point_count still counts every pixel.
+  synth::BoxSceneParams p;
+  p.box_yaw_rad = 0.5;
+  const synth::BoxScene scene = synth::make_box_scene(p);
+  LocateParams all;
+  all.max_pose_points = 0;
+  const LocateResult ref = PlaneLocator(all).locate(scene.depth, p.camera);
+  ASSERT_TRUE(ref.ok()) << ref.message;
+  ASSERT_EQ(ref.objects.size(), 1u);
+  ASSERT_GT(ref.objects[0].point_count, 10000u);
+  for (std::size_t cap : {std::size_t{8000}, std::size_t{2000}}) {
+    LocateParams capped;
+    capped.max_pose_points = cap;
+    const LocateResult r = PlaneLocator(capped).locate(scene.depth, p.camera);
+    ASSERT_TRUE(r.ok()) << r.message;
+    ASSERT_EQ(r.objects.size(), 1u);
+    const LocatedObject& o = r.objects[0];
+    EXPECT_EQ(o.point_count, ref.objects[0].point_count) << cap;
+    EXPECT_EQ(o.indices, ref.objects[0].indices) << cap;
+    EXPECT_LT((o.T_cam_obj.translation() - ref.objects[0].T_cam_obj.translation()).norm(), 0.001) << cap;
+    EXPECT_LT(yaw_error_deg(o.T_cam_obj, ref.objects[0].T_cam_obj), 0.25) << cap;
+    EXPECT_NEAR(o.length, ref.objects[0].length, 0.001) << cap;
+    EXPECT_NEAR(o.width, ref.objects[0].width, 0.001) << cap;
+    EXPECT_NEAR(o.height, ref.objects[0].height, 0.001) << cap;
+    EXPECT_LT(yaw_error_deg(o.T_cam_obj, scene.T_cam_box), 1.0) << cap;
+    EXPECT_LT((o.T_cam_obj.translation() - gt_centre(scene, p)).norm(), 0.005) << cap;
+  }
+}
