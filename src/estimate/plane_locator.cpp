@@ -221,6 +221,9 @@ LocateParams LocateParams::accurate() {
   p.segment.plane.refit_rounds = 3;
   p.sweep.fine_step_rad = 0.00043633f;  // 0.025 degree
   p.sweep.max_sweep_points = 8000;
+  // Every point in the pose: at full resolution the cap costs the D435 boxes 0.18 degree of yaw
+  // and 1.1 mm of extent (medians), more than this preset's guards allow.
+  p.max_pose_points = 0;
   return p;
 }
 

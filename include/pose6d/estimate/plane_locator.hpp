@@ -85,7 +85,7 @@ struct LocateParams {
   // hull, the trimmed extents, the yaw sweep and the height quantile cost O(n) to O(n log n) in the
   // object's full-resolution pixels (40k for a large mOSD box); 8000 points keep the 0.5 % trim at
   // 40 points a side and the sweep's 2000-point subset unchanged. point_count is still every
-  // point. 0 = all points.
+  // point. 0 = all points (the accurate preset).
   std::size_t max_pose_points = 8000;
   // Fill LocateResult::plane_indices with every full-resolution pixel within the removal distance of
   // the plane (a pass over the whole frame; turn off in a loop that does not need them).
