@@ -56,12 +56,14 @@ struct CameraErrors {
 int main(int argc, char** argv) {
   int frames = 200;
   std::uint64_t seed = 1;
+  bool verbose = false;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     if (a == "--frames" && i + 1 < argc) frames = std::atoi(argv[++i]);
     else if (a == "--seed" && i + 1 < argc) seed = std::strtoull(argv[++i], nullptr, 10);
+    else if (a == "--verbose") verbose = true;
     else {
-      std::fprintf(stderr, "usage: %s [--frames N] [--seed S]\n", argv[0]);
+      std::fprintf(stderr, "usage: %s [--frames N] [--seed S] [--verbose]\n", argv[0]);
       return 2;
     }
   }
@@ -106,6 +108,15 @@ int main(int argc, char** argv) {
       camera_all.add(c, frame.T_world_cam);
       if (on_top) camera_top.add(c, frame.T_world_cam);
     }
+    if (verbose) {  // every plane against the top: which one won, and why
+      std::fprintf(stderr, "frame %d: %s, %zu objects\n", f, on_top ? "top" : "MISSED", r.objects.size());
+      for (std::size_t k = 0; k < r.planes.size(); ++k) {
+        const estimate::LocatedPlane& p = r.planes[k];
+        std::fprintf(stderr, "  %c plane %zu: normal %.2f deg, d - d_top %+.3f m, inliers %zu, extent %zu (%.2f m2), standing %zu\n",
+                     k == r.support_index ? '*' : ' ', k, evaluate::plane_normal_error_deg(p.plane.normal.cast<double>(), up),
+                     p.plane.d - d_true, p.inliers, p.extent_points, p.extent_area_m2, p.standing);
+      }
+    }
 
     std::vector<evaluate::TruthBox> truth;
     std::vector<bool> is_target;
@@ -130,6 +141,11 @@ int main(int argc, char** argv) {
         found += is_target[m.truth];
         centre_mm.push_back(m.centre_error_m * 1e3);
         yaw_deg.push_back(m.yaw_error_deg);
+        if (verbose && m.yaw_error_deg > 20) {  // which footprints the large yaw errors are
+          const evaluate::RestingFootprint fp = evaluate::resting_footprint(truth[m.truth].T_cam_obj, truth[m.truth].size_m, up);
+          std::fprintf(stderr, "  yaw %.1f deg: obj %d, footprint %.1f x %.1f mm\n", m.yaw_error_deg,
+                       frame.gt[m.truth].obj_id, fp.length * 1e3, fp.width * 1e3);
+        }
       }
     }
     if ((f + 1) % 20 == 0) std::fprintf(stderr, "\r%d / %d frames", f + 1, frames);

@@ -187,7 +187,12 @@ void fit_planes_impl(const PointCloud& cloud, const Indices* given, const PlaneS
   const auto t = static_cast<float>(params.fit.distance_threshold_m);
   Indices inliers, rest;
   std::vector<std::uint8_t> piece;
-  for (int k = 0; k < params.max_planes; ++k) {
+  // A plane whose extent is too small (a far floor or wall that the sensor's noise breaks into
+  // specks, each piece under 2 % of its inliers) is not kept, but its inliers are taken out and the
+  // search goes on: stopping there missed the table top behind it in a room (one frame in four of
+  // the synthetic rooms found only the floor). Such rejected planes are bounded by max_planes too.
+  int rejected = 0;
+  for (int k = 0; static_cast<int>(out.planes.size()) < params.max_planes && rejected < params.max_planes; ++k) {
     PlaneFitParams fit = params.fit;
     fit.threads = params.threads;
     // The first plane is exactly fit_plane's (same seed, same points, its inlier rule), so
@@ -217,15 +222,13 @@ void fit_planes_impl(const PointCloud& cloud, const Indices* given, const PlaneS
     FoundPlane f;
     f.plane = r.plane;
     f.rms_m = r.rms_m;
-    if (cloud.is_organised()) {
-      f.extent_points = large_pieces(cloud, inliers, 0.02, piece);
-      if (k > 0 && f.extent_points < min_extent) break;
-      extent_of(cloud, inliers, &piece, f);
-    } else {
-      f.extent_points = inliers.size();
-      if (k > 0 && f.extent_points < min_extent) break;
-      extent_of(cloud, inliers, nullptr, f);
+    f.extent_points = cloud.is_organised() ? large_pieces(cloud, inliers, 0.02, piece) : inliers.size();
+    if (k > 0 && f.extent_points < min_extent) {
+      ++rejected;
+      remaining.swap(rest);
+      continue;
     }
+    extent_of(cloud, inliers, cloud.is_organised() ? &piece : nullptr, f);
     f.inliers = inliers;
     out.planes.push_back(std::move(f));
     remaining.swap(rest);
@@ -268,6 +271,8 @@ void WorkspaceParams::validate(const std::string& path) const {
   detail::check_finite_non_negative(min_height_m, path, "min_height_m");
   detail::check_finite_non_negative(min_footprint_m, path, "min_footprint_m");
   detail::check_finite_non_negative(min_support_height_m, path, "min_support_height_m");
+  detail::check_field(min_upper_standing_fraction >= 0 && min_upper_standing_fraction <= 1, path,
+                      "min_upper_standing_fraction", "in [0, 1]", detail::num(min_upper_standing_fraction));
   detail::check_field(max_footprint_m > 0 && max_footprint_m >= min_footprint_m, path, "max_footprint_m",
                       "> 0 (may be infinite) and >= min_footprint_m", detail::num(max_footprint_m));
 }
@@ -321,10 +326,11 @@ SupportChoice choose_support_plane(const PointCloud& cloud, const PlaneSet& plan
   for (const FoundPlane& f : planes.planes) extents.emplace_back(f.extent, margin);
   // Object tops (WorkspaceParams::min_support_height_m): judged by the mean of their inliers.
   std::vector<std::uint8_t> object_top(n_planes, 0);
+  std::vector<Eigen::Vector3f> centre(n_planes, Eigen::Vector3f::Zero());
   for (std::size_t b = 0; b < n_planes; ++b) {
     const FoundPlane& top = planes.planes[b];
     if (top.inliers.empty()) continue;
-    Eigen::Vector3f c = Eigen::Vector3f::Zero();
+    Eigen::Vector3f& c = centre[b];
     for (std::uint32_t i : top.inliers) c += point_of(cloud, i);
     c /= static_cast<float>(top.inliers.size());
     for (std::size_t a = 0; a < n_planes && object_top[b] == 0; ++a) {
@@ -382,6 +388,23 @@ SupportChoice choose_support_plane(const PointCloud& cloud, const PlaneSet& plan
   choice.index = candidates.front();
   for (std::size_t k : candidates)
     if (choice.standing[k] > choice.standing[choice.index]) choice.index = k;
+  // A table over the floor (WorkspaceParams::min_upper_standing_fraction): the floor's count holds
+  // the furniture standing on it (chairs, boxes, shelves, other tables), which no table top has, so
+  // the most points alone took the floor in about half the synthetic rooms whose top was found. A
+  // candidate parallel to the winner (10 degrees), at least min_support_height_m above it, with at
+  // least that fraction of the winner's standing points is the support instead (the highest such).
+  const std::size_t lower = choice.index;
+  float best_above = 0;
+  for (std::size_t k : candidates) {
+    if (k == lower || planes.planes[k].plane.normal.dot(planes.planes[lower].plane.normal) < 0.9848f) continue;
+    const float above = planes.planes[lower].plane.signed_distance(centre[k]);
+    const double needed = params.min_upper_standing_fraction * static_cast<double>(choice.standing[lower]);
+    if (above >= static_cast<float>(params.min_support_height_m) && above > best_above && choice.standing[k] > 0 &&
+        static_cast<double>(choice.standing[k]) >= needed) {
+      choice.index = k;
+      best_above = above;
+    }
+  }
   return choice;
 }
 

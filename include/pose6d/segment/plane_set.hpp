@@ -111,6 +111,11 @@ struct WorkspaceParams {
   // is the top of an object standing on it (a box lid in a stack), not a support: it does not
   // compete, and its points count as object-like for the plane below. Tables are higher.
   double min_support_height_m = 0.3;
+  // supporting only: a candidate parallel to the plane with the most standing points, at least
+  // min_support_height_m above it, with at least this fraction of its standing points, is the
+  // support instead (a table over the floor, whose count holds the furniture standing on it; see
+  // choose_support_plane). 1 = the most standing points always win (the rule before).
+  double min_upper_standing_fraction = 0.1;
   // Objects (the locator's clusters) lower than min_height_m, with a footprint narrower than
   // min_footprint_m or longer than max_footprint_m (metres) are not reported. On the uoc RealSense
   // tables the clusters 12-14 mm high (a top 2-4 mm above the 1 cm plane band) and 3-9 mm wide
@@ -126,7 +131,7 @@ struct WorkspaceParams {
   // Throws InvalidArgument naming the field: max_height_m > 0 (may be infinite), margin_m finite
   // and >= 0, up finite, max_up_angle_rad in [0, pi], min_height_m and min_footprint_m finite and
   // >= 0, max_footprint_m > 0 (may be infinite) and >= min_footprint_m, min_support_height_m
-  // finite and >= 0.
+  // finite and >= 0, min_upper_standing_fraction in [0, 1].
   void validate() const;
   void validate(const std::string& path) const;
 };
