@@ -1,0 +1,91 @@
+// The locator in synthetic rooms (synth/room_layout.hpp: a table on a floor, walls, furniture, five
+// primitives on the top, D435 noise), the figures of bench/eval_locate_rooms on a smaller run: how
+// often the chosen plane is the table top, and the precision, recall and centre error of the objects
+// on it. Errors are computed here from the synthetic ground truth (the top is z = 0 of the room's
+// world frame; an object counts when its box centre is within 2 cm of a true object's centre, each
+// true object once), not with the evaluate stage's matching.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <vector>
+
+#include "pose6d/core/statistics.hpp"
+#include "pose6d/estimate/plane_locator.hpp"
+#include "pose6d/synth/dataset.hpp"
+#include "pose6d/synth/synth_object.hpp"
+
+using namespace pose6d;
+
+namespace {
+
+struct RoomFigures {
+  int frames = 0, top_found = 0, reported = 0, true_positives = 0, targets = 0, targets_found = 0;
+  std::vector<double> centre_mm;
+};
+
+RoomFigures run_rooms(int frames, std::uint64_t seed) {
+  synth::SynthParams sp;
+  sp.layout = synth::LayoutKind::room;
+  sp.sensor.kind = synth::SensorKind::d435;
+  sp.render.shade = false;
+  sp.write_masks = false;
+  sp.seed = seed;
+  const std::vector<synth::SynthObject> models = synth::make_primitive_objects(seed);
+  synth::FrameGenerator generator(models, sp);
+  estimate::PlaneLocator locator(estimate::LocateParams::standard());
+  synth::SynthFrame frame;
+  estimate::LocateResult r;
+  RoomFigures fig;
+  fig.frames = frames;
+  for (int f = 0; f < frames; ++f) {
+    generator.make(f, 0, frame, true);
+    locator.locate(frame.depth, sp.camera, std::nullopt, {}, r);
+    // The top z = 0 in the camera frame: normal R^T e_z, offset the camera's height.
+    const Eigen::Vector3d up = frame.T_world_cam.linear().transpose() * Eigen::Vector3d::UnitZ();
+    const double d_true = frame.T_world_cam.translation().z();
+    if (r.ok() || r.reason == segment::Reason::nothing_found) {
+      const Eigen::Vector3d n = r.plane.normal.cast<double>().normalized();
+      const double angle_deg = std::acos(std::clamp(n.dot(up), -1.0, 1.0)) * 180.0 / M_PI;
+      fig.top_found += angle_deg < 2.0 && std::abs(r.plane.d - d_true) < 0.01;
+    }
+    std::vector<bool> taken(frame.gt.size(), false);
+    for (std::size_t k = 0; k < frame.gt.size(); ++k) fig.targets += frame.info[k].visib_fract >= sp.target_min_visib_fract;
+    for (const estimate::LocatedObject& o : r.objects) {
+      ++fig.reported;
+      std::size_t best = frame.gt.size();
+      double best_m = 0.02;
+      for (std::size_t k = 0; k < frame.gt.size(); ++k) {
+        const double e = (frame.gt[k].T_cam_obj.translation() - o.T_cam_obj.translation()).norm();
+        if (!taken[k] && e < best_m) best = k, best_m = e;
+      }
+      if (best == frame.gt.size()) continue;
+      taken[best] = true;
+      ++fig.true_positives;
+      fig.targets_found += frame.info[best].visib_fract >= sp.target_min_visib_fract;
+      fig.centre_mm.push_back(best_m * 1e3);
+    }
+  }
+  return fig;
+}
+
+}  // namespace
+
+// 30 frames of seed 2 (the defaults were set on seed 1), about 2 s. Measured: the top in 18 of 30
+// frames, precision 0.515 (102 / 198), recall 0.680 (102 / 150), centre median 9.31 mm; the guard
+// sits one frame, about 2.5 points and 0.7 mm below that. Far from the targets (docs/benchmarks.md).
+TEST(Rooms, TheTableTopAndItsObjectsAreFound) {
+  const RoomFigures fig = run_rooms(30, 2);
+  ASSERT_GT(fig.reported, 0);
+  ASSERT_GT(fig.targets, 0);
+  const double precision = static_cast<double>(fig.true_positives) / fig.reported;
+  const double recall = static_cast<double>(fig.targets_found) / fig.targets;
+  std::printf("top %d / %d, precision %.3f (%d / %d), recall %.3f (%d / %d), centre median %.2f mm\n", fig.top_found,
+              fig.frames, precision, fig.true_positives, fig.reported, recall, fig.targets_found, fig.targets,
+              median(fig.centre_mm));
+  EXPECT_GE(fig.top_found, 17);
+  EXPECT_GE(precision, 0.49);
+  EXPECT_GE(recall, 0.655);
+  EXPECT_LE(median(fig.centre_mm), 10.0);
+}
