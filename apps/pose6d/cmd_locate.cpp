@@ -121,8 +121,9 @@ void print_human(const estimate::EstimateResult& r) {
   }
   for (std::size_t k = 0; k < r.detections.size(); ++k) {
     const estimate::Detection& o = r.detections[k];
-    std::printf("object %zu: %zu points, %.1f x %.1f x %.1f mm\n", k + 1, o.point_count, o.extents_m.x() * 1e3,
-                o.extents_m.y() * 1e3, o.extents_m.z() * 1e3);
+    std::printf("object %zu: %zu points, %.1f x %.1f x %.1f mm%s%s\n", k + 1, o.point_count, o.extents_m.x() * 1e3,
+                o.extents_m.y() * 1e3, o.extents_m.z() * 1e3, o.truncated ? ", truncated" : "",
+                o.occluded ? ", occluded" : "");
     std::printf("  camera: %s\n", describe_pose(o.T_cam_obj).c_str());
     if (o.T_world_obj) std::printf("  world:  %s\n", describe_pose(*o.T_world_obj).c_str());
   }
@@ -140,6 +141,8 @@ nlohmann::json to_json(const estimate::EstimateResult& r) {
                         {"length_m", static_cast<float>(o.extents_m.x())},
                         {"width_m", static_cast<float>(o.extents_m.y())},
                         {"height_m", static_cast<float>(o.extents_m.z())},
+                        {"truncated", o.truncated},
+                        {"occluded", o.occluded},
                         {"T_cam_obj", matrix_json(o.T_cam_obj)}};
     if (o.T_world_obj) j["T_world_obj"] = matrix_json(*o.T_world_obj);
     objects.push_back(j);
@@ -171,7 +174,7 @@ nlohmann::json to_json(const estimate::EstimateResult& r) {
 
 std::vector<io::OverlayBox> boxes_of(const estimate::EstimateResult& r) {
   std::vector<io::OverlayBox> boxes;
-  for (const estimate::Detection& o : r.detections) boxes.push_back({o.T_cam_obj, o.extents_m});
+  for (const estimate::Detection& o : r.detections) boxes.push_back({o.T_cam_obj, o.extents_m, o.truncated || o.occluded});
   return boxes;
 }
 
@@ -377,7 +380,7 @@ void locate_sequence(const LocateOptions& o) {
     estimate::Frame f = shared;
     f.name = files[n];
     f.depth = io::read_depth(f.name);
-    if (!o.rgb.empty() && !o.overlay.empty()) f.color = read_rgb(io::matching_color_image(o.rgb, files[n]), f);
+    if (!o.rgb.empty()) f.color = read_rgb(io::matching_color_image(o.rgb, files[n]), f);
     const estimate::EstimateResult r = estimator.estimate(f);
     write_outputs({output_in(o.labels, files[n], ".png"), output_in(o.overlay, files[n], ".png"),
                    output_in(o.views, files[n], "")},
@@ -476,15 +479,14 @@ void add_locate_command(CLI::App& app) {
   cmd->add_option("--labels", o->labels,
                   "write the labels: 0 nothing, 1 plane, k+1 object k; a 16-bit PNG for organised inputs, a PCD with\n"
                   "a label field per point for an unorganised cloud (a sequence: a folder, one PNG per frame)");
-  CLI::Option* overlay =
-      cmd->add_option("--overlay", o->overlay,
-                      "write a PNG with each object's box (its colour) and axes (x red, y green, z blue) drawn on the\n"
-                      "--rgb image, or on the depth in grey; organised inputs only (a sequence: a folder, one per frame)");
+  cmd->add_option("--overlay", o->overlay,
+                  "write a PNG with each object's box (its colour) and axes (x red, y green, z blue) drawn on the\n"
+                  "--rgb image, or on the depth in grey; organised inputs only (a sequence: a folder, one per frame)");
   cmd->add_option("--rgb", o->rgb,
-                  "colour image registered to the depth, the same size, for --overlay (a sequence: a folder with\n"
-                  "the depth images' names, or their stems as .png/.jpg)")
-      ->check(CLI::ExistingPath)
-      ->needs(overlay);
+                  "colour image registered to the depth, the same size: colour edges help split touching objects\n"
+                  "(--colour-breaks) and --overlay draws on it (a sequence: a folder with the depth images' names, or\n"
+                  "their stems as .png/.jpg)")
+      ->check(CLI::ExistingPath);
   cmd->add_option("--views", o->views,
                   "write PREFIX_side.png and PREFIX_top.png: the cloud seen from the side and from above the plane\n"
                   "(plane grey, objects in their colours, the rest dim) with the boxes ([PlaneIso] Figs. 3, 4);\n"

@@ -24,6 +24,8 @@ MethodInfo locate_method() {
       {"decimation", "segment every N-th pixel of each row and column (1-16); poses use every pixel [preset: 2, fast 4, accurate 1]", "", {}},
       {"radius_filter", "drop points with fewer than 3 others within 1 cm before clustering (on/off) [preset: off]", "", {}},
       {"surface_breaks", "split clusters at concave creases (stacked, touching objects) (on/off) [preset: on, fast off]", "", {}},
+      {"colour_breaks", "with a colour image (--rgb), also split clusters at colour edges where the depth breaks a "
+                        "little (on/off) [preset: off]", "", {}},
       {"occlusion_merge", "join the parts of a surface cut in two by an occluder (on/off) [preset: on, fast off]", "", {}},
       {"plane", "which plane the objects stand on: supporting (most object-like points inside its extent, facing "
                 "--world-from-camera's up when given), largest (most inliers), nearest (closest to the camera)",
@@ -85,6 +87,7 @@ LocateParams locate_params(const ParamValues& values) {
   }
   if (const std::string* v = get("radius_filter")) p.segment.use_radius_filter = parse_bool_param(kName, "radius_filter", *v);
   if (const std::string* v = get("surface_breaks")) p.segment.use_surface_breaks = parse_bool_param(kName, "surface_breaks", *v);
+  if (const std::string* v = get("colour_breaks")) p.segment.breaks.use_colour = parse_bool_param(kName, "colour_breaks", *v);
   if (const std::string* v = get("occlusion_merge")) p.segment.use_occlusion_merge = parse_bool_param(kName, "occlusion_merge", *v);
   const auto non_negative = [&](const char* name, double v) {
     if (!(v >= 0)) throw InvalidArgument(kName + ": " + name + " must be >= 0, got " + std::to_string(v));
@@ -139,6 +142,8 @@ EstimateResult to_estimate_result(LocateResult&& r) {
     d.extents_m = Eigen::Vector3d(o.length, o.width, o.height);
     d.point_count = o.point_count;
     d.pixels = std::move(o.indices);
+    d.truncated = o.truncated;
+    d.occluded = o.occluded;
     out.detections.push_back(std::move(d));
   }
   const LocateTimings& t = r.timings;
@@ -156,7 +161,8 @@ const std::string& LocateEstimator::name() const { return kName; }
 EstimateResult LocateEstimator::estimate(const Frame& frame) {
   frame.validate();
   if (frame.has_depth()) {
-    locator_.locate(frame.depth, frame.camera, frame.T_world_cam, frame.region, located_);
+    locator_.locate(frame.depth, frame.camera, frame.T_world_cam, frame.region,
+                    frame.color ? &*frame.color : nullptr, located_);
   } else {
     locator_.locate(frame.cloud, frame.T_world_cam, frame.region, located_);
   }

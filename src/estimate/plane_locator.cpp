@@ -191,6 +191,8 @@ segment::PreprocessParams LocateParams::default_segment() {
   p.plane.refit_sample_size = 20000;
   p.use_radius_filter = false;
   p.use_plane_set = true;
+  // The colour term stays off: on the uoc rooms it split more than it joined (docs/benchmarks.md,
+  // "Clutter"); `colour_breaks on` turns it on.
   return p;
 }
 
@@ -250,6 +252,7 @@ void LocateParams::validate() const {
   if (!(refine_yaw_range_rad >= 0)) fail("refine_yaw_range_rad must be >= 0, got " + std::to_string(refine_yaw_range_rad));
   if (threads < 1) fail("threads must be >= 1, got " + std::to_string(threads));
   if (size_m && !(size_m->x() > 0 && size_m->y() > 0)) fail("size_m (length, width) must be > 0 metres");
+  flags.validate("LocateParams.flags");
   segment.validate("LocateParams.segment");
 }
 
@@ -428,11 +431,37 @@ LocateResult PlaneLocator::locate(const PointCloud& cloud, const std::optional<E
 void PlaneLocator::locate(const DepthImage& depth, const CameraIntrinsics& camera,
                           const std::optional<Eigen::Isometry3d>& T_world_cam, const Region& region,
                           LocateResult& result) {
+  locate(depth, camera, T_world_cam, region, nullptr, result);
+}
+
+namespace {
+// The colour of every step-th pixel into the (decimated) cloud's rgba, for the surface-break split.
+void attach_colour(const ColorImage& color, int step, PointCloud& cloud) {
+  cloud.rgba.resize(cloud.size());
+  for (std::uint32_t v = 0; v < cloud.height; ++v) {
+    for (std::uint32_t u = 0; u < cloud.width; ++u) {
+      const std::uint8_t* p = &color.at(static_cast<int>(u) * step, static_cast<int>(v) * step);
+      cloud.rgba[static_cast<std::size_t>(v) * cloud.width + u] = pack_rgba(p[0], p[1], p[2]);
+    }
+  }
+}
+}  // namespace
+
+void PlaneLocator::locate(const DepthImage& depth, const CameraIntrinsics& camera,
+                          const std::optional<Eigen::Isometry3d>& T_world_cam, const Region& region,
+                          const ColorImage* color, LocateResult& result) {
   const Stopwatch start;
+  if (color != nullptr && (color->channels != 3 || color->width != depth.width || color->height != depth.height)) {
+    throw InvalidArgument("locate: the colour image is " + std::to_string(color->width) + "x" +
+                          std::to_string(color->height) + "x" + std::to_string(color->channels) +
+                          " but must be 3-channel and the depth image's " + std::to_string(depth.width) + "x" +
+                          std::to_string(depth.height));
+  }
   check_world_from_camera(T_world_cam);
   reset(result);
   if (params_.decimation == 1) {
     geometry::depth_to_cloud(depth, camera, params_.depth, cloud_);
+    if (color != nullptr) attach_colour(*color, 1, cloud_);
     result.timings.deproject_ms = start.ms();
     region.validate(static_cast<int>(cloud_.width), static_cast<int>(cloud_.height));
     const CloudFrame full(cloud_);
@@ -444,6 +473,7 @@ void PlaneLocator::locate(const DepthImage& depth, const CameraIntrinsics& camer
     CameraIntrinsics coarse_camera;
     geometry::decimate_depth(depth, camera, s, coarse_depth_, coarse_camera);
     geometry::depth_to_cloud(coarse_depth_, coarse_camera, params_.depth, cloud_);
+    if (color != nullptr) attach_colour(*color, s, cloud_);
     result.timings.deproject_ms = start.ms();
     region.validate(depth.width, depth.height);
     const DepthFrame full(depth, camera, params_.depth);
@@ -578,6 +608,19 @@ void PlaneLocator::run(const PointCloud& coarse, std::uint32_t step, const Pixel
   // Gathering can reorder two clusters of nearly the same size: keep "largest first" exact.
   std::stable_sort(result.objects.begin(), result.objects.end(),
                    [](const LocatedObject& a, const LocatedObject& b) { return a.point_count > b.point_count; });
+  // 5. Whether each object is seen whole: on the full-resolution grid, all objects at once (a
+  // neighbour's owner is one lookup).
+  if (full != nullptr && !result.objects.empty()) {
+    std::vector<const std::vector<std::uint32_t>*> pixels;
+    for (const LocatedObject& o : result.objects) pixels.push_back(&o.indices);
+    const PointAt point = [full](std::uint32_t u, std::uint32_t v, Eigen::Vector3f& p) { return full->point(u, v, p); };
+    const std::vector<ObjectFlags> flags = object_flags(pixels, full->width(), full->height(), point, result.plane,
+                                                        params_.segment.removal.distance_m, region, params_.flags);
+    for (std::size_t k = 0; k < flags.size(); ++k) {
+      result.objects[k].truncated = flags[k].truncated;
+      result.objects[k].occluded = flags[k].occluded;
+    }
+  }
   result.timings.pose_ms = t.ms();
   if (result.objects.empty()) {
     result.reason = segment::Reason::nothing_found;

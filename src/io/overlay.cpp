@@ -58,12 +58,22 @@ cv::Point pixel(const Eigen::Vector2d& p) {
 }
 
 // Draws a 2D segment given in pixels, first clipped to a generous frame around the image so that
-// the integer coordinates cv::line takes stay small.
-void line2d(cv::Mat& m, Eigen::Vector2d a, Eigen::Vector2d b, const cv::Scalar& colour, int thickness) {
+// the integer coordinates cv::line takes stay small. dashed: 6 pixels drawn, 4 left out.
+void line2d(cv::Mat& m, Eigen::Vector2d a, Eigen::Vector2d b, const cv::Scalar& colour, int thickness,
+            bool dashed = false) {
   if (!a.allFinite() || !b.allFinite()) return;
   const Eigen::Vector2d lo(-m.cols - 16.0, -m.rows - 16.0), hi(2.0 * m.cols + 16.0, 2.0 * m.rows + 16.0);
   if (!clip_segment(a, b, lo, hi)) return;
-  cv::line(m, pixel(a), pixel(b), colour, thickness, cv::LINE_8);
+  if (!dashed) {
+    cv::line(m, pixel(a), pixel(b), colour, thickness, cv::LINE_8);
+    return;
+  }
+  constexpr double kOn = 6.0, kPeriod = 10.0;
+  const double length = (b - a).norm();
+  for (double s = 0.0; s < length; s += kPeriod) {
+    const Eigen::Vector2d p = a + (s / length) * (b - a), q = a + (std::min(s + kOn, length) / length) * (b - a);
+    cv::line(m, pixel(p), pixel(q), colour, thickness, cv::LINE_8);
+  }
 }
 
 Eigen::Vector2d project(const CameraIntrinsics& c, const Eigen::Vector3d& p) {
@@ -72,14 +82,14 @@ Eigen::Vector2d project(const CameraIntrinsics& c, const Eigen::Vector3d& p) {
 
 // A camera-frame segment: cut at the near plane, projected, drawn.
 void line3d(cv::Mat& m, const CameraIntrinsics& camera, Eigen::Vector3d a, Eigen::Vector3d b, const cv::Scalar& colour,
-            int thickness) {
+            int thickness, bool dashed = false) {
   if (a.z() < kNearClip_m && b.z() < kNearClip_m) return;
   if (a.z() < kNearClip_m || b.z() < kNearClip_m) {
     const double t = (kNearClip_m - a.z()) / (b.z() - a.z());
     const Eigen::Vector3d cut = a + t * (b - a);
     (a.z() < kNearClip_m ? a : b) = cut;
   }
-  line2d(m, project(camera, a), project(camera, b), colour, thickness);
+  line2d(m, project(camera, a), project(camera, b), colour, thickness, dashed);
 }
 
 double axis_length(const OverlayBox& box, double requested) {
@@ -168,7 +178,7 @@ void draw_boxes(ColorImage& image, const CameraIntrinsics& camera, const std::ve
     check_box(box, k, "draw_boxes");
     const auto corners = box_corners(box);
     const cv::Scalar colour = scalar(object_colour(k));
-    for (const auto& e : kEdges) line3d(m, camera, corners[e[0]], corners[e[1]], colour, style.thickness_px);
+    for (const auto& e : kEdges) line3d(m, camera, corners[e[0]], corners[e[1]], colour, style.thickness_px, box.dashed);
   }
   // Axes and numbers after every box, so no box hides another's axes.
   Numbers numbers;

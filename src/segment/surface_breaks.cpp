@@ -15,7 +15,11 @@
 // Unorganised clouds are first given a pixel grid by organise_by_projection (one viewpoint at the
 // origin, as for a depth camera's cloud whose NaNs were dropped); every point then takes the piece
 // of its pixel.
+//
+// With colour (SurfaceBreakParams::use_colour), the same judging pair also decides a colour cut: a
+// large colour difference between a and b, with a weaker crease or a step between them.
 #include <Eigen/Geometry>
+#include <cmath>
 #include <deque>
 
 #include "detail.hpp"
@@ -124,6 +128,17 @@ void split_organised(const PointCloud& cloud, const std::vector<Indices>& cluste
 
   // Cut flags of the right (bit 0) and down (bit 1) edges.
   const float cos_concave = static_cast<float>(std::cos(params.concave_angle_rad));
+  const bool use_colour = params.use_colour && cloud.has_color();
+  const float cos_colour_crease = static_cast<float>(std::cos(params.colour_crease_rad));
+  const auto colour_step = static_cast<float>(params.colour_step_m);
+  const auto colour_diff2 = static_cast<float>(params.min_colour_difference * params.min_colour_difference);
+  const auto colour_difference2 = [&cloud](std::uint32_t i, std::uint32_t j) {
+    const std::uint32_t ci = cloud.rgba[i], cj = cloud.rgba[j];
+    const float dr = static_cast<float>(red(ci)) - static_cast<float>(red(cj));
+    const float dg = static_cast<float>(green(ci)) - static_cast<float>(green(cj));
+    const float db = static_cast<float>(blue(ci)) - static_cast<float>(blue(cj));
+    return dr * dr + dg * dg + db * db;
+  };
   const auto has_normal = [&](std::int32_t p) { return p >= 0 && std::isfinite(normals[3 * static_cast<std::size_t>(p)]); };
   const auto is_cut = [&](std::size_t p, int du, int dv) {
     const std::int32_t k = PC[p];
@@ -145,7 +160,14 @@ void split_organised(const PointCloud& cloud, const std::vector<Indices>& cluste
     const Eigen::Vector3f d = point(a) - point(b);
     const float convexity = (na[0] - nb[0]) * d.x() + (na[1] - nb[1]) * d.y() + (na[2] - nb[2]) * d.z();
     const float cosine = na[0] * nb[0] + na[1] * nb[1] + na[2] * nb[2];
-    return !(convexity > 0.0f) && cosine < cos_concave;
+    const bool concave = !(convexity > 0.0f);
+    if (concave && cosine < cos_concave) return true;
+    if (!use_colour) return false;
+    // Colour with weaker geometric evidence (SurfaceBreakParams::use_colour).
+    if (colour_difference2(PTS[a], PTS[b]) <= colour_diff2) return false;
+    if (concave && cosine < cos_colour_crease) return true;
+    const Eigen::Vector3f nva(na[0], na[1], na[2]), nvb(nb[0], nb[1], nb[2]);
+    return std::min(std::abs(nva.dot(d)), std::abs(nvb.dot(d))) > colour_step;
   };
   std::vector<std::uint8_t>& cut = scratch::bytes(3, n);
   detail::parallel_chunks(chunks, params.threads, [&](std::size_t ch) {
@@ -252,6 +274,13 @@ void SurfaceBreakParams::validate(const std::string& path) const {
   detail::check_field(std::isfinite(concave_angle_rad) && concave_angle_rad > 0.0 && concave_angle_rad <= 3.14159266,
                       path, "concave_angle_rad", "in (0, pi]", detail::num(concave_angle_rad));
   detail::check_finite_positive(max_gap_m, path, "max_gap_m");
+  if (use_colour) {
+    detail::check_field(min_colour_difference >= 0.0, path, "min_colour_difference", ">= 0",
+                        detail::num(min_colour_difference));
+    detail::check_field(std::isfinite(colour_crease_rad) && colour_crease_rad > 0.0 && colour_crease_rad <= 3.14159266,
+                        path, "colour_crease_rad", "in (0, pi]", detail::num(colour_crease_rad));
+    detail::check_finite_positive(colour_step_m, path, "colour_step_m");
+  }
   neighbourhood.validate(path + ".neighbourhood");
   detail::check_threads(threads, path);
 }

@@ -241,9 +241,12 @@ TEST_F(LocateCli, BadInputsAreNamedErrors) {
   expect_contains(unorganised.output, "cloud.ply");
   EXPECT_FALSE(fs::exists(empty.file("o.png")));
 
-  const auto rgb_alone = run_cli("locate " + demo_frame() + " --rgb " + file("demo/depth.png"));
-  EXPECT_NE(rgb_alone.exit_code, 0);
-  expect_contains(rgb_alone.output, "--overlay");
+  // --rgb alone is an input of its own (the colour-edge split), no longer only the overlay's
+  // background: a uniform image cuts nothing, so the demo box is found as without it.
+  io::write_color(empty.file("grey.png"), ColorImage(640, 480, 3, 128));
+  const auto rgb_alone = run_cli("locate " + demo_frame() + " --rgb " + empty.file("grey.png"));
+  EXPECT_EQ(rgb_alone.exit_code, 0) << rgb_alone.output;
+  expect_contains(rgb_alone.output, "object 1:");
 
   // A colour image of another size than the depth frame.
   io::write_color(empty.file("small.png"), ColorImage(320, 240, 3, 0));

@@ -23,6 +23,11 @@ struct Detection {
   std::size_t point_count = 0;           // the measured points the pose rests on
   std::vector<std::uint32_t> pixels;     // their indices (pixels v * width + u for organised frames)
   std::optional<Eigen::Matrix<double, 6, 6>> covariance;  // of (rotation vector, translation), when known
+  // Seen only in part (organised frames; false when the method cannot tell): `truncated`, its pixels
+  // touch the image border or the search region's (ROI / mask) border, so extents_m is a lower bound;
+  // `occluded`, along its silhouette a nearer surface (something in front) or missing depth hides it.
+  bool truncated = false;
+  bool occluded = false;
 };
 
 // Milliseconds per named stage, in the order they ran.

@@ -37,6 +37,7 @@
 #include "pose6d/core/point_cloud.hpp"
 #include "pose6d/estimate/footprint.hpp"
 #include "pose6d/estimate/frame.hpp"
+#include "pose6d/estimate/object_flags.hpp"
 #include "pose6d/geometry/depth_projection.hpp"
 #include "pose6d/segment/cluster.hpp"
 #include "pose6d/segment/pipeline.hpp"
@@ -87,6 +88,8 @@ struct LocateParams {
   // whatever the count (every stage splits its work into fixed chunks and merges them in order). At
   // 640x480 with decimation 2 a frame is ~1 ms and threads barely pay; they do for accurate.
   int threads = 1;
+  // How LocatedObject::truncated and occluded are judged (object_flags.hpp); organised inputs only.
+  ObjectFlagParams flags;
 
   // The chain's settings for the locator (see `segment` above).
   static segment::PreprocessParams default_segment();
@@ -114,6 +117,11 @@ struct LocatedObject {
   float length = 0, width = 0, height = 0;       // metres
   std::size_t point_count = 0;                   // points in the cluster
   segment::Indices indices;                      // the cluster's points (pixels for organised input)
+  // Organised inputs (ObjectFlagParams): its pixels touch the image border or the ROI / mask border,
+  // so its box is a lower bound of the object's; along its silhouette a nearer surface (an occluder
+  // in front) or missing depth hides part of it. Always false for unorganised clouds.
+  bool truncated = false;
+  bool occluded = false;
 };
 
 // Milliseconds per stage. deproject_ms: depth -> (decimated) organised cloud, or the decimation of
@@ -169,6 +177,12 @@ class PlaneLocator {
               const Region& region, LocateResult& out);
   void locate(const PointCloud& cloud, const std::optional<Eigen::Isometry3d>& T_world_cam, const Region& region,
               LocateResult& out);
+  // With the colour image registered to the depth (the same size; null = none): the surface-break
+  // split can also cut at colour edges where the geometry breaks a little
+  // (segment::SurfaceBreakParams::use_colour; off in default_segment(), see docs/benchmarks.md). A cloud's own rgba is used
+  // by the cloud overloads.
+  void locate(const DepthImage& depth, const CameraIntrinsics& camera, const std::optional<Eigen::Isometry3d>& T_world_cam,
+              const Region& region, const ColorImage* color, LocateResult& out);
 
  private:
   template <class Pixels>

@@ -26,6 +26,9 @@ using Rgb = std::array<std::uint8_t, 3>;
 struct OverlayBox {
   Eigen::Isometry3d T_cam_obj = Eigen::Isometry3d::Identity();  // box centre and axes, camera frame
   Eigen::Vector3d size_m = Eigen::Vector3d::Zero();             // length (x), width (y), height (z), metres
+  // Edges drawn dashed (draw_boxes): the locator marks an object seen only in part (truncated or
+  // occluded) so, its box a lower bound.
+  bool dashed = false;
 };
 
 // The 8 corners in the camera frame: corner i has x = +L/2 if bit 0 of i is set (else -L/2), y from
@@ -42,7 +45,7 @@ struct OverlayStyle {
   bool number_boxes = true;    // write k + 1 above box k
 };
 
-// Draws every box (12 edges in object_colour(k)), then its axes from the box centre, onto an RGB
+// Draws every box (12 edges in object_colour(k), dashed for OverlayBox::dashed), then its axes from the box centre, onto an RGB
 // image in place, projecting with the pinhole camera; edges are clipped at 1 cm in front of the
 // camera and at the image border, so boxes partly behind the camera or outside the frame are safe.
 // Throws InvalidArgument if the image is not 3-channel, the camera is invalid, or the camera

@@ -71,13 +71,28 @@ struct SurfaceBreakParams {
   // what none reaches goes to its cluster's largest piece, and a cluster without a large piece
   // stays whole.
   std::size_t min_piece_points = 150;
+  // Colour as a second cue where touching objects meet without a sharp concave crease (a can
+  // against a box, boxes of different heights side by side): with use_colour and a cloud that has
+  // colour (PointCloud::rgba), an edge is also cut when the judging pair's colours differ by more
+  // than min_colour_difference (Euclidean distance of 8-bit RGB, 0-441) AND the geometry shows some
+  // break there: a concave crease sharper than colour_crease_rad, or each of the pair lying more
+  // than colour_step_m off the other's tangent plane (a step). Colour alone never cuts (a printed
+  // label is one object); the conjunction is the idea of [LCCP]'s "sanity" criteria and of
+  // colour-supported region growing ([ColourRegionGrowing]), kept to edges where the depth
+  // already hesitates. Off by default (and in the plane locator: on the uoc rooms it split more
+  // objects than it joined, docs/benchmarks.md "Clutter").
+  bool use_colour = false;
+  double min_colour_difference = 60.0;
+  double colour_crease_rad = 0.17453292519943295;  // 10 degrees
+  double colour_step_m = 0.004;
   NeighbourhoodParams neighbourhood;
   int threads = 1;
 
   // Throws InvalidArgument naming the struct, the field, the allowed range and the value given
   // unless normal_radius_m and max_gap_m are finite and > 0, concave_angle_rad is in (0, pi],
-  // neighbourhood is valid ("SurfaceBreakParams.neighbourhood.<field>") and threads >= 1.
-  // min_piece_points takes any value.
+  // neighbourhood is valid ("SurfaceBreakParams.neighbourhood.<field>") and threads >= 1; with
+  // use_colour, min_colour_difference >= 0, colour_crease_rad in (0, pi] and colour_step_m finite
+  // and > 0. min_piece_points takes any value.
   void validate() const;
   void validate(const std::string& path) const;
 };
