@@ -50,46 +50,56 @@ Eigen::Vector3f point_of(const PointCloud& c, std::uint32_t i) { return {c.x[i],
 
 // The 4-connected pieces of `inliers` on the organised grid that hold at least min_fraction of them
 // (a table top cut into pieces by the objects on it is all of them; speckle on object bottoms is
-// not), as a flag per point in `piece`; returns their points.
+// not), as a flag per point in `piece`; returns their points. Labelled by runs: the ascending
+// inliers fall into runs of consecutive pixels of one row, runs of neighbouring rows that share a
+// column are joined (union-find), so the work is one pass over the inliers plus one step per run
+// (a pixel-by-pixel flood fill of a 60,000-pixel table top cost as much as the rest of the frame).
 std::size_t large_pieces(const PointCloud& cloud, const Indices& inliers, double min_fraction,
                          std::vector<std::uint8_t>& piece) {
-  const std::size_t n = cloud.size();
-  std::vector<std::int32_t> label(n, -1);
-  for (std::uint32_t i : inliers) label[i] = -2;  // an inlier not yet labelled
-  std::vector<std::uint32_t> stack;
-  std::vector<std::size_t> sizes;
-  const std::uint32_t w = cloud.width, h = cloud.height;
-  for (std::uint32_t seed : inliers) {
-    if (label[seed] != -2) continue;
-    const auto id = static_cast<std::int32_t>(sizes.size());
-    std::size_t size = 0;
-    label[seed] = id;
-    stack.assign(1, seed);
-    while (!stack.empty()) {
-      const std::uint32_t i = stack.back();
-      stack.pop_back();
-      ++size;
-      const std::uint32_t u = i % w, v = i / w;
-      const auto visit = [&](std::uint32_t j) {
-        if (label[j] == -2) {
-          label[j] = id;
-          stack.push_back(j);
-        }
-      };
-      if (u > 0) visit(i - 1);
-      if (u + 1 < w) visit(i + 1);
-      if (v > 0) visit(i - w);
-      if (v + 1 < h) visit(i + w);
-    }
-    sizes.push_back(size);
+  const std::uint32_t w = cloud.width;
+  struct Run {
+    std::uint32_t row, begin, end;  // columns [begin, end)
+    std::size_t first;              // its first point's position in `inliers`
+  };
+  std::vector<Run> runs;
+  for (std::size_t k = 0; k < inliers.size();) {
+    const std::uint32_t i = inliers[k], row = i / w;
+    std::size_t e = k + 1;
+    while (e < inliers.size() && inliers[e] == inliers[e - 1] + 1 && inliers[e] / w == row) ++e;
+    runs.push_back({row, i % w, static_cast<std::uint32_t>(i % w + (e - k)), k});
+    k = e;
   }
+  std::vector<std::size_t> parent(runs.size());
+  for (std::size_t r = 0; r < runs.size(); ++r) parent[r] = r;
+  const auto find = [&](std::size_t r) {
+    while (parent[r] != r) r = parent[r] = parent[parent[r]];
+    return r;
+  };
+  std::size_t prev_begin = 0, prev_end = 0;  // the runs of the row before
+  for (std::size_t r = 0; r < runs.size();) {
+    std::size_t row_end = r;
+    while (row_end < runs.size() && runs[row_end].row == runs[r].row) ++row_end;
+    if (prev_end > prev_begin && runs[prev_begin].row + 1 == runs[r].row) {
+      std::size_t p = prev_begin;
+      for (std::size_t q = r; q < row_end; ++q) {
+        while (p < prev_end && runs[p].end <= runs[q].begin) ++p;
+        for (std::size_t o = p; o < prev_end && runs[o].begin < runs[q].end; ++o) parent[find(o)] = find(q);
+      }
+    }
+    prev_begin = r;
+    prev_end = row_end;
+    r = row_end;
+  }
+  std::vector<std::size_t> sizes(runs.size(), 0);
+  for (std::size_t r = 0; r < runs.size(); ++r) sizes[find(r)] += runs[r].end - runs[r].begin;
   const double min_size = min_fraction * static_cast<double>(inliers.size());
-  piece.assign(n, 0);
+  piece.assign(cloud.size(), 0);
   std::size_t kept = 0;
-  for (std::uint32_t i : inliers) {
-    const bool large = static_cast<double>(sizes[static_cast<std::size_t>(label[i])]) >= min_size;
-    piece[i] = static_cast<std::uint8_t>(large);
-    kept += large;
+  for (std::size_t r = 0; r < runs.size(); ++r) {
+    if (static_cast<double>(sizes[find(r)]) < min_size) continue;
+    const std::size_t length = runs[r].end - runs[r].begin;
+    for (std::size_t k = runs[r].first; k < runs[r].first + length; ++k) piece[inliers[k]] = 1;
+    kept += length;
   }
   return kept;
 }
@@ -211,6 +221,18 @@ void fit_planes_impl(const PointCloud& cloud, const Indices* given, const PlaneS
       if (remaining.size() < min_extent) break;
       fit.seed = detail::stream_seed(params.seed, 41, static_cast<std::uint64_t>(k));
       fit.min_inlier_fraction = 0;
+      // Only a plane with at least min_extent of the remaining points is kept, so its inlier ratio
+      // there is at least w: [HZ]'s sample count for drawing one all-inlier triple with the fit's
+      // confidence at that ratio bounds the hypotheses. Most frames end with a few thousand points
+      // of objects left (w > 0.5: tens of hypotheses, not the thousand the low ratios of the later
+      // planes otherwise run to; the plane set then costs about what the first plane does).
+      const double w = static_cast<double>(min_extent) / static_cast<double>(remaining.size());
+      if (fit.confidence < 1.0 && w < 1.0) {
+        const double needed = std::ceil(std::log(1.0 - fit.confidence) / std::log(1.0 - w * w * w));
+        if (needed < static_cast<double>(fit.max_iterations)) {
+          fit.max_iterations = std::max(fit.min_iterations, static_cast<int>(needed));
+        }
+      }
       r = fit_plane(cloud, remaining, fit);
       if (!r.ok()) break;
     }
