@@ -207,6 +207,7 @@ LocateParams LocateParams::fast() {
   p.segment.use_surface_breaks = false;
   p.segment.use_radius_filter = false;
   p.segment.use_occlusion_merge = false;
+  p.segment.planes.max_planes = 1;
   p.sweep.coarse_step_rad = 2.0f * 0.0174533f;
   p.sweep.max_sweep_points = 2000;
   p.refine_yaw_range_rad = 0;

@@ -106,7 +106,9 @@ struct LocateParams {
   static LocateParams standard() { return LocateParams{}; }
   // fast: one object on a clear plane at frame rate: decimation 4, a 500-point subset and at most
   // 200 hypotheses, DBSCAN in the 3 x 3 window, no radius filter, surface-break split or occlusion
-  // merge, coarser yaw sweep, no yaw refinement of the minimum-area rectangle.
+  // merge, coarser yaw sweep, no yaw refinement of the minimum-area rectangle, and one plane (the
+  // largest, as [PlaneIso]; its workspace still applies): the plane set's search for further
+  // planes doubled this preset's time on a clear tabletop.
   static LocateParams fast();
   // accurate: every pixel, a 5000-point subset with 99.999 % confidence, refit on every inlier in
   // three rounds, a finer yaw sweep.
