@@ -136,7 +136,10 @@ if(NOT DEFINED Python_EXECUTABLE AND EXISTS /usr/bin/python3)
 endif()
 find_package(Python 3 QUIET COMPONENTS Interpreter Development.Module)
 find_package(pybind11 2.6 CONFIG QUIET)
-if(Python_FOUND AND pybind11_FOUND)
+# Not under the sanitizers: an instrumented extension needs the sanitizer's runtime loaded before
+# the interpreter (LD_PRELOAD), which a plain `python3` does not do; the bindings only call the
+# library, whose code the sanitized C++ tests run.
+if(Python_FOUND AND pybind11_FOUND AND NOT POSE6D_SANITIZE)
   set(python_default ON)
 else()
   set(python_default OFF)
@@ -146,5 +149,6 @@ if(POSE6D_PYTHON)
   add_subdirectory(python)
 else()
   message(STATUS "pose6d: the Python module is not built (POSE6D_PYTHON=OFF; it needs pybind11-dev and "
-                 "python3-dev: Python found: ${Python_FOUND}, pybind11 found: ${pybind11_FOUND})")
+                 "python3-dev, and no sanitizer: Python found: ${Python_FOUND}, pybind11 found: "
+                 "${pybind11_FOUND}, POSE6D_SANITIZE: '${POSE6D_SANITIZE}')")
 endif()

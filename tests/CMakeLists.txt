@@ -34,4 +34,9 @@ foreach(stage IN LISTS test_stages)
 endforeach()
 
 add_subdirectory(stage_rules)
-add_subdirectory(package)
+# The package test installs the build and links a program of its own against it: instrumented
+# libraries would need the sanitizer's flags in that program too, which the exported targets do not
+# carry (a user's build is not sanitized), so the sanitized builds leave it out.
+if(NOT POSE6D_SANITIZE)
+  add_subdirectory(package)
+endif()
