@@ -4,6 +4,7 @@
 #include <string>
 
 #include "geometry2d.hpp"
+#include "placement.hpp"
 #include "pose6d/core/error.hpp"
 #include "pose6d/core/param_check.hpp"
 #include "random.hpp"
@@ -106,14 +107,6 @@ detail::Polygon rectangle(double half_x, double half_y, double yaw) {
   const Eigen::Rotation2Dd R(yaw);
   return {R * Eigen::Vector2d(-half_x, -half_y), R * Eigen::Vector2d(half_x, -half_y), R * Eigen::Vector2d(half_x, half_y),
           R * Eigen::Vector2d(-half_x, half_y)};
-}
-
-bool inside_rectangle(const detail::Polygon& outline, const Eigen::Vector2d& at, double half_x, double half_y) {
-  for (const Eigen::Vector2d& p : outline) {
-    const Eigen::Vector2d q = p + at;
-    if (std::abs(q.x()) > half_x || std::abs(q.y()) > half_y) return false;
-  }
-  return true;
 }
 
 }  // namespace
@@ -278,49 +271,15 @@ RoomScene make_room_scene(const std::vector<SynthObject>& models, const RoomPara
   }
 
   // The objects on the top, as the tabletop layout places them, inside the top's edges.
-  const double half_x = 0.5 * t.length_m - params.edge_margin_m, half_y = 0.5 * t.width_m - params.edge_margin_m;
-  std::vector<detail::Polygon> placed_outline;
-  std::vector<Eigen::Vector2d> placed_at;
-  std::vector<std::size_t> pool;
-  for (int k = 0; k < params.objects; ++k) {
-    if (pool.empty()) {
-      for (std::size_t m = 0; m < models.size(); ++m) pool.push_back(m);
-    }
-    const std::size_t pick = static_cast<std::size_t>(rng.below(pool.size()));
-    const std::size_t m = pool[pick];
-    pool.erase(pool.begin() + static_cast<std::ptrdiff_t>(pick));
-    const SynthObject& model = models[m];
-    bool done = false;
-    for (int attempt = 0; attempt < params.max_tries && !done; ++attempt) {
-      double u = rng.uniform();
-      std::size_t s = 0;
-      while (s + 1 < model.stable_poses.size() && u >= model.stable_poses[s].probability) {
-        u -= model.stable_poses[s].probability;
-        ++s;
-      }
-      const Eigen::Matrix3d R =
-          Eigen::AngleAxisd(rng.uniform(0.0, 2.0 * kPi), Eigen::Vector3d::UnitZ()).toRotationMatrix() * model.stable_poses[s].R_rest;
-      const Eigen::Vector2d xy(rng.uniform(-half_x, half_x), rng.uniform(-half_y, half_y));
-      const detail::Polygon outline = detail::footprint(model.hull, R);
-      bool free = inside_rectangle(outline, xy, half_x, half_y);
-      for (std::size_t j = 0; j < placed_outline.size() && free; ++j) {
-        free = detail::separated(outline, xy, placed_outline[j], placed_at[j], params.min_gap_m);
-      }
-      if (!free) continue;
-      double lowest = INFINITY;
-      for (const Eigen::Vector3f& v : model.model->mesh.vertices) lowest = std::min(lowest, (R * v.cast<double>()).z());
-      PlacedObject placed;
-      placed.model = m;
-      placed.obj_id = model.obj_id();
-      placed.T_world_obj.linear() = R;
-      placed.T_world_obj.translation() = Eigen::Vector3d(xy.x(), xy.y(), -lowest);
-      scene.objects.push_back(placed);
-      placed_outline.push_back(outline);
-      placed_at.push_back(xy);
-      done = true;
-    }
-    if (!done) ++scene.left_out;
-  }
+  std::vector<std::vector<Eigen::Vector3d>> hulls;
+  for (const SynthObject& model : models) hulls.push_back(model.hull);
+  detail::PlacementArea area;
+  area.half_x_m = 0.5 * t.length_m - params.edge_margin_m;
+  area.half_y_m = 0.5 * t.width_m - params.edge_margin_m;
+  area.outline_inside = true;
+  area.min_gap_m = params.min_gap_m;
+  area.max_tries = params.max_tries;
+  scene.left_out = detail::place_resting_objects(models, hulls, params.objects, area, rng, scene.objects);
   return scene;
 }
 

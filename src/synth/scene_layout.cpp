@@ -4,6 +4,7 @@
 #include <string>
 
 #include "geometry2d.hpp"
+#include "placement.hpp"
 #include "pose6d/core/error.hpp"
 #include "pose6d/core/param_check.hpp"
 #include "pose6d/core/rotation.hpp"
@@ -57,11 +58,7 @@ void SingleParams::validate() const {
 
 namespace {
 
-Eigen::Matrix3d rot_z(double a) { return Eigen::AngleAxisd(a, Eigen::Vector3d::UnitZ()).toRotationMatrix(); }
 
-using detail::footprint;
-using detail::Polygon;
-using detail::separated;
 
 // Shoemake's uniform random rotation (Graphics Gems III, 1992) from three uniforms.
 Eigen::Matrix3d uniform_rotation(detail::Rng& rng) {
@@ -93,52 +90,11 @@ TabletopScene make_tabletop_scene(const std::vector<SynthObject>& models, const 
 
   detail::Rng rng(detail::stream_seed(seed, detail::kPurposeLayout, static_cast<std::uint64_t>(scene_id)));
   TabletopScene scene;
-  std::vector<Polygon> placed_outline;
-  std::vector<Eigen::Vector2d> placed_at;
-  std::vector<std::size_t> pool;
-  for (int k = 0; k < params.objects; ++k) {
-    // Distinct models while they last (a random draw from those not used yet), then a fresh round.
-    if (pool.empty()) {
-      for (std::size_t m = 0; m < models.size(); ++m) pool.push_back(m);
-    }
-    const std::size_t pick = static_cast<std::size_t>(rng.below(pool.size()));
-    const std::size_t m = pool[pick];
-    pool.erase(pool.begin() + static_cast<std::ptrdiff_t>(pick));
-    const SynthObject& model = models[m];
-
-    bool done = false;
-    for (int attempt = 0; attempt < params.max_tries && !done; ++attempt) {
-      // A resting pose by its probability, a yaw, a position.
-      double u = rng.uniform();
-      std::size_t s = 0;
-      while (s + 1 < model.stable_poses.size() && u >= model.stable_poses[s].probability) {
-        u -= model.stable_poses[s].probability;
-        ++s;
-      }
-      const Eigen::Matrix3d R = rot_z(rng.uniform(0.0, 2.0 * kPi)) * model.stable_poses[s].R_rest;
-      const Eigen::Vector2d xy(rng.uniform(-params.area_half_extent_m, params.area_half_extent_m),
-                               rng.uniform(-params.area_half_extent_m, params.area_half_extent_m));
-      const Polygon outline = footprint(hulls[m], R);
-      bool free = true;
-      for (std::size_t j = 0; j < placed_outline.size() && free; ++j) {
-        free = separated(outline, xy, placed_outline[j], placed_at[j], params.min_gap_m);
-      }
-      if (!free) continue;
-      // Resting on the table: the lowest vertex at z = 0.
-      double lowest = INFINITY;
-      for (const Eigen::Vector3f& v : model.model->mesh.vertices) lowest = std::min(lowest, (R * v.cast<double>()).z());
-      PlacedObject placed;
-      placed.model = m;
-      placed.obj_id = model.obj_id();
-      placed.T_world_obj.linear() = R;
-      placed.T_world_obj.translation() = Eigen::Vector3d(xy.x(), xy.y(), -lowest);
-      scene.objects.push_back(placed);
-      placed_outline.push_back(outline);
-      placed_at.push_back(xy);
-      done = true;
-    }
-    if (!done) ++scene.left_out;
-  }
+  detail::PlacementArea area;
+  area.half_x_m = area.half_y_m = params.area_half_extent_m;
+  area.min_gap_m = params.min_gap_m;
+  area.max_tries = params.max_tries;
+  scene.left_out = detail::place_resting_objects(models, hulls, params.objects, area, rng, scene.objects);
   return scene;
 }
 
