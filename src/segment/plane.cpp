@@ -45,12 +45,15 @@ bool plane_from(const float* px, const float* py, const float* pz, std::uint32_t
   return true;
 }
 
+// Scoring is most of RANSAC's cost (every hypothesis against the whole subset). The count is kept
+// in 32 bits (the subset is far below 2^32 points): with a 64-bit counter the vectorised loop
+// widened every comparison mask to 64-bit lanes, half again as many instructions a point.
 std::size_t count_inliers(const Plane& h, const float* x, const float* y, const float* z, std::size_t m, float t) {
   const float nx = h.normal.x(), ny = h.normal.y(), nz = h.normal.z(), d = h.d;
-  std::size_t count = 0;
+  std::uint32_t count = 0;
   for (std::size_t j = 0; j < m; ++j) {
     const float dist = nx * x[j] + ny * y[j] + nz * z[j] + d;
-    count += std::fabs(dist) <= t ? 1u : 0u;
+    count += static_cast<std::uint32_t>(std::fabs(dist) <= t);
   }
   return count;
 }
