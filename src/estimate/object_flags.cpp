@@ -50,15 +50,19 @@ std::vector<ObjectFlags> object_flags(const std::vector<const std::vector<std::u
       const std::uint32_t u = i % width, v = i / width;
       if (u < m || v < m || u + m >= width || v + m >= height) f.truncated = true;
       bool silhouette = false, hidden = false;
+      // The pixel's own point is read only at the silhouette: most of an object's pixels are
+      // inside it, and the read is a call through PointAt.
       Eigen::Vector3f p;
-      const bool own = point(u, v, p);
+      int own = -1;  // unknown yet
       for (int d = 0; d < 4; ++d) {
         const long nu = static_cast<long>(u) + kDu[d], nv = static_cast<long>(v) + kDv[d];
         if (nu < 0 || nv < 0 || nu >= static_cast<long>(width) || nv >= static_cast<long>(height)) continue;
         if (owner[static_cast<std::size_t>(nv) * width + static_cast<std::size_t>(nu)] == id) continue;
         silhouette = true;
         if (restricted && !region.contains(static_cast<int>(nu), static_cast<int>(nv))) f.truncated = true;
-        if (!own || hidden) continue;
+        if (hidden) continue;
+        if (own < 0) own = point(u, v, p) ? 1 : 0;
+        if (own == 0) continue;
         // The first valid pixel outwards (within probe_px) decides this side.
         bool found = false, nearer = false;
         for (int s = 1; s <= params.probe_px; ++s) {
