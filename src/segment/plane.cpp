@@ -11,6 +11,14 @@ namespace {
 constexpr std::size_t kIterationsPerChunk = 16;
 constexpr std::size_t kPointsPerChunk = 1u << 15;
 constexpr std::uint64_t kStreamSubset = 1, kStreamHypotheses = 2, kStreamRefit = 3;
+// The bail-out test of the scoring ([Capel05]): a hypothesis is first counted on this many points
+// of the random subset (a multiple of the vector width) and dropped when its count there is more
+// than kBailOutSigmas standard deviations below the best ratio so far; 4 sigmas drop a hypothesis
+// as good as the best with a probability of about 3e-5. The best so far is the chunk's own and
+// that of the epochs of kChunksPerEpoch chunks before its own.
+constexpr std::size_t kBailOutPoints = 256;
+constexpr std::size_t kChunksPerEpoch = 4;
+constexpr double kBailOutSigmas = 4.0;
 
 // A small, fast generator with a 64-bit state (splitmix64), one per stream: seeding costs nothing,
 // which matters when a frame's RANSAC has a hundred chunks.
@@ -202,6 +210,7 @@ PlaneFitResult fit_plane_impl(const PointCloud& cloud, const std::uint32_t* idx,
     for (std::size_t k = 0; k < n; ++k)
       if (detail::valid_point(cloud, at(k))) take(at(k));
   };
+  bool random_subset = false;
   if (params.sample_size == 0 || params.sample_size >= n) {
     take_all_valid();
   } else {
@@ -215,7 +224,8 @@ PlaneFitResult fit_plane_impl(const PointCloud& cloud, const std::uint32_t* idx,
       if (detail::valid_point(cloud, i)) take(i);
     }
     // Mostly invalid input: fall back to every valid point.
-    if (sx.size() < want) take_all_valid();
+    random_subset = sx.size() == want;
+    if (!random_subset) take_all_valid();
   }
   const std::size_t m = sx.size();
   if (m < 3) return too_few(m);
@@ -225,9 +235,12 @@ PlaneFitResult fit_plane_impl(const PointCloud& cloud, const std::uint32_t* idx,
   const Eigen::Vector3f axis = use_axis ? params.axis.normalized() : Eigen::Vector3f::UnitZ();
   const float min_axis_cos = static_cast<float>(std::cos(std::min(std::max(params.max_axis_angle_rad, 0.0), 1.5707963267948966)));
 
+  // Only a subset drawn at random has random first points (take_all_valid keeps pixel order).
+  const bool bail_out = random_subset && m >= 4 * kBailOutPoints;
   const std::size_t max_iter = static_cast<std::size_t>(params.max_iterations);
   const std::size_t chunks_total = detail::chunk_count(max_iter, kIterationsPerChunk);
-  const auto run_chunk = [&](std::size_t c) {
+  // reference: the inliers of the best hypothesis of the chunks before this one's epoch (below).
+  const auto run_chunk = [&](std::size_t c, std::size_t reference) {
     ChunkBest best;
     Rng rng(detail::stream_seed(params.seed, kStreamHypotheses, c));
     const std::size_t from = c * kIterationsPerChunk, to = std::min(max_iter, from + kIterationsPerChunk);
@@ -244,8 +257,23 @@ PlaneFitResult fit_plane_impl(const PointCloud& cloud, const std::uint32_t* idx,
       Plane h;
       if (!plane_from(sx.data(), sy.data(), sz.data(), a, b, c2, h)) continue;
       if (use_axis && std::fabs(h.normal.dot(axis)) < min_axis_cos) continue;
-      // Lines 9-12: count the subset's points within t.
-      const std::size_t inl = count_inliers(h, sx.data(), sy.data(), sz.data(), m, t);
+      // Lines 9-12: count the subset's points within t. [Capel05]'s bail-out first: the random
+      // subset's first kBailOutPoints are a random sample of it, and a hypothesis whose count there
+      // lies kBailOutSigmas binomial deviations below what the best so far would give cannot
+      // realistically beat it. Most hypotheses of the later planes of a room are such (their best
+      // holds 10-30 % of the points, a random triple's plane 1-5 %), and skip most of the scoring.
+      const std::size_t bar = std::max(best.inliers, reference);
+      std::size_t inl = 0;
+      if (bail_out && bar > 0) {
+        inl = count_inliers(h, sx.data(), sy.data(), sz.data(), kBailOutPoints, t);
+        const double ratio = static_cast<double>(bar) / static_cast<double>(m);
+        const double expected = ratio * static_cast<double>(kBailOutPoints);
+        if (static_cast<double>(inl) < expected - kBailOutSigmas * std::sqrt(expected * (1.0 - ratio))) continue;
+        inl += count_inliers(h, sx.data() + kBailOutPoints, sy.data() + kBailOutPoints, sz.data() + kBailOutPoints,
+                             m - kBailOutPoints, t);
+      } else {
+        inl = count_inliers(h, sx.data(), sy.data(), sz.data(), m, t);
+      }
       if (inl > best.inliers) {
         best.inliers = inl;
         best.plane = h;
@@ -256,16 +284,20 @@ PlaneFitResult fit_plane_impl(const PointCloud& cloud, const std::uint32_t* idx,
   };
 
   // Chunks run in waves of `threads`; the stopping rule is applied chunk by chunk in order, so the
-  // chunks that count (and the plane) are the same for any thread count.
+  // chunks that count (and the plane) are the same for any thread count. The bail-out's reference
+  // is fixed per epoch of kChunksPerEpoch chunks (the best of the epochs before; a wave does not
+  // cross an epoch's end), so it too is the same for any thread count.
   const double log_fail = params.confidence < 1.0 ? std::log(1.0 - params.confidence) : 0.0;
   const std::size_t wave = static_cast<std::size_t>(params.threads);
   std::vector<ChunkBest> wave_best(wave);
   ChunkBest best;
-  std::size_t done_iterations = 0;
+  std::size_t done_iterations = 0, reference = 0;
   bool stop = false;
-  for (std::size_t first = 0; first < chunks_total && !stop; first += wave) {
-    const std::size_t count = std::min(wave, chunks_total - first);
-    detail::parallel_chunks(count, params.threads, [&](std::size_t k) { wave_best[k] = run_chunk(first + k); });
+  for (std::size_t first = 0, count = 0; first < chunks_total && !stop; first += count) {
+    if (first % kChunksPerEpoch == 0) reference = best.inliers;
+    const std::size_t epoch_end = (first / kChunksPerEpoch + 1) * kChunksPerEpoch;
+    count = std::min({wave, chunks_total - first, epoch_end - first});
+    detail::parallel_chunks(count, params.threads, [&](std::size_t k) { wave_best[k] = run_chunk(first + k, reference); });
     for (std::size_t k = 0; k < count && !stop; ++k) {
       const std::size_t c = first + k;
       if (wave_best[k].found && wave_best[k].inliers > best.inliers) best = wave_best[k];

@@ -167,6 +167,31 @@ TEST(FitPlane, DeterministicForASeedWhateverTheThreadCount) {
   EXPECT_LT(angle_deg(other.plane.normal, pc.normal), 0.3);
 }
 
+// A plane holding 12 % of the points, as a room's later planes do: most hypotheses are dropped by
+// the scoring's bail-out test, which must neither lose the plane nor depend on the thread count.
+TEST(FitPlane, LowInlierRatioFoundWithTheBailOutWhateverTheThreadCount) {
+  const PlaneCloud pc = plane_with_outliers(1200, 8800, 11);
+  PlaneFitParams p;
+  p.seed = 5;
+  p.min_inlier_fraction = 0.05;
+  const PlaneFitResult one = fit_plane(pc.cloud, p);
+  ASSERT_TRUE(one.ok()) << one.message;
+  EXPECT_LT(angle_deg(one.plane.normal, pc.normal), 0.5);
+  EXPECT_NEAR(one.plane.d, pc.d, 0.002f);
+  // The refit's inliers (every point within 1 cm): the plane's own 1200 and the outliers that the
+  // 1 cm slab of an 0.8 m box holds (8800 * 0.02 / 0.8 = 220 on average).
+  EXPECT_GE(one.refit_inliers, 1200u * 99 / 100);
+  EXPECT_LE(one.refit_inliers, 1200u + 2 * 220u);
+  for (int threads : {2, 3}) {
+    p.threads = threads;
+    const PlaneFitResult r = fit_plane(pc.cloud, p);
+    EXPECT_EQ(r.plane.normal, one.plane.normal) << threads << " threads";  // bit-identical
+    EXPECT_EQ(r.plane.d, one.plane.d);
+    EXPECT_EQ(r.iterations, one.iterations);
+    EXPECT_EQ(r.sample_inliers, one.sample_inliers);
+  }
+}
+
 TEST(FitPlane, SubsetScoringAndRefitSample) {
   const PlaneCloud pc = plane_with_outliers(20000, 5000, 5);
   PlaneFitParams p;
