@@ -126,6 +126,15 @@ void preprocess(const PointCloud& cloud, const PreprocessParams& params, Preproc
     }
     t.restart();
     out.support = choose_support_plane(cloud, out.planes, params.workspace, params.removal.distance_m);
+    if (params.workspace.refit_on_piece) {
+      if (params.use_clip) {
+        refit_support_plane(cloud, out.clip.indices, params.workspace, params.removal.distance_m, plane.distance_threshold_m,
+                            out.support.index, out.planes);
+      } else {
+        refit_support_plane(cloud, params.workspace, params.removal.distance_m, plane.distance_threshold_m,
+                            out.support.index, out.planes);
+      }
+    }
     out.times.choice_ms = t.ms();
     const FoundPlane& chosen = out.planes.planes[out.support.index];
     out.plane.plane = chosen.plane;

@@ -50,7 +50,8 @@ Eigen::Vector3f point_of(const PointCloud& c, std::uint32_t i) { return {c.x[i],
 
 // The 4-connected pieces of `inliers` on the organised grid that hold at least min_fraction of them
 // (a table top cut into pieces by the objects on it is all of them; speckle on object bottoms is
-// not), as a flag per point in `piece`; returns their points. Labelled by runs: the ascending
+// not), as a label per point in `piece` (0: in no large piece; 1, 2, ...: the piece, in the order of
+// their first pixel; at most 255 pieces are told apart, later ones share 255); returns their points. Labelled by runs: the ascending
 // inliers fall into runs of consecutive pixels of one row, runs of neighbouring rows that share a
 // column are joined (union-find), so the work is one pass over the inliers plus one step per run
 // (a pixel-by-pixel flood fill of a 60,000-pixel table top cost as much as the rest of the frame).
@@ -94,11 +95,15 @@ std::size_t large_pieces(const PointCloud& cloud, const Indices& inliers, double
   for (std::size_t r = 0; r < runs.size(); ++r) sizes[find(r)] += runs[r].end - runs[r].begin;
   const double min_size = min_fraction * static_cast<double>(inliers.size());
   piece.assign(cloud.size(), 0);
+  std::vector<std::uint8_t> label(runs.size(), 0);  // per root run
+  std::uint8_t next = 0;
   std::size_t kept = 0;
   for (std::size_t r = 0; r < runs.size(); ++r) {
-    if (static_cast<double>(sizes[find(r)]) < min_size) continue;
+    const std::size_t root = find(r);
+    if (static_cast<double>(sizes[root]) < min_size) continue;
+    if (label[root] == 0) label[root] = next < 255 ? ++next : next;
     const std::size_t length = runs[r].end - runs[r].begin;
-    for (std::size_t k = runs[r].first; k < runs[r].first + length; ++k) piece[inliers[k]] = 1;
+    for (std::size_t k = runs[r].first; k < runs[r].first + length; ++k) piece[inliers[k]] = label[root];
     kept += length;
   }
   return kept;
@@ -106,8 +111,10 @@ std::size_t large_pieces(const PointCloud& cloud, const Indices& inliers, double
 
 // The hull of the pieces: on the grid, the hull of each row's first and last pixel is the hull of
 // them all (the camera's projection maps the plane's convex sets to convex image regions and
-// back), so a few hundred points stand for tens of thousands.
-void extent_of(const PointCloud& cloud, const Indices& members, const std::vector<std::uint8_t>* piece, FoundPlane& f) {
+// back), so a few hundred points stand for tens of thousands. With `only` > 0, the hull of that
+// piece alone.
+void extent_of(const PointCloud& cloud, const Indices& members, const std::vector<std::uint8_t>* piece, FoundPlane& f,
+               std::uint8_t only = 0) {
   plane_frame(f.plane, f.extent);
   std::vector<Eigen::Vector2f> pts;
   const auto add = [&](std::uint32_t i) {
@@ -120,7 +127,7 @@ void extent_of(const PointCloud& cloud, const Indices& members, const std::vecto
     const std::uint32_t w = cloud.width;
     std::uint32_t row = std::numeric_limits<std::uint32_t>::max(), last = 0;
     for (std::uint32_t i : members) {  // ascending: row by row
-      if ((*piece)[i] == 0) continue;
+      if ((*piece)[i] == 0 || (only != 0 && (*piece)[i] != only)) continue;
       if (i / w != row) {
         if (row != std::numeric_limits<std::uint32_t>::max()) add(last);
         row = i / w;
@@ -428,6 +435,115 @@ SupportChoice choose_support_plane(const PointCloud& cloud, const PlaneSet& plan
     }
   }
   return choice;
+}
+
+namespace {
+// The valid points of `given`, or of the whole cloud, within distance_m of the plane, ascending.
+void band_of(const PointCloud& cloud, const Indices* given, const Plane& plane, float distance_m, Indices& out) {
+  out.clear();
+  const auto test = [&](std::uint32_t i) {
+    if (detail::valid_point(cloud, i) && std::abs(plane.signed_distance(cloud.x[i], cloud.y[i], cloud.z[i])) <= distance_m) {
+      out.push_back(i);
+    }
+  };
+  if (given != nullptr) {
+    for (std::uint32_t i : *given) test(i);
+  } else {
+    for (std::uint32_t i = 0; i < cloud.size(); ++i) test(i);
+  }
+}
+
+void refit_support_plane_impl(const PointCloud& cloud, const Indices* given, const WorkspaceParams& params, double band_m,
+                              double distance_m, std::size_t index, PlaneSet& planes) {
+  params.validate();
+  detail::require(index < planes.planes.size(), "refit_support_plane: index " + std::to_string(index) +
+                                                    " is outside the plane set of " + std::to_string(planes.planes.size()));
+  detail::require(std::isfinite(distance_m) && distance_m > 0,
+                  "refit_support_plane: distance_m must be finite and > 0, got " + detail::num(distance_m));
+  if (given != nullptr) detail::check_indices(cloud, *given, "refit_support_plane: indices");
+  if (!cloud.is_organised()) return;  // no grid, no pieces: the plane stays as found
+  FoundPlane& f = planes.planes[index];
+  std::vector<std::uint8_t> piece;
+  if (large_pieces(cloud, f.inliers, 0.02, piece) == 0) return;
+
+  // The piece the objects stand on: the most object-like points (as choose_support_plane counts
+  // them) with their foot inside its own hull, grown by the margin.
+  std::uint8_t pieces = 0;
+  std::vector<std::size_t> size(256, 0);
+  for (std::uint32_t i : f.inliers) {
+    pieces = std::max(pieces, piece[i]);
+    ++size[piece[i]];
+  }
+  std::vector<ExtentTest> hulls;
+  for (std::uint8_t p = 1; p <= pieces; ++p) {
+    FoundPlane one;
+    one.plane = f.plane;
+    extent_of(cloud, f.inliers, &piece, one, p);
+    hulls.emplace_back(one.extent, static_cast<float>(params.margin_m));
+  }
+  std::vector<std::size_t> standing(pieces + 1u, 0);
+  const auto lo = static_cast<float>(band_m), hi = static_cast<float>(params.max_height_m);
+  const auto count = [&](std::uint32_t i) {
+    if (!detail::valid_point(cloud, i)) return;
+    const Eigen::Vector3f q = point_of(cloud, i);
+    const float h = f.plane.signed_distance(q);
+    if (h <= lo || h > hi) return;
+    for (std::uint8_t p = 1; p <= pieces; ++p)
+      if (hulls[p - 1u].inside(q)) ++standing[p];
+  };
+  if (given != nullptr) {
+    for (std::uint32_t i : *given) count(i);
+  } else {
+    for (std::uint32_t i = 0; i < cloud.size(); ++i) count(i);
+  }
+  std::uint8_t best = 1;
+  for (std::uint8_t p = 2; p <= pieces; ++p) {
+    if (standing[p] > standing[best] || (standing[p] == standing[best] && size[p] > size[best])) best = p;
+  }
+
+  // Refit on that piece alone, then take the piece of the refit plane's band that holds most of it
+  // (the band of a plane tilted towards another top cut the true top into a strip), twice.
+  Indices members, band;
+  for (std::uint32_t i : f.inliers)
+    if (piece[i] == best) members.push_back(i);
+  std::vector<std::uint8_t> member(cloud.size(), 0);
+  Plane plane = f.plane;
+  for (int round = 0; round < 2; ++round) {
+    if (!fit_plane_least_squares(cloud, members, plane)) return;
+    band_of(cloud, given, plane, static_cast<float>(distance_m), band);
+    std::fill(member.begin(), member.end(), 0);
+    for (std::uint32_t i : members) member[i] = 1;
+    if (large_pieces(cloud, band, 0.02, piece) == 0) return;
+    std::vector<std::size_t> overlap(256, 0);
+    for (std::uint32_t i : band) overlap[piece[i]] += member[i];
+    overlap[0] = 0;
+    best = static_cast<std::uint8_t>(std::max_element(overlap.begin(), overlap.end()) - overlap.begin());
+    if (best == 0) return;
+    members.clear();
+    for (std::uint32_t i : band)
+      if (piece[i] == best) members.push_back(i);
+  }
+  double sum2 = 0;
+  for (std::uint32_t i : members) {
+    const double e = plane.signed_distance(cloud.x[i], cloud.y[i], cloud.z[i]);
+    sum2 += e * e;
+  }
+  f.plane = plane;
+  f.rms_m = static_cast<float>(std::sqrt(sum2 / static_cast<double>(members.size())));
+  f.extent_points = members.size();
+  extent_of(cloud, band, &piece, f, best);
+  f.inliers = std::move(band);
+}
+}  // namespace
+
+void refit_support_plane(const PointCloud& cloud, const WorkspaceParams& params, double band_m, double distance_m,
+                         std::size_t index, PlaneSet& planes) {
+  refit_support_plane_impl(cloud, nullptr, params, band_m, distance_m, index, planes);
+}
+
+void refit_support_plane(const PointCloud& cloud, const Indices& indices, const WorkspaceParams& params, double band_m,
+                         double distance_m, std::size_t index, PlaneSet& planes) {
+  refit_support_plane_impl(cloud, &indices, params, band_m, distance_m, index, planes);
 }
 
 void workspace_points(const PointCloud& cloud, const Indices& candidates, const FoundPlane& plane,

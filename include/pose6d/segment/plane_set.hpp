@@ -126,6 +126,9 @@ struct WorkspaceParams {
   double min_height_m = 0.015;
   double min_footprint_m = 0.01;
   double max_footprint_m = 0.6;
+  // The chosen plane refitted on the connected piece the objects stand on, which is then its
+  // extent (refit_support_plane): off, the sequential fit's plane and the hull of its whole band.
+  bool refit_on_piece = true;
   // Off: no workspace (every point above the chosen plane, anywhere, of any size, is a candidate,
   // as before the plane set); the choice of the plane still uses max_height_m and margin_m.
   bool restrict = true;
@@ -148,6 +151,22 @@ struct SupportChoice {
 // earlier (larger) plane; when no plane has an object-like point, supporting picks the largest.
 SupportChoice choose_support_plane(const PointCloud& cloud, const PlaneSet& planes, const WorkspaceParams& params,
                                    double band_m);
+
+// The support plane refitted on its own connected piece (WorkspaceParams::refit_on_piece). The
+// sequential fit's band holds every surface at the plane's height: in a room, the table top and
+// the tops of other tables and furniture beside it, whose least-squares plane is tilted by
+// 0.5-2 degrees and offset by 1-5 cm from the top, and whose hull spans all of them. Of the plane's
+// large pieces on the grid (as fit_planes takes them), the one with the most object-like points
+// standing inside its own hull (as choose_support_plane counts them) is the one the objects stand
+// on; the plane is refitted on it by least squares, and twice its band (distance_m, over the
+// valid points of `indices` or of the cloud) is taken again and the piece holding most of the
+// previous one refitted. planes.planes[index] gets that plane, its band as inliers, and the
+// piece's hull as its extent. An unorganised cloud keeps the plane as found. Throws
+// InvalidArgument for an index outside the set, distance_m not finite and > 0, or bad params.
+void refit_support_plane(const PointCloud& cloud, const WorkspaceParams& params, double band_m, double distance_m,
+                         std::size_t index, PlaneSet& planes);
+void refit_support_plane(const PointCloud& cloud, const Indices& indices, const WorkspaceParams& params, double band_m,
+                         double distance_m, std::size_t index, PlaneSet& planes);
 
 // Keeps the points of `candidates` (standing on `plane`) that lie in its workspace: at most
 // params.max_height_m above it with their foot inside the extent grown by params.margin_m (all of
