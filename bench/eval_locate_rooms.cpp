@@ -11,7 +11,11 @@
 //   precision      reported objects whose box centre is within 2 cm of a true object's centre
 //                  (evaluate::match_boxes: the nearest; each true object counts once), of all reported
 //   recall         true objects found so, of those at least 10 % visible (BOP19's targets)
-//   centre, yaw    of the matched ones (yaw modulo the footprint's symmetry, evaluate/box_error.hpp)
+//   centre, yaw    of the matched ones (yaw modulo the footprint's symmetry, evaluate/box_error.hpp;
+//                  upright cylinders, whose footprint is a disc, have no yaw and are left out)
+//   false positives where the unmatched reports stand (below or beside the top, a fragment of an
+//                  object found, a centre 2-6 cm off, elsewhere on the top), and the targets
+//                  missed with the top chosen or not
 //   camera         height above the found plane, pitch and roll (estimate/world_frame.hpp) against
 //                  the true camera above the top (all frames with a plane, and those with the top)
 //   time           LocateResult::timings.total_ms, wall clock, second and later frames (warm buffers):
@@ -51,6 +55,26 @@ struct CameraErrors {
   }
 };
 
+// Whether the object's footprint on the top is a disc, so that it has no yaw: every part a cylinder
+// (the cylinder and the coaxial two cylinders) standing on its axis. Any yaw the locator reports for
+// it is right, and footprint_yaw_error_deg, which knows only the box's half and quarter turns,
+// scored 20-45 degree "errors" for them.
+bool round_footprint(const synth::SynthObject& object, const Eigen::Isometry3d& T_cam_obj, const Eigen::Vector3d& up) {
+  if (!object.primitive) return false;
+  for (const synth::PrimitivePart& p : object.primitive->parts) {
+    if (p.type != synth::PrimitivePart::Type::cylinder || std::abs(p.centre_m.x()) + std::abs(p.centre_m.y()) > 1e-9) return false;
+  }
+  return std::abs(T_cam_obj.linear().col(2).dot(up)) > std::cos(1.0 / kDeg);  // the axis vertical, within a degree
+}
+
+// Where a reported object that matches no true object stands: below the top (on the floor: clutter,
+// legs), beside it, on it within 6 cm of a true object already matched (a fragment) or not matched
+// (a centre 2-6 cm off: a merge or a partial view), or elsewhere on the top.
+enum class FalsePositive { below_top, off_top, duplicate, far_centre, on_top };
+constexpr int kFalsePositiveKinds = 5;
+constexpr const char* kFalsePositiveNames[kFalsePositiveKinds] = {"below the top", "beside the top", "fragment",
+                                                                  "centre 2-6 cm off", "elsewhere on the top"};
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -85,6 +109,7 @@ int main(int argc, char** argv) {
   synth::SynthFrame frame;
 
   int with_plane = 0, top_found = 0, reported = 0, true_positive = 0, targets = 0, found = 0;
+  int false_positives[kFalsePositiveKinds] = {}, missed_on_top = 0, missed_off_top = 0, round_matched = 0;
   std::vector<double> centre_mm, yaw_deg, time_ms, normal_deg, offset_mm;
   CameraErrors camera_all, camera_top;
   for (int f = 0; f < frames; ++f) {
@@ -119,27 +144,51 @@ int main(int argc, char** argv) {
     }
 
     std::vector<evaluate::TruthBox> truth;
-    std::vector<bool> is_target;
+    std::vector<bool> is_target, round;
     for (std::size_t k = 0; k < frame.gt.size(); ++k) {
       const synth::SynthObject* m = nullptr;
       for (const synth::SynthObject& s : models) {
         if (s.obj_id() == frame.gt[k].obj_id) m = &s;
       }
       truth.push_back({frame.gt[k].T_cam_obj, m->model->bbox_size});
+      round.push_back(round_footprint(*m, frame.gt[k].T_cam_obj, up));
       is_target.push_back(frame.info[k].visib_fract >= sp.target_min_visib_fract);
       targets += is_target.back();
     }
     std::vector<Eigen::Isometry3d> located;
     for (const estimate::LocatedObject& o : r.objects) located.push_back(o.T_cam_obj);
     reported += static_cast<int>(located.size());
+    std::vector<bool> taken(truth.size(), false);
     if (!located.empty() && !truth.empty()) {
-      std::vector<bool> taken(truth.size(), false);
-      for (const evaluate::BoxMatch& m : evaluate::match_boxes(located, truth, up)) {
-        if (m.centre_error_m >= 0.02 || taken[m.truth]) continue;
+      const std::vector<evaluate::BoxMatch> matches = evaluate::match_boxes(located, truth, up);
+      for (std::size_t j = 0; j < matches.size(); ++j) {
+        const evaluate::BoxMatch& m = matches[j];
+        if (m.centre_error_m >= 0.02 || taken[m.truth]) {
+          // A false positive, by where it stands in the room's world frame (the top is z = 0).
+          const Eigen::Vector3d c = frame.T_world_cam * located[j].translation();
+          const synth::RoomTable& table = generator.room_scene(f).table;
+          const double bottom = c.z() - 0.5 * r.objects[j].height;
+          FalsePositive kind = FalsePositive::on_top;
+          if (bottom < -0.03) kind = FalsePositive::below_top;
+          else if (std::abs(c.x()) > 0.5 * table.length_m + 0.03 || std::abs(c.y()) > 0.5 * table.width_m + 0.03)
+            kind = FalsePositive::off_top;
+          else if (m.centre_error_m < 0.06) kind = taken[m.truth] ? FalsePositive::duplicate : FalsePositive::far_centre;
+          ++false_positives[static_cast<int>(kind)];
+          if (verbose) {
+            std::fprintf(stderr, "  false positive (%s): world (%.3f, %.3f, %.3f) m, %.0f x %.0f x %.0f mm, nearest true (obj %d) %.1f mm\n",
+                         kFalsePositiveNames[static_cast<int>(kind)], c.x(), c.y(), c.z(), r.objects[j].length * 1e3,
+                         r.objects[j].width * 1e3, r.objects[j].height * 1e3, frame.gt[m.truth].obj_id, m.centre_error_m * 1e3);
+          }
+          continue;
+        }
         taken[m.truth] = true;
         ++true_positive;
         found += is_target[m.truth];
         centre_mm.push_back(m.centre_error_m * 1e3);
+        if (round[m.truth]) {
+          ++round_matched;
+          continue;
+        }
         yaw_deg.push_back(m.yaw_error_deg);
         if (verbose && m.yaw_error_deg > 20) {  // which footprints the large yaw errors are
           const evaluate::RestingFootprint fp = evaluate::resting_footprint(truth[m.truth].T_cam_obj, truth[m.truth].size_m, up);
@@ -147,6 +196,9 @@ int main(int argc, char** argv) {
                        frame.gt[m.truth].obj_id, fp.length * 1e3, fp.width * 1e3);
         }
       }
+    }
+    for (std::size_t k = 0; k < truth.size(); ++k) {  // the targets missed, and whether the plane was the top
+      if (is_target[k] && !taken[k]) ++(on_top ? missed_on_top : missed_off_top);
     }
     if ((f + 1) % 20 == 0) std::fprintf(stderr, "\r%d / %d frames", f + 1, frames);
   }
@@ -165,8 +217,13 @@ int main(int argc, char** argv) {
   std::printf("| objects reported / true positives (2 cm) | %d / %d |\n", reported, true_positive);
   std::printf("| precision | %.3f |\n", precision);
   std::printf("| recall (of %d targets, visib >= 0.1) | %.3f |\n", targets, recall);
+  for (int k = 0; k < kFalsePositiveKinds; ++k) {
+    std::printf("| false positives: %s | %d |\n", kFalsePositiveNames[k], false_positives[k]);
+  }
+  std::printf("| targets missed: plane the top / not | %d / %d |\n", missed_on_top, missed_off_top);
   std::printf("| matched centre error median / p95 mm | %.1f / %.1f |\n", median_or_nan(centre_mm), quantile_or_nan(centre_mm, 0.95));
-  std::printf("| matched yaw error median / p95 deg | %.2f / %.2f |\n", median_or_nan(yaw_deg), quantile_or_nan(yaw_deg, 0.95));
+  std::printf("| matched yaw error median / p95 deg (%d round footprints left out) | %.2f / %.2f |\n", round_matched,
+              median_or_nan(yaw_deg), quantile_or_nan(yaw_deg, 0.95));
   std::printf("| camera height error median / p95 mm, all planes | %.1f / %.1f |\n", median_or_nan(camera_all.height_mm),
               quantile_or_nan(camera_all.height_mm, 0.95));
   std::printf("| camera height error median / p95 mm, top found | %.1f / %.1f |\n", median_or_nan(camera_top.height_mm),
