@@ -297,6 +297,8 @@ void WorkspaceParams::validate(const std::string& path) const {
   detail::check_field(up.allFinite(), path, "up", "finite", "a non-finite vector");
   detail::check_field(max_up_angle_rad >= 0 && max_up_angle_rad <= 3.14159265358979323846, path, "max_up_angle_rad",
                       "in [0, pi]", detail::num(max_up_angle_rad));
+  detail::check_field(max_image_up_angle_rad >= 0 && max_image_up_angle_rad <= 3.14159265358979323846, path,
+                      "max_image_up_angle_rad", "in [0, pi]", detail::num(max_image_up_angle_rad));
   detail::check_finite_non_negative(min_height_m, path, "min_height_m");
   detail::check_finite_non_negative(min_footprint_m, path, "min_footprint_m");
   detail::check_finite_non_negative(min_support_height_m, path, "min_support_height_m");
@@ -371,11 +373,13 @@ SupportChoice choose_support_plane(const PointCloud& cloud, const PlaneSet& plan
       }
     }
   }
-  // supporting: the candidates (not object tops; those facing up, when up is known).
+  // supporting: the candidates (not object tops; those facing up: the world's up when known, the
+  // image's otherwise).
   std::vector<std::size_t> candidates;
-  if (params.up.squaredNorm() > 0) {
-    const Eigen::Vector3f up = params.up.normalized();
-    const auto cos_max = static_cast<float>(std::cos(params.max_up_angle_rad));
+  {
+    const bool known = params.up.squaredNorm() > 0;  // from T_world_cam; else the image's up
+    const Eigen::Vector3f up = known ? Eigen::Vector3f(params.up.normalized()) : Eigen::Vector3f(0, -1, 0);
+    const auto cos_max = static_cast<float>(std::cos(known ? params.max_up_angle_rad : params.max_image_up_angle_rad));
     for (std::size_t k = 0; k < n_planes; ++k)
       if (object_top[k] == 0 && planes.planes[k].plane.normal.dot(up) >= cos_max) candidates.push_back(k);
   }

@@ -107,6 +107,13 @@ struct WorkspaceParams {
   // only planes whose normal is within max_up_angle_rad of it compete (all planes when none is).
   Eigen::Vector3f up = Eigen::Vector3f::Zero();
   double max_up_angle_rad = 0.5236;  // 30 degrees
+  // supporting only, when `up` is zero (no T_world_cam): only planes whose normal is within this
+  // angle of the image's up (the camera frame's -y) compete, all planes when none is. A camera
+  // held level at a pitch p below the horizon sees a table top's normal p from the image's up,
+  // a wall facing it 90 + p, a wall to its side 90 degrees: in the synthetic rooms (pitch 25-40
+  // degrees) a wall facing the camera won in one frame of 40. 80 degrees keeps every pitch up to
+  // 80; a camera looking straight down (none passes) has every plane compete, as without the rule.
+  double max_image_up_angle_rad = 1.3963;  // 80 degrees
   // A plane found after a larger one, within 45 degrees of it, less than this above it and inside
   // its extent is a face of an object standing on it (a box lid in a stack, the slanted top of a
   // wedge), not a support: it does not compete, and its points count as object-like for the plane
@@ -135,7 +142,7 @@ struct WorkspaceParams {
 
   // Throws InvalidArgument naming the field: max_height_m > 0 (may be infinite), margin_m finite
   // and >= 0, up finite, max_up_angle_rad in [0, pi], min_height_m and min_footprint_m finite and
-  // >= 0, max_footprint_m > 0 (may be infinite) and >= min_footprint_m, min_support_height_m
+  // >= 0, max_image_up_angle_rad in [0, pi], max_footprint_m > 0 (may be infinite) and >= min_footprint_m, min_support_height_m
   // finite and >= 0, min_upper_standing_fraction in [0, 1].
   void validate() const;
   void validate(const std::string& path) const;
