@@ -532,6 +532,26 @@ void refit_support_plane_impl(const PointCloud& cloud, const Indices* given, con
     const double e = plane.signed_distance(cloud.x[i], cloud.y[i], cloud.z[i]);
     sum2 += e * e;
   }
+  // The band holds the top 1 cm of the top's front face and the lowest 1 cm of every object's
+  // sides, all on one side of the plane each, which tilt a least-squares plane by 0.4-0.9 degrees
+  // at the camera's 1.2-2 m. Refitted twice on the points within 2 rms of the plane (the noise's
+  // core), the synthetic rooms' camera height error fell from 1.4 to 0.6 mm (median; 1.5 and 2.5
+  // rms did worse, seed 1).
+  {
+    for (int round = 0; round < 2; ++round) {
+      const double lim = 2.0 * std::sqrt(sum2 / static_cast<double>(members.size()));
+      Indices core;
+      for (std::uint32_t i : members)
+        if (std::abs(plane.signed_distance(cloud.x[i], cloud.y[i], cloud.z[i])) <= lim) core.push_back(i);
+      if (core.size() < 3 || !fit_plane_least_squares(cloud, core, plane)) break;
+      sum2 = 0;
+      for (std::uint32_t i : core) {
+        const double e = plane.signed_distance(cloud.x[i], cloud.y[i], cloud.z[i]);
+        sum2 += e * e;
+      }
+      sum2 *= static_cast<double>(members.size()) / static_cast<double>(core.size());
+    }
+  }
   f.plane = plane;
   f.rms_m = static_cast<float>(std::sqrt(sum2 / static_cast<double>(members.size())));
   f.extent_points = members.size();

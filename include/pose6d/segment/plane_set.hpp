@@ -167,7 +167,8 @@ SupportChoice choose_support_plane(const PointCloud& cloud, const PlaneSet& plan
 // standing inside its own hull (as choose_support_plane counts them) is the one the objects stand
 // on; the plane is refitted on it by least squares, and twice its band (distance_m, over the
 // valid points of `indices` or of the cloud) is taken again and the piece holding most of the
-// previous one refitted. planes.planes[index] gets that plane, its band as inliers, and the
+// previous one refitted; last, twice on the piece's points within 2 rms of the plane (the band's
+// edges hold object sides and the top's front face). planes.planes[index] gets that plane, its band as inliers, and the
 // piece's hull as its extent. An unorganised cloud keeps the plane as found. Throws
 // InvalidArgument for an index outside the set, distance_m not finite and > 0, or bad params.
 void refit_support_plane(const PointCloud& cloud, const WorkspaceParams& params, double band_m, double distance_m,
