@@ -72,6 +72,56 @@ RoomFigures run_rooms(int frames, std::uint64_t seed) {
 
 }  // namespace
 
+namespace {
+// One room frame of seed 1 through the locator: the angle (degrees) between the chosen plane's
+// normal and the top's, and its offset error (metres), against the frame's exact camera pose.
+struct PlaneError {
+  double angle_deg = 0, offset_m = 0;
+};
+PlaneError support_error(int frame_id, const estimate::LocateParams& params) {
+  synth::SynthParams sp;
+  sp.layout = synth::LayoutKind::room;
+  sp.sensor.kind = synth::SensorKind::d435;
+  sp.render.shade = false;
+  sp.write_masks = false;
+  sp.seed = 1;
+  const std::vector<synth::SynthObject> models = synth::make_primitive_objects(1);
+  synth::FrameGenerator generator(models, sp);
+  synth::SynthFrame frame;
+  generator.make(frame_id, 0, frame, false);
+  estimate::PlaneLocator locator(params);
+  const estimate::LocateResult r = locator.locate(frame.depth, sp.camera, std::nullopt, {});
+  const Eigen::Vector3d up = frame.T_world_cam.linear().transpose() * Eigen::Vector3d::UnitZ();
+  const Eigen::Vector3d n = r.plane.normal.cast<double>().normalized();
+  return {std::acos(std::clamp(n.dot(up), -1.0, 1.0)) * 180.0 / M_PI, std::abs(r.plane.d - frame.T_world_cam.translation().z())};
+}
+}  // namespace
+
+// Seed 1, frame 1: the sequential fit's 1 cm band holds the table top and a furniture top at about
+// its height, and its plane is tilted (1.7 degrees, 3.9 cm off at the camera). Refitted on the
+// top's own piece (WorkspaceParams::refit_on_piece) it is the top.
+TEST(Rooms, TheSupportIsRefittedOnTheTopItself) {
+  estimate::LocateParams params = estimate::LocateParams::standard();
+  params.segment.workspace.refit_on_piece = false;
+  const PlaneError band = support_error(1, params);
+  EXPECT_GT(band.angle_deg, 1.0);  // the case is there
+  EXPECT_GT(band.offset_m, 0.02);
+  const PlaneError piece = support_error(1, estimate::LocateParams::standard());
+  EXPECT_LT(piece.angle_deg, 0.2);
+  EXPECT_LT(piece.offset_m, 0.003);
+}
+
+// Seed 1, frame 22: without T_world_cam, a wall facing the camera had the most points standing in
+// front of it. Planes whose normal is more than 80 degrees from the image's up do not compete.
+TEST(Rooms, AWallFacingTheCameraIsNotTheSupport) {
+  estimate::LocateParams params = estimate::LocateParams::standard();
+  params.segment.workspace.max_image_up_angle_rad = M_PI;  // the rule off: every plane competes
+  EXPECT_GT(support_error(22, params).angle_deg, 60.0);
+  const PlaneError chosen = support_error(22, estimate::LocateParams::standard());
+  EXPECT_LT(chosen.angle_deg, 2.0);
+  EXPECT_LT(chosen.offset_m, 0.01);
+}
+
 // 30 frames of seed 2 (the defaults were set on seed 1), about 2 s. Measured: the top in 18 of 30
 // frames, precision 0.515 (102 / 198), recall 0.680 (102 / 150), centre median 9.31 mm; the guard
 // sits one frame, about 2.5 points and 0.7 mm below that. Far from the targets (docs/benchmarks.md).

@@ -143,6 +143,23 @@ TEST(PlaneSet, TheWorkspaceIsWhatStandsOnTheTable) {
   EXPECT_EQ(other, 0u);
 }
 
+// The refit on the support's own piece keeps the table top (one piece, nothing beside it at its
+// height): the same plane and the 0.6 x 0.5 m extent, against the scene's geometry.
+TEST(PlaneSet, RefitOnTheTopsPieceKeepsTheTop) {
+  const test::Scene s = room(0.002);
+  PlaneSet set = fit_planes(s.cloud);
+  const SupportChoice choice = choose_support_plane(s.cloud, set, WorkspaceParams{}, 0.01);
+  refit_support_plane(s.cloud, WorkspaceParams{}, 0.01, 0.01, choice.index, set);
+  const FoundPlane& top = set.planes[choice.index];
+  const Plane table = table_plane(s);
+  EXPECT_LT(angle_deg(top.plane.normal, table.normal), 0.2);
+  EXPECT_NEAR(top.plane.d, table.d, 0.002);
+  EXPECT_NEAR(top.extent.area_m2(), 0.30, 0.03);
+  std::size_t on_top = 0;
+  for (std::uint32_t i : top.inliers) on_top += s.truth[i] == 1;
+  EXPECT_GT(static_cast<double>(on_top) / top.inliers.size(), 0.97);
+}
+
 TEST(PlaneSet, SamePlanesForAnyThreadCount) {
   const test::Scene s = room();
   PlaneSetParams p;
@@ -185,6 +202,15 @@ TEST(PlaneSet, BadParametersNameTheField) {
   w = WorkspaceParams{};
   w.max_footprint_m = 0;
   test::expect_error<InvalidArgument>([&] { w.validate(); }, {"WorkspaceParams.max_footprint_m", "> 0"});
+  w = WorkspaceParams{};
+  w.max_image_up_angle_rad = 4;
+  test::expect_error<InvalidArgument>([&] { w.validate(); }, {"WorkspaceParams.max_image_up_angle_rad", "[0, pi]"});
+  const test::Scene s = room();
+  PlaneSet set = fit_planes(s.cloud);
+  test::expect_error<InvalidArgument>([&] { refit_support_plane(s.cloud, WorkspaceParams{}, 0.01, 0.01, 9, set); },
+                                      {"refit_support_plane", "index 9", "outside"});
+  test::expect_error<InvalidArgument>([&] { refit_support_plane(s.cloud, WorkspaceParams{}, 0.01, -1, 0, set); },
+                                      {"refit_support_plane", "distance_m", "> 0"});
   test::expect_error<InvalidArgument>([] { plane_choice_from_string("floor", "locate: plane"); },
                                       {"locate: plane", "supporting, largest or nearest", "floor"});
 }
