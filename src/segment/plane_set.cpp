@@ -111,10 +111,10 @@ std::size_t large_pieces(const PointCloud& cloud, const Indices& inliers, double
 
 // The hull of the pieces: on the grid, the hull of each row's first and last pixel is the hull of
 // them all (the camera's projection maps the plane's convex sets to convex image regions and
-// back), so a few hundred points stand for tens of thousands. With `only` > 0, the hull of that
-// piece alone.
+// back), so a few hundred points stand for tens of thousands. With `only`, the hull of the pieces
+// whose label it flags.
 void extent_of(const PointCloud& cloud, const Indices& members, const std::vector<std::uint8_t>* piece, FoundPlane& f,
-               std::uint8_t only = 0) {
+               const std::vector<bool>* only = nullptr) {
   plane_frame(f.plane, f.extent);
   std::vector<Eigen::Vector2f> pts;
   const auto add = [&](std::uint32_t i) {
@@ -127,7 +127,7 @@ void extent_of(const PointCloud& cloud, const Indices& members, const std::vecto
     const std::uint32_t w = cloud.width;
     std::uint32_t row = std::numeric_limits<std::uint32_t>::max(), last = 0;
     for (std::uint32_t i : members) {  // ascending: row by row
-      if ((*piece)[i] == 0 || (only != 0 && (*piece)[i] != only)) continue;
+      if ((*piece)[i] == 0 || (only != nullptr && !(*only)[(*piece)[i]])) continue;
       if (i / w != row) {
         if (row != std::numeric_limits<std::uint32_t>::max()) add(last);
         row = i / w;
@@ -482,7 +482,9 @@ void refit_support_plane_impl(const PointCloud& cloud, const Indices* given, con
   for (std::uint8_t p = 1; p <= pieces; ++p) {
     FoundPlane one;
     one.plane = f.plane;
-    extent_of(cloud, f.inliers, &piece, one, p);
+    std::vector<bool> just(256, false);
+    just[p] = true;
+    extent_of(cloud, f.inliers, &piece, one, &just);
     hulls.emplace_back(one.extent, static_cast<float>(params.margin_m));
   }
   std::vector<std::size_t> standing(pieces + 1u, 0);
@@ -505,12 +507,17 @@ void refit_support_plane_impl(const PointCloud& cloud, const Indices* given, con
     if (standing[p] > standing[best] || (standing[p] == standing[best] && size[p] > size[best])) best = p;
   }
 
-  // Refit on that piece alone, then take the piece of the refit plane's band that holds most of it
-  // (the band of a plane tilted towards another top cut the true top into a strip), twice.
+  // Refit on that piece, then twice: take the refit plane's band again (the band of a plane tilted
+  // towards another top cut the true top into a strip), keep its piece holding most of the
+  // previous points and every piece coplanar with the plane (the mean distance of its points
+  // within kCoplanar_m: a table top that the objects on it cut into pieces, as on the mOSD tables,
+  // is one surface; another table 1-4 cm higher or lower is not), and refit on what is kept.
+  constexpr double kCoplanar_m = 0.003;
   Indices members, band;
   for (std::uint32_t i : f.inliers)
     if (piece[i] == best) members.push_back(i);
   std::vector<std::uint8_t> member(cloud.size(), 0);
+  std::vector<bool> keep(256, false);
   Plane plane = f.plane;
   for (int round = 0; round < 2; ++round) {
     if (!fit_plane_least_squares(cloud, members, plane)) return;
@@ -518,14 +525,22 @@ void refit_support_plane_impl(const PointCloud& cloud, const Indices* given, con
     std::fill(member.begin(), member.end(), 0);
     for (std::uint32_t i : members) member[i] = 1;
     if (large_pieces(cloud, band, 0.02, piece) == 0) return;
-    std::vector<std::size_t> overlap(256, 0);
-    for (std::uint32_t i : band) overlap[piece[i]] += member[i];
+    std::vector<std::size_t> overlap(256, 0), in_piece(256, 0);
+    std::vector<double> sum(256, 0.0);
+    for (std::uint32_t i : band) {
+      overlap[piece[i]] += member[i];
+      ++in_piece[piece[i]];
+      sum[piece[i]] += plane.signed_distance(cloud.x[i], cloud.y[i], cloud.z[i]);
+    }
     overlap[0] = 0;
     best = static_cast<std::uint8_t>(std::max_element(overlap.begin(), overlap.end()) - overlap.begin());
     if (best == 0) return;
+    for (std::size_t p = 1; p < 256; ++p) {
+      keep[p] = p == best || (in_piece[p] > 0 && std::abs(sum[p] / static_cast<double>(in_piece[p])) <= kCoplanar_m);
+    }
     members.clear();
     for (std::uint32_t i : band)
-      if (piece[i] == best) members.push_back(i);
+      if (keep[piece[i]]) members.push_back(i);
   }
   double sum2 = 0;
   for (std::uint32_t i : members) {
@@ -555,7 +570,7 @@ void refit_support_plane_impl(const PointCloud& cloud, const Indices* given, con
   f.plane = plane;
   f.rms_m = static_cast<float>(std::sqrt(sum2 / static_cast<double>(members.size())));
   f.extent_points = members.size();
-  extent_of(cloud, band, &piece, f, best);
+  extent_of(cloud, band, &piece, f, &keep);
   f.inliers = std::move(band);
 }
 }  // namespace

@@ -308,10 +308,11 @@ TEST(Determinism, PlaneLocatorOnASyntheticD435FrameAnyThreads) {
   synth::SynthFrame frame;
   generator.make(0, 0, frame, false);
 
-  const auto locate_with = [&](int threads, std::uint64_t seed, LocateResult& r) {
+  const auto locate_with = [&](int threads, std::uint64_t seed, LocateResult& r, bool refit = true) {
     LocateParams params;
     params.threads = threads;  // every stage of the chain
     params.segment.seed = seed;
+    params.segment.workspace.refit_on_piece = refit;
     PlaneLocator locator(params);
     locator.locate(frame.depth, sp.camera, frame.T_world_cam, {}, r);
   };
@@ -334,9 +335,12 @@ TEST(Determinism, PlaneLocatorOnASyntheticD435FrameAnyThreads) {
     EXPECT_EQ(bits(a.height), bits(b.height));
     EXPECT_EQ(a.indices, b.indices);
   }
-  // Another seed: another RANSAC subset and refit sample, so a (slightly) different plane.
-  LocateResult reseeded;
-  locate_with(2, 6, reseeded);
+  // Another seed: another RANSAC subset and refit sample, so a (slightly) different plane. The
+  // support's refit on its own piece (refit_support_plane) ends in a least-squares plane of the
+  // piece, whatever sample found it, so the seed shows with the refit off.
+  LocateResult seeded, reseeded;
+  locate_with(2, 5, seeded, false);
+  locate_with(2, 6, reseeded, false);
   ASSERT_TRUE(reseeded.ok());
-  EXPECT_FALSE(same_plane(reseeded.plane, one.plane));
+  EXPECT_FALSE(same_plane(reseeded.plane, seeded.plane));
 }

@@ -133,8 +133,9 @@ struct WorkspaceParams {
   double min_height_m = 0.015;
   double min_footprint_m = 0.01;
   double max_footprint_m = 0.6;
-  // The chosen plane refitted on the connected piece the objects stand on, which is then its
-  // extent (refit_support_plane): off, the sequential fit's plane and the hull of its whole band.
+  // The chosen plane refitted on the connected piece the objects stand on (and those coplanar
+  // with it), which are then its extent (refit_support_plane): off, the sequential fit's plane and
+  // the hull of its whole band.
   bool refit_on_piece = true;
   // Off: no workspace (every point above the chosen plane, anywhere, of any size, is a candidate,
   // as before the plane set); the choice of the plane still uses max_height_m and margin_m.
@@ -142,8 +143,8 @@ struct WorkspaceParams {
 
   // Throws InvalidArgument naming the field: max_height_m > 0 (may be infinite), margin_m finite
   // and >= 0, up finite, max_up_angle_rad in [0, pi], min_height_m and min_footprint_m finite and
-  // >= 0, max_image_up_angle_rad in [0, pi], max_footprint_m > 0 (may be infinite) and >= min_footprint_m, min_support_height_m
-  // finite and >= 0, min_upper_standing_fraction in [0, 1].
+  // >= 0, max_image_up_angle_rad in [0, pi], max_footprint_m > 0 (may be infinite) and
+  // >= min_footprint_m, min_support_height_m finite and >= 0, min_upper_standing_fraction in [0, 1].
   void validate() const;
   void validate(const std::string& path) const;
 };
@@ -167,9 +168,11 @@ SupportChoice choose_support_plane(const PointCloud& cloud, const PlaneSet& plan
 // standing inside its own hull (as choose_support_plane counts them) is the one the objects stand
 // on; the plane is refitted on it by least squares, and twice its band (distance_m, over the
 // valid points of `indices` or of the cloud) is taken again and the piece holding most of the
-// previous one refitted; last, twice on the piece's points within 2 rms of the plane (the band's
-// edges hold object sides and the top's front face). planes.planes[index] gets that plane, its band as inliers, and the
-// piece's hull as its extent. An unorganised cloud keeps the plane as found. Throws
+// previous one refitted, with every piece coplanar with the plane (its points' mean distance
+// within 3 mm: one table top cut into pieces by the objects on it); last, twice on those points
+// within 2 rms of the plane (the band's edges hold object sides and the top's front face).
+// planes.planes[index] gets that plane, its band as inliers, and the kept pieces' hull as its
+// extent. An unorganised cloud keeps the plane as found. Throws
 // InvalidArgument for an index outside the set, distance_m not finite and > 0, or bad params.
 void refit_support_plane(const PointCloud& cloud, const WorkspaceParams& params, double band_m, double distance_m,
                          std::size_t index, PlaneSet& planes);
