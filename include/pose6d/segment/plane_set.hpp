@@ -107,6 +107,13 @@ struct WorkspaceParams {
   // only planes whose normal is within max_up_angle_rad of it compete (all planes when none is).
   Eigen::Vector3f up = Eigen::Vector3f::Zero();
   double max_up_angle_rad = 0.5236;  // 30 degrees
+  // supporting only, when `up` is zero (no T_world_cam): only planes whose normal is within this
+  // angle of the image's up (the camera frame's -y) compete, all planes when none is. A camera
+  // held level at a pitch p below the horizon sees a table top's normal p from the image's up,
+  // a wall facing it 90 + p, a wall to its side 90 degrees: in the synthetic rooms (pitch 25-40
+  // degrees) a wall facing the camera won in one frame of 40. 80 degrees keeps every pitch up to
+  // 80; a camera looking straight down (none passes) has every plane compete, as without the rule.
+  double max_image_up_angle_rad = 1.3963;  // 80 degrees
   // A plane found after a larger one, within 45 degrees of it, less than this above it and inside
   // its extent is a face of an object standing on it (a box lid in a stack, the slanted top of a
   // wedge), not a support: it does not compete, and its points count as object-like for the plane
@@ -126,14 +133,18 @@ struct WorkspaceParams {
   double min_height_m = 0.015;
   double min_footprint_m = 0.01;
   double max_footprint_m = 0.6;
+  // The chosen plane refitted on the connected piece the objects stand on (and those coplanar
+  // with it), which are then its extent (refit_support_plane): off, the sequential fit's plane and
+  // the hull of its whole band.
+  bool refit_on_piece = true;
   // Off: no workspace (every point above the chosen plane, anywhere, of any size, is a candidate,
   // as before the plane set); the choice of the plane still uses max_height_m and margin_m.
   bool restrict = true;
 
   // Throws InvalidArgument naming the field: max_height_m > 0 (may be infinite), margin_m finite
   // and >= 0, up finite, max_up_angle_rad in [0, pi], min_height_m and min_footprint_m finite and
-  // >= 0, max_footprint_m > 0 (may be infinite) and >= min_footprint_m, min_support_height_m
-  // finite and >= 0, min_upper_standing_fraction in [0, 1].
+  // >= 0, max_image_up_angle_rad in [0, pi], max_footprint_m > 0 (may be infinite) and
+  // >= min_footprint_m, min_support_height_m finite and >= 0, min_upper_standing_fraction in [0, 1].
   void validate() const;
   void validate(const std::string& path) const;
 };
@@ -148,6 +159,25 @@ struct SupportChoice {
 // earlier (larger) plane; when no plane has an object-like point, supporting picks the largest.
 SupportChoice choose_support_plane(const PointCloud& cloud, const PlaneSet& planes, const WorkspaceParams& params,
                                    double band_m);
+
+// The support plane refitted on its own connected piece (WorkspaceParams::refit_on_piece). The
+// sequential fit's band holds every surface at the plane's height: in a room, the table top and
+// the tops of other tables and furniture beside it, whose least-squares plane is tilted by
+// 0.5-2 degrees and offset by 1-5 cm from the top, and whose hull spans all of them. Of the plane's
+// large pieces on the grid (as fit_planes takes them), the one with the most object-like points
+// standing inside its own hull (as choose_support_plane counts them) is the one the objects stand
+// on; the plane is refitted on it by least squares, and twice its band (distance_m, over the
+// valid points of `indices` or of the cloud) is taken again and the piece holding most of the
+// previous one refitted, with every piece coplanar with the plane (its points' mean distance
+// within 3 mm: one table top cut into pieces by the objects on it); last, twice on those points
+// within 2 rms of the plane (the band's edges hold object sides and the top's front face).
+// planes.planes[index] gets that plane, its band as inliers, and the kept pieces' hull as its
+// extent. An unorganised cloud keeps the plane as found. Throws
+// InvalidArgument for an index outside the set, distance_m not finite and > 0, or bad params.
+void refit_support_plane(const PointCloud& cloud, const WorkspaceParams& params, double band_m, double distance_m,
+                         std::size_t index, PlaneSet& planes);
+void refit_support_plane(const PointCloud& cloud, const Indices& indices, const WorkspaceParams& params, double band_m,
+                         double distance_m, std::size_t index, PlaneSet& planes);
 
 // Keeps the points of `candidates` (standing on `plane`) that lie in its workspace: at most
 // params.max_height_m above it with their foot inside the extent grown by params.margin_m (all of
