@@ -83,6 +83,32 @@ pose6d_add_stage(refine DEPENDS core)
 pose6d_add_stage(evaluate DEPENDS core io synth ${model_stages} PRIVATE ${OpenCV_LIBS})
 target_include_directories(pose6d_evaluate SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
 
+# learn: the PointNet networks of [PointNetGrasp] sections 3.4-3.5, trained and run with Debian's CPU
+# libtorch (libtorch-dev 1.13, TorchConfig.cmake in /usr/lib/x86_64-linux-gnu/cmake/Torch). Optional:
+# on by default when libtorch is found; without it everything else builds. Off under the
+# sanitizers: libtorch is not instrumented (ASan reports its allocations across the boundary) and
+# its OpenMP thread pool is invisible to TSan, which would report races in code it cannot see.
+# torch stays private: the stage's public headers are torch-free, so only its own sources pay for
+# torch's headers.
+if(NOT POSE6D_SANITIZE)
+  find_package(Torch QUIET)
+endif()
+if(Torch_FOUND AND NOT POSE6D_SANITIZE)
+  set(torch_default ON)
+else()
+  set(torch_default OFF)
+endif()
+option(POSE6D_TORCH "Build the learn stage (PointNet with libtorch)" ${torch_default})
+if(POSE6D_TORCH)
+  if(NOT Torch_FOUND)
+    message(FATAL_ERROR "POSE6D_TORCH=ON but libtorch was not found: install libtorch-dev (scripts/setup.sh)")
+  endif()
+  pose6d_add_stage(learn DEPENDS core io geometry model segment synth PRIVATE torch)
+else()
+  message(STATUS "pose6d: the learn stage is skipped (POSE6D_TORCH=OFF; it needs libtorch-dev and no "
+                 "sanitizer: Torch found: ${Torch_FOUND}, POSE6D_SANITIZE: '${POSE6D_SANITIZE}')")
+endif()
+
 # The umbrella pose6d::pose6d: every stage, for the CLI, the tests and the benchmarks.
 add_library(pose6d INTERFACE)
 add_library(pose6d::pose6d ALIAS pose6d)
@@ -96,6 +122,9 @@ set_target_properties(pose6d_cli PROPERTIES OUTPUT_NAME pose6d RUNTIME_OUTPUT_DI
 target_link_libraries(pose6d_cli PRIVATE pose6d::pose6d CLI11::CLI11 nlohmann_json::nlohmann_json)
 target_compile_options(pose6d_cli PRIVATE ${POSE6D_WARNINGS})
 target_compile_definitions(pose6d_cli PRIVATE POSE6D_VERSION="${PROJECT_VERSION}")
+if(TARGET pose6d_learn)
+  target_compile_definitions(pose6d_cli PRIVATE POSE6D_HAS_LEARN=1)  # `pose6d train` (cmd_train.cpp)
+endif()
 
 # Installed (docs/architecture.md, "Package"): the stage libraries and the umbrella (export set
 # pose6dTargets, namespace pose6d::, so pose6d::core ... pose6d::pose6d as in this build), the
@@ -109,6 +138,12 @@ install(TARGETS ${POSE6D_STAGE_TARGETS} pose6d EXPORT pose6dTargets
 install(TARGETS pose6d_cli RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 install(DIRECTORY include/pose6d DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
 install(EXPORT pose6dTargets NAMESPACE pose6d:: DESTINATION ${POSE6D_CMAKE_DIR})
+# The config finds libtorch again when the learn stage is part of the package (its private link).
+if(TARGET pose6d_learn)
+  set(POSE6D_PACKAGE_HAS_LEARN ON)
+else()
+  set(POSE6D_PACKAGE_HAS_LEARN OFF)
+endif()
 configure_package_config_file(cmake/pose6dConfig.cmake.in "${CMAKE_BINARY_DIR}/pose6dConfig.cmake"
   INSTALL_DESTINATION ${POSE6D_CMAKE_DIR})
 # 0.x: a minor version may change the API, so only the same major.minor is compatible.

@@ -9,7 +9,8 @@ cd "$(dirname "$0")/.."
 packages=(build-essential cmake pkg-config libeigen3-dev libopencv-dev libnanoflann-dev libcli11-dev
           nlohmann-json3-dev libgtest-dev libgmock-dev libbenchmark-dev
           python3 python3-dev pybind11-dev python3-numpy python3-pytest python3-open3d  # the Python module and its tests
-          python3-dask python3-distributed)  # pose6d.dask and its test
+          python3-dask python3-distributed  # pose6d.dask and its test
+          libtorch-dev)  # the learn stage (PointNet, CPU libtorch 1.13)
 if [[ "${1:-}" == "--bench" ]]; then
   packages+=(libpcl-dev)
 fi

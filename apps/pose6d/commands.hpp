@@ -20,6 +20,7 @@ void add_render_command(CLI::App& app);
 void add_locate_command(CLI::App& app);
 void add_estimate_command(CLI::App& app);
 void add_merge_command(CLI::App& app);
+void add_train_command(CLI::App& app);  // the learn stage; says so when the build has none
 
 // "a,b,c" -> numbers; n > 0 requires exactly n of them. Throws InvalidArgument naming the option.
 std::vector<double> parse_numbers(const std::string& text, std::size_t n, const char* option);

@@ -24,6 +24,7 @@ int main(int argc, char** argv) {
   pose6d::cli::add_eval_command(app);
   pose6d::cli::add_synth_command(app);
   pose6d::cli::add_render_command(app);
+  pose6d::cli::add_train_command(app);
 
   try {
     app.parse(argc, argv);

@@ -16,15 +16,16 @@ class ProgressBar {
   ProgressBar(std::string label, int total, std::string unit, bool enabled = true)
       : label_(std::move(label)), unit_(std::move(unit)), total_(total), enabled_(enabled) {}
 
-  // Redraws with `done` of the total finished; the last call (done == total) ends the line.
-  void update(int done) const {
+  // Redraws with `done` of the total finished; the last call (done == total) ends the line. `note`
+  // follows the count (train: "loss 0.412").
+  void update(int done, const std::string& note = "") const {
     if (!enabled_) return;
     constexpr int kWidth = 30;
     const int filled = total_ > 0 ? kWidth * std::clamp(done, 0, total_) / total_ : kWidth;
     std::string bar(static_cast<std::size_t>(filled), '#');
     bar.append(static_cast<std::size_t>(kWidth - filled), '.');
-    drawn_ = std::fprintf(stderr, "\r%s [%s] %d/%d %s  %.1f s", label_.c_str(), bar.c_str(), done, total_, unit_.c_str(),
-                          seconds()) - 1;
+    drawn_ = std::fprintf(stderr, "\r%s [%s] %d/%d %s%s%s  %.1f s", label_.c_str(), bar.c_str(), done, total_,
+                          unit_.c_str(), note.empty() ? "" : "  ", note.c_str(), seconds()) - 1;
     if (done >= total_) {
       std::fprintf(stderr, "\n");
       drawn_ = 0;

@@ -1,0 +1,44 @@
+#pragma once
+// A model folder: what `pose6d train --out DIR` writes and the estimators load.
+//
+//   DIR/model.json        {"format": "pose6d-learn", "version": 1, "task": "classify",
+//                          "classifier": {"points", "global_features", "classes", "dropout"},
+//                          "class_names": [...]}: written last, so a folder without it is incomplete
+//   DIR/classifier.pt     the classifier's weights (torch::save of its parameters and buffers)
+//   DIR/checkpoint.pt     (training only) the optimiser's state, for --resume
+//   DIR/training.json     (training only) the epochs done, the parameters that must match on --resume
+//   DIR/training_log.csv  (training only) one row per epoch: losses, accuracies, seconds
+//
+// A folder of another format version is refused with a FormatError naming model.json: weights of
+// another layout would load into the wrong layers or fail deep inside libtorch.
+#include <string>
+#include <vector>
+
+#include "pose6d/learn/classifier.hpp"
+
+namespace pose6d::learn {
+
+inline constexpr const char* kModelFormat = "pose6d-learn";
+inline constexpr int kModelFormatVersion = 1;
+inline constexpr const char* kModelInfoFile = "model.json";
+inline constexpr const char* kClassifierWeightsFile = "classifier.pt";
+
+struct ModelInfo {
+  int version = kModelFormatVersion;
+  std::string task = "classify";
+  ClassifierConfig classifier;
+  std::vector<std::string> class_names;  // classifier.classes names, in label order
+};
+
+// Throws IoError when DIR/model.json is missing or unreadable, FormatError naming it for another
+// format or version, a missing or mistyped key, or a classifier config that does not validate.
+ModelInfo read_model_info(const std::string& dir);
+// Throws IoError when it cannot be written.
+void write_model_info(const std::string& dir, const ModelInfo& info);
+// DIR/name, after checking that it is there: throws IoError "model folder DIR: missing NAME".
+std::string require_model_file(const std::string& dir, const std::string& name);
+
+// The names of the seven primitive classes, in synth::kPrimitiveKinds order.
+std::vector<std::string> primitive_class_names();
+
+}  // namespace pose6d::learn
