@@ -37,6 +37,12 @@ foreach(stage IN LISTS test_stages)
   gtest_discover_tests(${target} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
 endforeach()
 
+# test_learn also checks the network's own pieces (src/learn/pointnet_net.hpp), which take torch.
+if(TARGET test_learn)
+  target_link_libraries(test_learn PRIVATE torch)
+  target_include_directories(test_learn PRIVATE "${CMAKE_SOURCE_DIR}/src/learn")
+endif()
+
 add_subdirectory(stage_rules)
 # The package test installs the build and links a program of its own against it: instrumented
 # libraries would need the sanitizer's flags in that program too, which the exported targets do not

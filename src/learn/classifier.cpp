@@ -81,12 +81,29 @@ PointNetClassifier PointNetClassifier::load(const std::string& dir) {
   }
   const std::string weights = require_model_file(dir, kClassifierWeightsFile);
   PointNetClassifier classifier(info.classifier);
+  // torch::load replaces each tensor by the stored one whatever its shape, so the shapes that
+  // model.json implies are checked here: weights of another width would otherwise load silently.
+  std::vector<std::pair<std::string, std::vector<std::int64_t>>> expected;
+  for (const auto& item : classifier.impl_->net->named_parameters()) expected.emplace_back(item.key(), item.value().sizes().vec());
+  for (const auto& item : classifier.impl_->net->named_buffers()) expected.emplace_back(item.key(), item.value().sizes().vec());
   try {
     torch::load(classifier.impl_->net, weights);
   } catch (const c10::Error& e) {
-    throw FormatError(weights, "the weights do not fit the network of model.json (" +
+    throw FormatError(weights, "not the weights of the network of model.json (" +
                       std::string(e.what_without_backtrace()).substr(0, 200) + ")");
   }
+  std::size_t k = 0;
+  auto check = [&](const std::string& name, const torch::Tensor& t) {
+    if (k >= expected.size() || expected[k].first != name || expected[k].second != t.sizes().vec()) {
+      throw FormatError(weights, "the weights do not fit the network of model.json (tensor '" + name +
+                                     "' has another shape than points " + std::to_string(info.classifier.points) +
+                                     ", global_features " + std::to_string(info.classifier.global_features) +
+                                     " and classes " + std::to_string(info.classifier.classes) + " give)");
+    }
+    ++k;
+  };
+  for (const auto& item : classifier.impl_->net->named_parameters()) check(item.key(), item.value());
+  for (const auto& item : classifier.impl_->net->named_buffers()) check(item.key(), item.value());
   return classifier;
 }
 
