@@ -27,7 +27,7 @@ struct TrainParams {
   int epochs = 20;              // the total, counting epochs of a resumed run, >= 1
   int batch = 32;               // samples per step, >= 2 (batch norm needs two)
   double learning_rate = 1e-3;  // Adam's step size at epoch 1 ([PointNet]: 0.001), > 0
-  double lr_decay = 0.7;        // the rate is multiplied by this every lr_decay_epochs ([PointNet]), in (0, 1]
+  double lr_decay = 0.7;        // the rate is multiplied by this every lr_decay_epochs ([PointNet]'s script), in (0, 1]
   int lr_decay_epochs = 20;     // >= 1
   double orthogonality_weight = 0.001;  // weight of eq. 3.4 in the loss ([PointNet]: 0.001), >= 0
   double jitter = 0.01;         // std. dev. of Gaussian noise added to the training points (unit-sphere units), >= 0
