@@ -100,6 +100,9 @@ else()
 endif()
 option(POSE6D_TORCH "Build the learn stage (PointNet with libtorch)" ${torch_default})
 if(POSE6D_TORCH)
+  if(POSE6D_SANITIZE)
+    message(FATAL_ERROR "POSE6D_TORCH=ON cannot be combined with POSE6D_SANITIZE (libtorch is not instrumented)")
+  endif()
   if(NOT Torch_FOUND)
     message(FATAL_ERROR "POSE6D_TORCH=ON but libtorch was not found: install libtorch-dev (scripts/setup.sh)")
   endif()
@@ -109,11 +112,16 @@ else()
                  "sanitizer: Torch found: ${Torch_FOUND}, POSE6D_SANITIZE: '${POSE6D_SANITIZE}')")
 endif()
 
-# The umbrella pose6d::pose6d: every stage, for the CLI, the tests and the benchmarks.
+# The umbrella pose6d::pose6d: every stage but learn, for the CLI, the tests and the benchmarks.
+# learn stays out: libtorch's CMake targets link libtorch_cpu with --no-as-needed (so that its
+# operators register), so every program linking the umbrella would load it, seconds at start-up,
+# whether it calls the learn stage or not. Programs that use it link pose6d::learn.
 add_library(pose6d INTERFACE)
 add_library(pose6d::pose6d ALIAS pose6d)
 list(TRANSFORM POSE6D_STAGES PREPEND pose6d_ OUTPUT_VARIABLE POSE6D_STAGE_TARGETS)
-target_link_libraries(pose6d INTERFACE ${POSE6D_STAGE_TARGETS})
+set(umbrella_targets ${POSE6D_STAGE_TARGETS})
+list(REMOVE_ITEM umbrella_targets pose6d_learn)
+target_link_libraries(pose6d INTERFACE ${umbrella_targets})
 
 # The CLI: parses, calls the library, prints.
 file(GLOB CLI_SOURCES CONFIGURE_DEPENDS "${CMAKE_SOURCE_DIR}/apps/pose6d/*.cpp")
@@ -122,8 +130,17 @@ set_target_properties(pose6d_cli PROPERTIES OUTPUT_NAME pose6d RUNTIME_OUTPUT_DI
 target_link_libraries(pose6d_cli PRIVATE pose6d::pose6d CLI11::CLI11 nlohmann_json::nlohmann_json)
 target_compile_options(pose6d_cli PRIVATE ${POSE6D_WARNINGS})
 target_compile_definitions(pose6d_cli PRIVATE POSE6D_VERSION="${PROJECT_VERSION}")
+# pose6d-train: the program `pose6d train` runs (apps/pose6d_train), the only program linking the
+# learn stage: libtorch takes seconds to load (its operator registry), and the other commands
+# start without it.
 if(TARGET pose6d_learn)
-  target_compile_definitions(pose6d_cli PRIVATE POSE6D_HAS_LEARN=1)  # `pose6d train` (cmd_train.cpp)
+  file(GLOB TRAIN_CLI_SOURCES CONFIGURE_DEPENDS "${CMAKE_SOURCE_DIR}/apps/pose6d_train/*.cpp")
+  add_executable(pose6d_train_cli ${TRAIN_CLI_SOURCES})
+  set_target_properties(pose6d_train_cli PROPERTIES OUTPUT_NAME pose6d-train RUNTIME_OUTPUT_DIRECTORY "${CMAKE_BINARY_DIR}")
+  target_include_directories(pose6d_train_cli PRIVATE "${CMAKE_SOURCE_DIR}/apps/pose6d")  # progress.hpp
+  target_link_libraries(pose6d_train_cli PRIVATE pose6d::learn CLI11::CLI11)
+  target_compile_options(pose6d_train_cli PRIVATE ${POSE6D_WARNINGS})
+  add_dependencies(pose6d_cli pose6d_train_cli)  # whatever builds the CLI builds its train program
 endif()
 
 # Installed (docs/architecture.md, "Package"): the stage libraries and the umbrella (export set
@@ -136,6 +153,9 @@ install(TARGETS ${POSE6D_STAGE_TARGETS} pose6d EXPORT pose6dTargets
   ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
   INCLUDES DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
 install(TARGETS pose6d_cli RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+if(TARGET pose6d_train_cli)
+  install(TARGETS pose6d_train_cli RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+endif()
 install(DIRECTORY include/pose6d DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
 install(EXPORT pose6dTargets NAMESPACE pose6d:: DESTINATION ${POSE6D_CMAKE_DIR})
 # The config finds libtorch again when the learn stage is part of the package (its private link).

@@ -37,9 +37,10 @@ foreach(stage IN LISTS test_stages)
   gtest_discover_tests(${target} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
 endforeach()
 
-# test_learn also checks the network's own pieces (src/learn/pointnet_net.hpp), which take torch.
+# test_learn links the learn stage, which the umbrella leaves out (CMakeLists.txt says why), and
+# checks the network's own pieces (src/learn/pointnet_net.hpp), which take torch.
 if(TARGET test_learn)
-  target_link_libraries(test_learn PRIVATE torch)
+  target_link_libraries(test_learn PRIVATE pose6d::learn torch)
   target_include_directories(test_learn PRIVATE "${CMAKE_SOURCE_DIR}/src/learn")
 endif()
 
