@@ -16,6 +16,10 @@ foreach(stage IN LISTS test_stages)
   if(NOT IS_DIRECTORY "${CMAKE_CURRENT_SOURCE_DIR}/${stage}" OR stage MATCHES "^(support|fuzz|stage_rules|package)$")
     continue()
   endif()
+  # A stage left out of the build (learn without libtorch) has no tests to build either.
+  if(stage STREQUAL "learn" AND NOT TARGET pose6d_learn)
+    continue()
+  endif()
   file(GLOB sources CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/${stage}/*.cpp")
   if(NOT sources)
     continue()
@@ -32,6 +36,13 @@ foreach(stage IN LISTS test_stages)
   add_dependencies(${target} pose6d_cli)
   gtest_discover_tests(${target} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
 endforeach()
+
+# test_learn links the learn stage, which the umbrella leaves out (CMakeLists.txt says why), and
+# checks the network's own pieces (src/learn/pointnet_net.hpp), which take torch.
+if(TARGET test_learn)
+  target_link_libraries(test_learn PRIVATE pose6d::learn torch)
+  target_include_directories(test_learn PRIVATE "${CMAKE_SOURCE_DIR}/src/learn")
+endif()
 
 add_subdirectory(stage_rules)
 # The package test installs the build and links a program of its own against it: instrumented
