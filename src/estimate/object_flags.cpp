@@ -49,7 +49,7 @@ std::vector<ObjectFlags> object_flags(const std::vector<const std::vector<std::u
     for (std::uint32_t i : *objects[k]) {
       const std::uint32_t u = i % width, v = i / width;
       if (u < m || v < m || u + m >= width || v + m >= height) f.truncated = true;
-      bool silhouette = false, hidden = false;
+      bool silhouette = false, hidden = false, unknown = false;
       Eigen::Vector3f p;
       const bool own = point(u, v, p);
       for (int d = 0; d < 4; ++d) {
@@ -78,10 +78,16 @@ std::vector<ObjectFlags> object_flags(const std::vector<const std::vector<std::u
         // Off the image edge within the probe is truncation's business, not a hidden pixel.
         const long eu = static_cast<long>(u) + params.probe_px * kDu[d], ev = static_cast<long>(v) + params.probe_px * kDv[d];
         const bool probe_in_image = eu >= 0 && ev >= 0 && eu < static_cast<long>(width) && ev < static_cast<long>(height);
-        hidden = nearer || (!found && probe_in_image && params.missing_depth_hides);
+        const bool missing = !found && probe_in_image;
+        hidden = nearer || (missing && params.missing_depth_hides);
+        unknown = unknown || missing;
       }
       if (silhouette) ++f.silhouette_pixels;
-      if (hidden) ++f.hidden_pixels;
+      if (hidden) {
+        ++f.hidden_pixels;
+      } else if (unknown) {
+        ++f.unknown_pixels;
+      }
     }
     f.occluded = f.hidden_pixels >= params.min_hidden_pixels &&
                  static_cast<double>(f.hidden_pixels) >= params.min_hidden_fraction * static_cast<double>(f.silhouette_pixels);

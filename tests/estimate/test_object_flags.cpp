@@ -1,9 +1,11 @@
 // LocatedObject::truncated / occluded on rendered tabletop frames whose truth is known apart from
 // the locator: the renderer's instance image (which pixels are each box's, whether one touches the
 // border) and calc_gt_info's visib_fract (synth/gt_info.hpp: the share of each box's whole
-// silhouette that is seen).
+// silhouette that is seen), on exact depth and through the D435 model, whose stereo shadow leaves a
+// band without depth beside every silhouette.
 #include <gtest/gtest.h>
 
+#include <optional>
 #include <vector>
 
 #include "pose6d/core/error.hpp"
@@ -12,6 +14,7 @@
 #include "pose6d/synth/gt_info.hpp"
 #include "pose6d/synth/primitives.hpp"
 #include "pose6d/synth/renderer.hpp"
+#include "pose6d/synth/sensor.hpp"
 
 namespace pose6d::estimate {
 namespace {
@@ -28,8 +31,10 @@ struct Scene {
   std::vector<Eigen::Isometry3d> T_cam_box;
 };
 
-// A camera 0.9 m from the table's origin, 50 degrees above it, looking at it; noise-free depth.
-Scene render(const std::vector<Box>& boxes, const Eigen::Vector3d& look_at = Eigen::Vector3d::Zero()) {
+// A camera 0.9 m from the table's origin, 50 degrees above it, looking at it; noise-free depth, or
+// the D435 model's (seeded) when d435_seed is given. The truth (visib_fract) is of the exact depth.
+Scene render(const std::vector<Box>& boxes, const Eigen::Vector3d& look_at = Eigen::Vector3d::Zero(),
+             std::optional<std::uint64_t> d435_seed = std::nullopt) {
   Scene s;
   const double pitch = 50.0 * M_PI / 180, distance = 0.9;
   const Eigen::Vector3d eye = look_at + distance * Eigen::Vector3d(0, -std::cos(pitch), std::sin(pitch));
@@ -63,6 +68,11 @@ Scene render(const std::vector<Box>& boxes, const Eigen::Vector3d& look_at = Eig
   s.instance = frame.instance;
   synth::GtInfoCalculator gt({}, rp);
   gt.compute(s.camera, objects, s.depth, s.info);
+  if (d435_seed) {
+    synth::SensorParams sp;
+    sp.kind = synth::SensorKind::d435;
+    synth::SensorSimulator(sp).simulate(frame.depth, s.camera, *d435_seed, s.depth);
+  }
   return s;
 }
 
@@ -184,6 +194,85 @@ TEST(ObjectFlags, TheSearchRegionsBorderTruncatesToo) {
     truncated += o.truncated;
   }
   EXPECT_EQ(truncated, 1u);
+}
+
+// Pixels without depth that touch box k's true silhouette from outside (the stereo shadow, flying
+// pixels dropped at its edge), on the rendered truth's instance image.
+std::size_t missing_beside(const Scene& s, std::uint16_t id) {
+  std::size_t n = 0;
+  for (int v = 1; v + 1 < s.instance.height; ++v) {
+    for (int u = 1; u + 1 < s.instance.width; ++u) {
+      if (s.instance.at(u, v) == id || s.depth.at(u, v) != 0) continue;
+      n += s.instance.at(u - 1, v) == id || s.instance.at(u + 1, v) == id || s.instance.at(u, v - 1) == id ||
+           s.instance.at(u, v + 1) == id;
+    }
+  }
+  return n;
+}
+
+// Through the D435 model: boxes with nothing in front (visib_fract 1) have the missing-depth band
+// beside them, and are not occluded; counting that band as hidden (missing_depth_hides with a
+// 3-pixel probe, the rule before) flags them. Five seeds of noise, two layouts.
+TEST(ObjectFlags, TheD435ShadowBandIsNotAnOccluder) {
+  const std::vector<std::vector<Box>> layouts = {{{-0.12, 0.0, 0.10, 0.08, 0.10}, {0.12, 0.02, 0.08, 0.08, 0.06}},
+                                                 {{-0.05, -0.1, 0.06, 0.06, 0.14}, {0.1, 0.12, 0.16, 0.10, 0.08}}};
+  ObjectFlagParams old_rule;
+  old_rule.missing_depth_hides = true;
+  old_rule.probe_px = 3;
+  LocateParams with_old = LocateParams::standard();
+  with_old.flags = old_rule;
+  std::size_t boxes = 0, flagged_by_old_rule = 0;
+  for (const std::vector<Box>& layout : layouts) {
+    for (std::uint64_t seed = 1; seed <= 5; ++seed) {
+      const Scene s = render(layout, Eigen::Vector3d::Zero(), seed);
+      PlaneLocator locator;
+      const LocateResult r = locator.locate(s.depth, s.camera);
+      PlaneLocator old_locator(with_old);
+      const LocateResult r_old = old_locator.locate(s.depth, s.camera);
+      ASSERT_TRUE(r.ok()) << r.message;
+      for (std::size_t k = 0; k < layout.size(); ++k) {
+        ASSERT_DOUBLE_EQ(s.info[k].visib_fract, 1.0);
+        EXPECT_GT(missing_beside(s, static_cast<std::uint16_t>(k + 1)), 20u) << "box " << k << " seed " << seed;
+        const LocatedObject* o = object_of(r, s, k);
+        ASSERT_NE(o, nullptr) << "box " << k << " seed " << seed;
+        EXPECT_FALSE(o->occluded) << "box " << k << " seed " << seed;
+        EXPECT_FALSE(o->truncated) << "box " << k << " seed " << seed;
+        const LocatedObject* o_old = object_of(r_old, s, k);
+        flagged_by_old_rule += o_old != nullptr && o_old->occluded;
+        ++boxes;
+      }
+    }
+  }
+  EXPECT_EQ(boxes, 20u);
+  EXPECT_GE(flagged_by_old_rule, 10u);  // the band would flag at least half of them
+}
+
+// Through the D435 model, an occluder on either side of the box behind it (the shadow of the
+// occluder falls on the back box on one side, between the two): the back box is occluded, the one
+// in front is not.
+TEST(ObjectFlags, UnderD435NoiseABoxBehindAnotherIsOccludedOnEitherSide) {
+  for (const double side : {-0.07, 0.07}) {
+    for (std::uint64_t seed = 1; seed <= 3; ++seed) {
+      const Scene s = render({{side, -0.08, 0.08, 0.06, 0.16}, {0.0, 0.08, 0.22, 0.08, 0.12}}, Eigen::Vector3d::Zero(), seed);
+      ASSERT_DOUBLE_EQ(s.info[0].visib_fract, 1.0);
+      ASSERT_LT(s.info[1].visib_fract, 0.9);
+      PlaneLocator locator;
+      const LocateResult r = locator.locate(s.depth, s.camera);
+      ASSERT_TRUE(r.ok()) << r.message;
+      const LocatedObject* front = object_of(r, s, 0);
+      ASSERT_NE(front, nullptr) << "side " << side << " seed " << seed;
+      EXPECT_FALSE(front->occluded) << "side " << side << " seed " << seed;
+      std::size_t parts = 0;
+      for (const LocatedObject& o : r.objects) {
+        std::size_t on_box = 0;
+        for (std::uint32_t i : o.indices) on_box += s.instance.data[i] == 2;
+        if (on_box * 2 <= o.indices.size()) continue;
+        ++parts;
+        EXPECT_TRUE(o.occluded) << "side " << side << " seed " << seed;
+      }
+      EXPECT_GE(parts, 1u) << "side " << side << " seed " << seed;
+    }
+  }
 }
 
 TEST(ObjectFlags, BadParametersAndPixelsAreErrors) {

@@ -1,9 +1,15 @@
 #pragma once
 // Whether a located object is seen whole: `truncated` (cut by the image or the search region, so
-// its box is a lower bound) and `occluded` (something in front of it, or no measurement, along its
-// silhouette). Both are judged on the full-resolution pixel grid from the object's own pixels, the
-// way BOP's calc_gt_info judges visibility ([BOP] visib_fract): a silhouette pixel is hidden where
-// the surface next to it is nearer to the sensor than the object by more than a tolerance.
+// its box is a lower bound) and `occluded` (something in front of it along its silhouette). Both
+// are judged on the full-resolution pixel grid from the object's own pixels, the way BOP's
+// calc_gt_info judges visibility ([BOP] visib_fract): a silhouette pixel is hidden where the first
+// measured surface next to it is nearer to the sensor than the object by more than a tolerance.
+//
+// Missing depth next to an object is not an occluder: a stereo camera (the D435) leaves a band
+// without depth beside every silhouette on one side of its baseline, where the background is seen
+// by one imager only, so counting it as hidden flagged most objects of real frames. Such pixels are
+// "unknown" (ObjectFlags::unknown_pixels); the probe looks past the band for the first measured
+// surface, so that an occluder whose own shadow falls on the object still counts.
 #include <Eigen/Core>
 #include <cstddef>
 #include <cstdint>
@@ -22,13 +28,16 @@ struct ObjectFlagParams {
   int border_margin_px = 1;
   // From each silhouette pixel, up to this many pixels are looked at outwards (along each side
   // where the neighbour is not the object's) for the first valid depth: the object's own edge
-  // pixels are often invalid or flying, so the very next pixel is not enough.
-  int probe_px = 3;
+  // pixels are often invalid or flying, and an occluder 10 cm in front of an object 0.9 m away
+  // casts a D435 shadow of about 4 px on it (617 px x 50 mm x (1/0.8 - 1/0.9) m^-1), so the very next
+  // pixel is not enough; a wider band (a far background) stays unknown.
+  int probe_px = 8;
   // That first valid pixel hides the object when it is nearer to the sensor by more than this
   // (metres, along z): calc_gt_info's delta of 15 mm, which D435 noise at 1 m stays within.
   double occluder_margin_m = 0.015;
   // No valid depth within probe_px also hides the object (the surface may continue there unseen).
-  bool missing_depth_hides = true;
+  // Off: such pixels are unknown, not hidden (the stereo shadow of the header comment).
+  bool missing_depth_hides = false;
   // Occluded when at least this many silhouette pixels, and this fraction of them, are hidden (a
   // few noisy edge pixels are not an occluder).
   std::size_t min_hidden_pixels = 10;
@@ -44,7 +53,8 @@ struct ObjectFlags {
   bool truncated = false;
   bool occluded = false;
   std::size_t silhouette_pixels = 0;  // object pixels with a 4-neighbour that is not the object's
-  std::size_t hidden_pixels = 0;      // of those, hidden by a nearer surface or missing depth
+  std::size_t hidden_pixels = 0;      // of those, hidden by a nearer surface (or, with missing_depth_hides, no depth)
+  std::size_t unknown_pixels = 0;     // of those, with no valid depth within probe_px on a side, none hidden
 };
 
 // The frame's full-resolution points as the flags need them: false where pixel (u, v) has no valid
