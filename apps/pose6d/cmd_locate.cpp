@@ -21,7 +21,6 @@
 #include "pose6d/estimate/estimator.hpp"
 #include "pose6d/estimate/labels.hpp"
 #include "pose6d/estimate/locate_method.hpp"
-#include "pose6d/estimate/world_frame.hpp"
 #include "pose6d/geometry/depth_projection.hpp"
 #include "pose6d/io/bop_frames.hpp"
 #include "pose6d/io/camera_json.hpp"
@@ -121,9 +120,12 @@ void print_human(const estimate::EstimateResult& r) {
   }
   for (std::size_t k = 0; k < r.detections.size(); ++k) {
     const estimate::Detection& o = r.detections[k];
-    std::printf("object %zu: %zu points, %.1f x %.1f x %.1f mm%s%s\n", k + 1, o.point_count, o.extents_m.x() * 1e3,
+    std::string held;  // objects numbered from 1, as printed
+    if (o.held_by) held += ", in object " + std::to_string(*o.held_by + 1);
+    for (std::size_t i = 0; i < o.contents.size(); ++i) held += (i == 0 ? ", holds object " : ", ") + std::to_string(o.contents[i] + 1);
+    std::printf("object %zu: %zu points, %.1f x %.1f x %.1f mm%s%s%s\n", k + 1, o.point_count, o.extents_m.x() * 1e3,
                 o.extents_m.y() * 1e3, o.extents_m.z() * 1e3, o.truncated ? ", truncated" : "",
-                o.occluded ? ", occluded" : "");
+                o.occluded ? ", occluded" : "", held.c_str());
     std::printf("  camera: %s\n", describe_pose(o.T_cam_obj).c_str());
     if (o.T_world_obj) std::printf("  world:  %s\n", describe_pose(*o.T_world_obj).c_str());
   }
@@ -143,6 +145,8 @@ nlohmann::json to_json(const estimate::EstimateResult& r) {
                         {"height_m", static_cast<float>(o.extents_m.z())},
                         {"truncated", o.truncated},
                         {"occluded", o.occluded},
+                        {"contents", o.contents},
+                        {"held_by", o.held_by ? nlohmann::json(*o.held_by) : nlohmann::json(nullptr)},
                         {"T_cam_obj", matrix_json(o.T_cam_obj)}};
     if (o.T_world_obj) j["T_world_obj"] = matrix_json(*o.T_world_obj);
     objects.push_back(j);
@@ -164,12 +168,20 @@ nlohmann::json to_json(const estimate::EstimateResult& r) {
                       {"standing", q.standing},
                       {"support", q.support}});
   }
-  return {{"status", r.ok() ? "ok" : segment::to_string(r.reason)},
-          {"message", r.message},
-          {"plane", plane},
-          {"planes", planes},
-          {"objects", objects},
-          {"timings_ms", timings}};
+  nlohmann::json j = {{"status", r.ok() ? "ok" : segment::to_string(r.reason)},
+                      {"message", r.message},
+                      {"plane", plane},
+                      {"planes", planes},
+                      {"objects", objects},
+                      {"timings_ms", timings}};
+  // Without --world-from-camera: the found plane's world frame, in which T_world_obj is given.
+  if (r.world_frame) {
+    j["camera_on_plane"] = {{"height_m", r.world_frame->height_m},
+                            {"pitch_deg", r.world_frame->pitch_rad * 180 / M_PI},
+                            {"roll_deg", r.world_frame->roll_rad * 180 / M_PI},
+                            {"T_world_cam", matrix_json(r.world_frame->T_world_cam)}};
+  }
+  return j;
 }
 
 std::vector<io::OverlayBox> boxes_of(const estimate::EstimateResult& r) {
@@ -294,15 +306,6 @@ estimate::Frame frame_template(const LocateOptions& o) {
   return f;
 }
 
-// Without --world-from-camera: the world frame of the found plane (estimate/world_frame.hpp: z up
-// along its normal, origin under the camera, x forward), each object's T_world_obj in it.
-std::optional<estimate::CameraOnPlane> world_from_plane(estimate::EstimateResult& r) {
-  if (!r.plane || r.plane->pixels.empty()) return std::nullopt;
-  const estimate::CameraOnPlane c = estimate::camera_on_plane(r.plane->normal.cast<double>(), r.plane->d);
-  for (estimate::Detection& d : r.detections) d.T_world_obj = c.T_world_cam * d.T_cam_obj;
-  return c;
-}
-
 void locate_one(const LocateOptions& o) {
   // The options are the method's own parameters (add_method_options), parsed once.
   estimate::LocateEstimator estimator(estimate::locate_params(given_values(o.params)));
@@ -317,23 +320,15 @@ void locate_one(const LocateOptions& o) {
     if (!o.overlay.empty()) require_organised(f, "--overlay");  // before the work
   }
   f.color = read_rgb(o.rgb, f);
-  estimate::EstimateResult result = estimator.estimate(f);
-  const std::optional<estimate::CameraOnPlane> on_plane = f.T_world_cam ? std::nullopt : world_from_plane(result);
+  const estimate::EstimateResult result = estimator.estimate(f);
   write_outputs({o.labels, o.overlay, o.views}, f, params.depth, result);
   if (o.json) {
-    nlohmann::json j = to_json(result);
-    if (on_plane) {
-      j["camera_on_plane"] = {{"height_m", on_plane->height_m},
-                              {"pitch_deg", on_plane->pitch_rad * 180 / M_PI},
-                              {"roll_deg", on_plane->roll_rad * 180 / M_PI},
-                              {"T_world_cam", matrix_json(on_plane->T_world_cam)}};
-    }
-    std::printf("%s\n", j.dump(2).c_str());
+    std::printf("%s\n", to_json(result).dump(2).c_str());
   } else if (result.ok()) {
-    if (on_plane) {
+    if (const auto& w = result.world_frame) {
       std::printf("camera above the plane: height %.4f m, pitch %.2f deg (below the horizontal), roll %.2f deg; "
                   "world: z up the normal, origin under the camera, x forward\n",
-                  on_plane->height_m, on_plane->pitch_rad * 180 / M_PI, on_plane->roll_rad * 180 / M_PI);
+                  w->height_m, w->pitch_rad * 180 / M_PI, w->roll_rad * 180 / M_PI);
     }
     print_human(result);
   } else {
@@ -402,15 +397,26 @@ void locate_sequence(const LocateOptions& o) {
       const auto pose_json = [&](const std::optional<Eigen::Isometry3d>& T) {
         if (!T) return nlohmann::json(nullptr);
         nlohmann::json p = {{"T_cam_obj", matrix_json(*T)}};
-        if (f.T_world_cam) p["T_world_obj"] = matrix_json(*f.T_world_cam * *T);
+        if (f.T_world_cam) {
+          p["T_world_obj"] = matrix_json(*f.T_world_cam * *T);
+        } else if (r.world_frame) {  // this frame's plane frame
+          p["T_world_obj"] = matrix_json(r.world_frame->T_world_cam * *T);
+        }
         return p;
       };
       j["raw"] = pose_json(raw);
       j["filtered"] = pose_json(smoothed);
       frames.push_back(std::move(j));
     } else if (raw) {
-      std::printf("%s: %zu object(s); first %s; filtered %s; %.2f ms\n", name.c_str(), r.detections.size(),
-                  describe_pose(*raw).c_str(), describe_pose(*smoothed).c_str(), r.timings.total_ms);
+      std::string camera;
+      if (r.world_frame) {
+        char text[96];
+        std::snprintf(text, sizeof text, "; camera height %.3f m, pitch %.1f, roll %.1f deg", r.world_frame->height_m,
+                      r.world_frame->pitch_rad * 180 / M_PI, r.world_frame->roll_rad * 180 / M_PI);
+        camera = text;
+      }
+      std::printf("%s: %zu object(s); first %s; filtered %s%s; %.2f ms\n", name.c_str(), r.detections.size(),
+                  describe_pose(*raw).c_str(), describe_pose(*smoothed).c_str(), camera.c_str(), r.timings.total_ms);
     } else {
       std::printf("%s: %s: %s; %.2f ms\n", name.c_str(), segment::to_string(r.reason), r.message.c_str(),
                   r.timings.total_ms);
@@ -450,6 +456,13 @@ void add_locate_command(CLI::App& app) {
       "Objects standing on a plane ([PlaneIso]'s fast path): the support plane by RANSAC, what stands on it by\n"
       "DBSCAN, and per object its box: pose in the camera (and world) frame, length, width, height.\n"
       "Object frame: origin at the box centre, z along the plane normal, x along the length.\n"
+      "Without --world-from-camera the support plane gives the world: z up its normal, origin under the camera,\n"
+      "x forward; the camera's height, pitch and roll are printed and T_world_obj is in that frame.\n"
+      "An object is 'occluded' when a nearer measured surface borders its silhouette (missing depth beside it,\n"
+      "such as a stereo camera's shadow band, is unknown, not occluded); 'truncated' when it touches the image\n"
+      "or the --roi/--mask border. A smaller object standing inside a larger one's footprint, lower than its rim,\n"
+      "is that container's piece (joined to it: top within 15 mm of the rim) or its content (printed 'in object\n"
+      "N'; the container 'holds object M'; --containers off to keep the split's pieces).\n"
       "With a folder as --depth, every depth image in it (sorted by name) is located, the first (largest)\n"
       "object's pose goes through the moving-average filter ([Deep3DPose]), and one line per frame and a summary\n"
       "are printed; frames without a plane or object are reported and leave the filter as it was.\n"
@@ -468,13 +481,16 @@ void add_locate_command(CLI::App& app) {
       ->check(CLI::NonNegativeNumber);
   cmd->add_option("--world-from-camera", o->world_from_camera,
                   "T_world_cam as pose JSON ({\"R\":[9],\"t\":[3]} metres): report T_world_obj in that frame;\n"
-                  "without it, one frame is reported in the found plane's frame (z up the normal, origin under\n"
-                  "the camera, x along the optical axis on the plane), with the camera's height, pitch and roll")
+                  "without it, T_world_obj is in the found plane's frame (z up the normal, origin under the camera,\n"
+                  "x along the optical axis on the plane), and the camera's height, pitch and roll above it are\n"
+                  "printed (a sequence: per frame, with that frame's plane)")
       ->check(CLI::ExistingFile);
   cmd->add_option("--roi", o->roi, "x,y,w,h in pixels: look for objects only there (the plane uses the whole frame)");
   cmd->add_option("--mask", o->mask, "16-bit PNG, non-zero where to look for objects")->check(CLI::ExistingFile);
   cmd->add_option("--segments", o->segments,
-                  "16-bit label PNG of your own segmentation: each non-zero label is one object (instead of DBSCAN)")
+                  "16-bit label PNG of your own segmentation: each non-zero label is one object (instead of DBSCAN);\n"
+                  "only its pixels in the chosen plane's workspace count, and its box must pass the workspace's\n"
+                  "height and footprint limits, as DBSCAN's clusters do (--workspace off: every label above the plane)")
       ->check(CLI::ExistingFile);
   cmd->add_option("--labels", o->labels,
                   "write the labels: 0 nothing, 1 plane, k+1 object k; a 16-bit PNG for organised inputs, a PCD with\n"
@@ -497,7 +513,9 @@ void add_locate_command(CLI::App& app) {
       ->capture_default_str()
       ->check(CLI::NonNegativeNumber);
   cmd->add_flag("--json", o->json,
-                "print the plane, each object's T_cam_obj / T_world_obj (4x4, metres), extents, points, timings;\n"
+                "print the plane, each object's T_cam_obj / T_world_obj (4x4, metres), extents, points, timings,\n"
+                "truncated, occluded, contents / held_by (indices of the objects, from 0), and without\n"
+                "--world-from-camera camera_on_plane {height_m, pitch_deg, roll_deg, T_world_cam};\n"
                 "a sequence: a JSON array, per frame also its raw and filtered pose (null without an object)");
   cmd->add_flag("-q,--quiet", o->quiet, "a sequence: no progress bar, and with --json no summary, on stderr");
   cmd->callback([o] { run_locate(*o); });

@@ -140,9 +140,10 @@ def preprocess(points: F32, params: Optional[PreprocessParams] = None, **fields:
 class Detection:
     obj_id: int; score: float; point_count: int
     T_cam_obj: F64; T_world_obj: Optional[F64]; extents: F64; pixels: U32; covariance: Optional[F64]
+    truncated: bool; occluded: bool; contents: List[int]; held_by: Optional[int]
 class EstimateResult:
     reason: Reason; message: str; detections: List[Detection]; ok: bool
-    plane: Optional[Dict[str, Any]]; timings: Dict[str, float]; total_ms: float
+    plane: Optional[Dict[str, Any]]; world_frame: Optional[Dict[str, Any]]; timings: Dict[str, float]; total_ms: float
 class ParamSpec:
     name: str; help: str; default: str; choices: List[str]
 class MethodInfo:

@@ -167,11 +167,19 @@ void bind_results(py::module_& m) {
       .def_property_readonly("T_world_obj", [](const Detection& d) -> py::object {
         if (!d.T_world_obj) return py::none();
         return pose_to_numpy(*d.T_world_obj);
-      }, "4x4 float64 when the frame had T_world_cam, else None")
+      }, "4x4 float64: in the frame's T_world_cam, else in the support plane's world frame (EstimateResult.world_frame); "
+         "None when there is neither")
       .def_readonly("score", &Detection::score, "in [0, 1], higher is more certain")
       .def_property_readonly("extents", [](const Detection& d) { return matrix_to_numpy(d.extents_m).attr("ravel")(); },
                              "the box along the object's x, y, z, metres (3,)")
       .def_readonly("point_count", &Detection::point_count)
+      .def_readonly("truncated", &Detection::truncated, "its pixels touch the image or search region's border")
+      .def_readonly("occluded", &Detection::occluded, "a nearer measured surface hides part of its silhouette")
+      .def_readonly("contents", &Detection::contents, "indices of the detections this container holds")
+      .def_property_readonly("held_by", [](const Detection& d) -> py::object {
+        if (!d.held_by) return py::none();
+        return py::int_(*d.held_by);
+      }, "index of the detection that holds this one, or None")
       .def_property_readonly("pixels", [](const Detection& d) { return indices_to_numpy(d.pixels); },
                              "uint32 indices of the points used (v * width + u on organised frames)")
       .def_property_readonly("covariance", [](const Detection& d) -> py::object {
@@ -191,6 +199,17 @@ void bind_results(py::module_& m) {
         d["pixels"] = indices_to_numpy(r.plane->pixels);
         return std::move(d);
       }, "{normal, d, pixels} of the support plane, or None")
+      .def_property_readonly("world_frame", [](const EstimateResult& r) -> py::object {
+        if (!r.world_frame) return py::none();
+        py::dict d;
+        d["height_m"] = r.world_frame->height_m;
+        d["pitch_rad"] = r.world_frame->pitch_rad;
+        d["roll_rad"] = r.world_frame->roll_rad;
+        d["T_world_cam"] = pose_to_numpy(r.world_frame->T_world_cam);
+        return std::move(d);
+      }, "without a given T_world_cam: {height_m, pitch_rad, roll_rad, T_world_cam} of the world frame the support "
+         "plane defines (z up its normal, origin under the camera, x along the optical axis on the plane), in which "
+         "every detection's T_world_obj is; None when T_world_cam was given or there is no plane")
       .def_property_readonly("timings", [](const EstimateResult& r) {
         py::dict d;  // insertion-ordered: the stages in the order they ran
         for (const auto& [stage, ms] : r.timings.stages) d[py::str(stage)] = ms;

@@ -28,6 +28,25 @@ def test_locate_finds_the_box_where_the_scene_put_it(scene):
     assert list(result.timings)[0] == "deproject" and result.total_ms > 0
 
 
+def test_without_T_world_cam_the_plane_gives_the_world_frame(scene):
+    """The support plane's world frame (z up the floor's normal, origin under the camera): the camera's
+    height, pitch and roll against the scene's own T_world_cam, and T_world_obj in that frame."""
+    truth = scene["T_world_cam"]
+    result = pose6d.Estimator("locate", preset="standard").estimate(scene["depth"], scene["camera"])
+    assert result.ok and len(result.detections) == 1
+    w = result.world_frame
+    assert w is not None
+    assert abs(w["height_m"] - truth[2, 3]) < 0.002
+    assert abs(np.degrees(w["pitch_rad"] - np.arcsin(-truth[2, 2]))) < 0.3
+    assert abs(np.degrees(w["roll_rad"] - np.arctan2(-truth[2, 0], -truth[2, 1]))) < 0.3
+    box = result.detections[0]
+    assert np.allclose(box.T_world_obj, w["T_world_cam"] @ box.T_cam_obj, atol=1e-12)
+    assert abs(box.T_world_obj[2, 3] - 0.04) < 0.002  # the 80 mm box's centre above the floor
+    # A given T_world_cam is the world: no plane frame then.
+    given = pose6d.Estimator("locate").estimate(scene["depth"], scene["camera"], T_world_cam=truth)
+    assert given.world_frame is None
+
+
 def test_preprocess_fit_plane_and_dbscan(scene):
     cloud = pose6d.depth_to_cloud(scene["depth"], scene["camera"])
     plane = pose6d.fit_plane(cloud, distance_threshold_m=0.005)

@@ -28,6 +28,8 @@ MethodInfo locate_method() {
       {"colour_breaks", "with a colour image (--rgb), also split clusters at colour edges where the depth breaks a "
                         "little (on/off) [preset: off]", "", {}},
       {"occlusion_merge", "join the parts of a surface cut in two by an occluder (on/off) [preset: on, fast off]", "", {}},
+      {"containers", "an object whose footprint holds a smaller one standing lower than its rim is a container: "
+                     "its pieces joined, the smaller ones reported as held by it (on/off) [preset: on]", "", {}},
       {"plane", "which plane the objects stand on: supporting (most object-like points inside its extent, facing "
                 "--world-from-camera's up when given), largest (most inliers), nearest (closest to the camera)",
        "supporting", {"supporting", "largest", "nearest"}},
@@ -90,6 +92,7 @@ LocateParams locate_params(const ParamValues& values) {
   if (const std::string* v = get("surface_breaks")) p.segment.use_surface_breaks = parse_bool_param(kName, "surface_breaks", *v);
   if (const std::string* v = get("colour_breaks")) p.segment.breaks.use_colour = parse_bool_param(kName, "colour_breaks", *v);
   if (const std::string* v = get("occlusion_merge")) p.segment.use_occlusion_merge = parse_bool_param(kName, "occlusion_merge", *v);
+  if (const std::string* v = get("containers")) p.containers.enabled = parse_bool_param(kName, "containers", *v);
   const auto non_negative = [&](const char* name, double v) {
     if (!(v >= 0)) throw InvalidArgument(kName + ": " + name + " must be >= 0, got " + std::to_string(v));
     return v;
@@ -132,6 +135,7 @@ EstimateResult to_estimate_result(LocateResult&& r) {
     const LocatedPlane& q = r.planes[k];
     out.planes.push_back({q.plane.normal, q.plane.d, q.inliers, q.standing, k == r.support_index});
   }
+  out.world_frame = r.world_frame;
   double all_points = 0;
   for (const LocatedObject& o : r.objects) all_points += static_cast<double>(o.point_count);
   for (LocatedObject& o : r.objects) {
@@ -145,6 +149,8 @@ EstimateResult to_estimate_result(LocateResult&& r) {
     d.pixels = std::move(o.indices);
     d.truncated = o.truncated;
     d.occluded = o.occluded;
+    d.contents = std::move(o.contents);
+    d.held_by = o.held_by;
     out.detections.push_back(std::move(d));
   }
   const LocateTimings& t = r.timings;

@@ -139,10 +139,16 @@ void gather_full_resolution(const PointCloud& coarse, const segment::Indices& cl
 }
 
 // The caller's segmentation (Region::labels): per label, its pixels that stand on the plane and lie
-// in the search region, in label order.
+// in the search region, in label order. With `workspace` (the support of the plane set, when its
+// workspace is on) only the pixels in it count, as for the locator's own clusters
+// (segment::workspace_points): at most max_height_m above the plane, the foot inside its extent
+// grown by margin_m. A label on another table or the floor then has no pixels left.
 template <class Pixels>
 void gather_labels(const Pixels& full, const segment::Plane& plane, const LocateParams& params, const Region& region,
-                   std::vector<segment::Indices>& indices, std::vector<std::vector<Eigen::Vector3f>>& points) {
+                   const segment::FoundPlane* workspace, std::vector<segment::Indices>& indices,
+                   std::vector<std::vector<Eigen::Vector3f>>& points) {
+  const auto max_height = static_cast<float>(params.segment.workspace.max_height_m);
+  const auto margin = static_cast<float>(params.segment.workspace.margin_m);
   const LabelImage& labels = *region.labels;
   std::vector<std::uint16_t> order;  // the labels present, ascending
   std::vector<int> slot(65536, -1);
@@ -152,8 +158,10 @@ void gather_labels(const Pixels& full, const segment::Plane& plane, const Locate
       if (l == 0) continue;
       Eigen::Vector3f p;
       if (!full.point(u, v, p)) continue;
-      if (!above_plane(plane.normal.dot(p) + plane.d, params.segment.removal)) continue;
+      const float h = plane.normal.dot(p) + plane.d;
+      if (!above_plane(h, params.segment.removal)) continue;
       if (!region.contains(static_cast<int>(u), static_cast<int>(v))) continue;
+      if (workspace != nullptr && (h > max_height || workspace->extent.inside_m(p) < -margin)) continue;
       if (slot[l] < 0) {
         slot[l] = static_cast<int>(order.size());
         order.push_back(l);
@@ -164,6 +172,13 @@ void gather_labels(const Pixels& full, const segment::Plane& plane, const Locate
       points[static_cast<std::size_t>(slot[l])].push_back(p);
     }
   }
+}
+
+// The workspace's object sizes (segment::WorkspaceParams): slivers and furniture are not objects.
+bool workspace_sized(const LocatedObject& object, const segment::WorkspaceParams& w) {
+  return object.height >= static_cast<float>(w.min_height_m) &&
+         std::min(object.length, object.width) >= static_cast<float>(w.min_footprint_m) &&
+         std::max(object.length, object.width) <= static_cast<float>(w.max_footprint_m);
 }
 
 void full_resolution_plane_points(const DepthFrame& full, const segment::Plane& plane, double distance_m, segment::Indices& out) {
@@ -181,6 +196,77 @@ void full_resolution_plane_points(const Pixels& full, const segment::Plane& plan
       if (full.point(u, v, p) && std::abs(plane.normal.dot(p) + plane.d) <= dist) out.push_back(v * full.width() + u);
     }
   }
+}
+
+// Applies relate_containers to the located objects (largest first): pieces' pixels go to their
+// container, whose box is then measured on all of them, and the rule runs again on the joined
+// boxes until no piece is left (a joined container's footprint may now hold a content it did not);
+// then contents / held_by name the objects, kept largest first, by index. point(i, p): the
+// camera-frame point of pixel (or point) i.
+template <class PointOf>
+void group_containers(std::vector<LocatedObject>& objects, const PointOf& point, const segment::Plane& plane,
+                      const LocateParams& locate) {
+  const auto points_of = [&](std::size_t k) {
+    std::vector<Eigen::Vector3d> points;
+    points.reserve(objects[k].indices.size());
+    Eigen::Vector3f p;
+    for (std::uint32_t i : objects[k].indices) {
+      if (point(i, p)) points.push_back(p.cast<double>());
+    }
+    return points;
+  };
+  std::vector<ContainerRelation> relations;
+  for (;;) {
+    std::vector<PlacedBox> boxes;
+    for (const LocatedObject& o : objects) boxes.push_back({o.T_cam_obj, o.length, o.width, o.height});
+    relations = relate_containers(boxes, points_of, locate.containers);
+    std::vector<bool> grew(objects.size(), false);
+    for (std::size_t k = 0; k < objects.size(); ++k) {  // a piece's container is never a piece
+      if (relations[k].role != ContainerRole::piece) continue;
+      LocatedObject& container = objects[relations[k].container];
+      container.indices.insert(container.indices.end(), objects[k].indices.begin(), objects[k].indices.end());
+      container.point_count += objects[k].point_count;
+      grew[relations[k].container] = true;
+    }
+    if (std::find(grew.begin(), grew.end(), true) == grew.end()) break;
+    std::vector<LocatedObject> kept;
+    for (std::size_t k = 0; k < objects.size(); ++k) {
+      if (relations[k].role == ContainerRole::piece) continue;
+      if (!grew[k]) {
+        kept.push_back(std::move(objects[k]));
+        continue;
+      }
+      std::vector<Eigen::Vector3f> points;
+      Eigen::Vector3f p;
+      for (std::uint32_t i : objects[k].indices) {
+        if (point(i, p)) points.push_back(p);
+      }
+      LocatedObject joined = box_on_plane(points, plane, locate);
+      joined.indices = std::move(objects[k].indices);
+      joined.point_count = objects[k].point_count;
+      if (const auto& T = objects[k].T_world_obj) joined.T_world_obj = *T * objects[k].T_cam_obj.inverse() * joined.T_cam_obj;
+      kept.push_back(std::move(joined));
+    }
+    objects = std::move(kept);
+  }
+  // Largest first again (a container grew), then contents and held_by by the new indices.
+  std::vector<std::size_t> order(objects.size());
+  for (std::size_t k = 0; k < order.size(); ++k) order[k] = k;
+  std::stable_sort(order.begin(), order.end(),
+                   [&](std::size_t a, std::size_t b) { return objects[a].point_count > objects[b].point_count; });
+  std::vector<std::size_t> new_index(objects.size(), 0);
+  for (std::size_t n = 0; n < order.size(); ++n) new_index[order[n]] = n;
+  std::vector<LocatedObject> kept;
+  kept.reserve(order.size());
+  for (std::size_t k : order) kept.push_back(std::move(objects[k]));
+  for (std::size_t k : order) {
+    if (relations[k].role != ContainerRole::content) continue;
+    const std::size_t container = new_index[relations[k].container];
+    kept[new_index[k]].held_by = container;
+    kept[container].contents.push_back(new_index[k]);
+  }
+  for (LocatedObject& o : kept) std::sort(o.contents.begin(), o.contents.end());
+  objects = std::move(kept);
 }
 
 }  // namespace
@@ -257,6 +343,7 @@ void LocateParams::validate() const {
   if (threads < 1) fail("threads must be >= 1, got " + std::to_string(threads));
   if (size_m && !(size_m->x() > 0 && size_m->y() > 0)) fail("size_m (length, width) must be > 0 metres");
   flags.validate("LocateParams.flags");
+  containers.validate("LocateParams.containers");
   segment.validate("LocateParams.segment");
 }
 
@@ -421,6 +508,7 @@ void reset(LocateResult& r) {
   r.support_index = 0;
   r.plane_indices.clear();
   r.objects.clear();
+  r.world_frame.reset();
   r.timings = LocateTimings{};
 }
 }  // namespace
@@ -555,6 +643,13 @@ void PlaneLocator::run(const PointCloud& coarse, std::uint32_t step, const Pixel
     return;
   }
   result.plane = chain_.plane.plane;
+  // Without a given T_world_cam the support plane fixes the camera's height, pitch and roll, and a
+  // world frame by convention (world_frame.hpp); a plane through the camera centre fixes none.
+  std::optional<Eigen::Isometry3d> world = T_world_cam;
+  if (!T_world_cam && std::abs(result.plane.d) >= 1e-9f) {
+    result.world_frame = camera_on_plane(result.plane.normal.cast<double>(), result.plane.d);
+    world = result.world_frame->T_world_cam;
+  }
   for (std::size_t k = 0; k < chain_.planes.planes.size(); ++k) {
     const segment::FoundPlane& f = chain_.planes.planes[k];
     result.planes.push_back({f.plane, f.inliers.size(), f.extent_points, f.extent.area_m2(), chain_.support.standing[k]});
@@ -572,19 +667,22 @@ void PlaneLocator::run(const PointCloud& coarse, std::uint32_t step, const Pixel
 
   // 4. A box per cluster (or per given label), largest first, from its full-resolution points.
   t.restart();
+  const bool workspace = chain.use_plane_set && chain.workspace.restrict;
   if (region.labels && full != nullptr) {
+    // The caller's segments obey the same workspace as the clusters: inside it, of an object's size.
     std::vector<segment::Indices> indices;
     std::vector<std::vector<Eigen::Vector3f>> points;
-    gather_labels(*full, result.plane, params_, region, indices, points);
+    const segment::FoundPlane* support = workspace ? &chain_.planes.planes[chain_.support.index] : nullptr;
+    gather_labels(*full, result.plane, params_, region, support, indices, points);
     for (std::size_t k = 0; k < indices.size(); ++k) {
       if (points[k].size() < params_.min_object_points) continue;
       LocatedObject object = box_on_plane(points[k], result.plane, params_);
+      if (workspace && !workspace_sized(object, chain.workspace)) continue;
       object.indices = std::move(indices[k]);
-      if (T_world_cam) object.T_world_obj = *T_world_cam * object.T_cam_obj;
+      if (world) object.T_world_obj = *world * object.T_cam_obj;
       result.objects.push_back(std::move(object));
     }
   } else {
-    const bool workspace = chain.use_plane_set && chain.workspace.restrict;
     const std::size_t standing = (search ? chain_.searched : workspace ? chain_.workspace : chain_.removal.rest).size();
     if (standing < min_coarse_points) {
       result.reason = segment::Reason::nothing_found;
@@ -605,20 +703,26 @@ void PlaneLocator::run(const PointCloud& coarse, std::uint32_t step, const Pixel
       }
       if (points.size() < params_.min_object_points) continue;
       LocatedObject object = box_on_plane(points, result.plane, params_);
-      // The workspace's object sizes (segment::WorkspaceParams): slivers and furniture are not objects.
-      if (workspace && (object.height < static_cast<float>(chain.workspace.min_height_m) ||
-                        std::min(object.length, object.width) < static_cast<float>(chain.workspace.min_footprint_m) ||
-                        std::max(object.length, object.width) > static_cast<float>(chain.workspace.max_footprint_m))) {
-        continue;
-      }
+      if (workspace && !workspace_sized(object, chain.workspace)) continue;
       object.indices = indices;
-      if (T_world_cam) object.T_world_obj = *T_world_cam * object.T_cam_obj;
+      if (world) object.T_world_obj = *world * object.T_cam_obj;
       result.objects.push_back(std::move(object));
     }
   }
   // Gathering can reorder two clusters of nearly the same size: keep "largest first" exact.
   std::stable_sort(result.objects.begin(), result.objects.end(),
                    [](const LocatedObject& a, const LocatedObject& b) { return a.point_count > b.point_count; });
+  // Containers: a piece joined to its container, a content marked as held (containers.hpp).
+  if (!region.labels && params_.containers.enabled && result.objects.size() > 1) {
+    const auto point = [&](std::uint32_t i, Eigen::Vector3f& p) {
+      if (full == nullptr) {
+        p = {coarse.x[i], coarse.y[i], coarse.z[i]};
+        return true;
+      }
+      return full->point(i % full->width(), i / full->width(), p);
+    };
+    group_containers(result.objects, point, result.plane, params_);
+  }
   // 5. Whether each object is seen whole: on the full-resolution grid, all objects at once (a
   // neighbour's owner is one lookup).
   if (full != nullptr && !result.objects.empty()) {

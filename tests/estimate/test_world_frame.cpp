@@ -8,6 +8,7 @@
 
 #include "pose6d/core/error.hpp"
 #include "pose6d/core/rotation.hpp"
+#include "pose6d/estimate/locate_method.hpp"
 #include "pose6d/estimate/plane_locator.hpp"
 #include "pose6d/estimate/world_frame.hpp"
 #include "pose6d/synth/dataset.hpp"
@@ -135,4 +136,65 @@ TEST(WorldFrame, MatchesSyntheticD435Cameras) {
   EXPECT_LT(max_height * 1e3, 5.0);
   EXPECT_LT(max_pitch, 0.3);
   EXPECT_LT(max_roll, 0.3);
+}
+
+// The locator carries that frame itself when no T_world_cam is given (LocateResult::world_frame and
+// EstimateResult::world_frame): camera_on_plane of its support plane, every object's T_world_obj =
+// T_world_cam * T_cam_obj in it, and the objects' heights in it those of the true world (the table
+// top is z = 0 in both). With a given T_world_cam there is no plane frame and T_world_obj is in the
+// given one.
+TEST(WorldFrame, LocateResultCarriesThePlanesFrame) {
+  const std::vector<synth::SynthObject> models = synth::make_primitive_objects(2);
+  synth::SynthParams sp;
+  sp.sensor.kind = synth::SensorKind::d435;
+  sp.render.shade = false;
+  sp.seed = 33;
+  synth::FrameGenerator generator(models, sp);
+  PlaneLocator locator(LocateParams::standard());
+  LocateEstimator estimator(LocateParams::standard());
+  synth::SynthFrame frame;
+  int objects = 0;
+  for (int f = 0; f < 12; ++f) {
+    generator.make(f, 0, frame, false);
+    const Eigen::Isometry3d& truth = frame.T_world_cam;
+    const LocateResult r = locator.locate(frame.depth, sp.camera);
+    ASSERT_TRUE(r.ok()) << "frame " << f << ": " << r.message;
+    ASSERT_TRUE(r.world_frame.has_value()) << "frame " << f;
+    const CameraOnPlane c = camera_on_plane(r.plane.normal.cast<double>(), r.plane.d);
+    EXPECT_TRUE(r.world_frame->T_world_cam.isApprox(c.T_world_cam, 1e-12)) << "frame " << f;
+    EXPECT_EQ(r.world_frame->height_m, c.height_m);
+    EXPECT_NEAR(r.world_frame->height_m, truth.translation().z(), 0.005) << "frame " << f;
+    EXPECT_NEAR(r.world_frame->pitch_rad * kDeg, true_pitch(truth) * kDeg, 0.3) << "frame " << f;
+    EXPECT_NEAR(r.world_frame->roll_rad * kDeg, true_roll(truth) * kDeg, 0.3) << "frame " << f;
+    for (const LocatedObject& o : r.objects) {
+      ASSERT_TRUE(o.T_world_obj.has_value());
+      const Eigen::Isometry3d expected = c.T_world_cam * o.T_cam_obj;
+      EXPECT_TRUE(o.T_world_obj->isApprox(expected, 1e-12)) << "frame " << f;
+      // The box centre's height above the table and its up axis (float poses: 1e-6), against the true world.
+      const Eigen::Isometry3d in_truth = truth * o.T_cam_obj;
+      EXPECT_NEAR(o.T_world_obj->translation().z(), in_truth.translation().z(), 0.005) << "frame " << f;
+      EXPECT_GT(o.T_world_obj->linear().col(2).z(), 1.0 - 1e-6) << "frame " << f;
+      ++objects;
+    }
+    // The estimator interface passes the same frame and poses on.
+    Frame input;
+    input.depth = frame.depth;
+    input.camera = sp.camera;
+    const EstimateResult e = estimator.estimate(input);
+    ASSERT_TRUE(e.world_frame.has_value());
+    EXPECT_TRUE(e.world_frame->T_world_cam.isApprox(c.T_world_cam, 1e-12));
+    ASSERT_EQ(e.detections.size(), r.objects.size());
+    for (std::size_t k = 0; k < e.detections.size(); ++k) {
+      ASSERT_TRUE(e.detections[k].T_world_obj.has_value());
+      EXPECT_TRUE(e.detections[k].T_world_obj->isApprox(c.T_world_cam * e.detections[k].T_cam_obj, 1e-12));
+    }
+    // A given T_world_cam: that frame, no plane frame.
+    const LocateResult g = locator.locate(frame.depth, sp.camera, truth);
+    EXPECT_FALSE(g.world_frame.has_value());
+    for (const LocatedObject& o : g.objects) {
+      ASSERT_TRUE(o.T_world_obj.has_value());
+      EXPECT_TRUE(o.T_world_obj->isApprox(truth * o.T_cam_obj, 1e-12));
+    }
+  }
+  EXPECT_GT(objects, 24);  // the frames hold objects, so the pose checks ran
 }

@@ -8,6 +8,7 @@
 #include <utility>
 #include <vector>
 
+#include "pose6d/estimate/world_frame.hpp"
 #include "pose6d/segment/types.hpp"
 
 namespace pose6d::estimate {
@@ -15,7 +16,9 @@ namespace pose6d::estimate {
 struct Detection {
   int obj_id = 0;  // the model database's object id; 0 = an unidentified box (the plane locator)
   Eigen::Isometry3d T_cam_obj = Eigen::Isometry3d::Identity();
-  std::optional<Eigen::Isometry3d> T_world_obj;  // when the frame has T_world_cam
+  // T_world_cam * T_cam_obj: in the frame's T_world_cam, or else in the world frame of the support
+  // plane (EstimateResult::world_frame) for methods that find one.
+  std::optional<Eigen::Isometry3d> T_world_obj;
   double score = 0;  // in [0, 1], higher is more certain (comparable within one method)
   // The object's box along its own x, y, z axes, metres (for the plane locator: length, width,
   // height; for a model: its bounding box).
@@ -28,6 +31,10 @@ struct Detection {
   // `occluded`, along its silhouette a nearer surface (something in front) or missing depth hides it.
   bool truncated = false;
   bool occluded = false;
+  // Objects that hold smaller ones (the plane locator: containers.hpp): the detections this one
+  // holds, and the one that holds it (indices into EstimateResult::detections).
+  std::vector<std::size_t> contents;
+  std::optional<std::size_t> held_by;
 };
 
 // Milliseconds per named stage, in the order they ran.
@@ -58,6 +65,9 @@ struct EstimateResult {
   std::vector<Detection> detections;  // best first
   std::optional<SupportPlane> plane;  // methods that find the support plane report it
   std::vector<FramePlane> planes;     // and may report every plane they found
+  // Methods that find the support plane, when the frame has no T_world_cam: the world frame that
+  // plane defines, with the camera's height, pitch and roll (world_frame.hpp).
+  std::optional<CameraOnPlane> world_frame;
   Timings timings;
   bool ok() const { return reason == segment::Reason::ok; }
 };

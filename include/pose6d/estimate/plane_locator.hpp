@@ -35,9 +35,11 @@
 #include "pose6d/core/camera.hpp"
 #include "pose6d/core/image.hpp"
 #include "pose6d/core/point_cloud.hpp"
+#include "pose6d/estimate/containers.hpp"
 #include "pose6d/estimate/footprint.hpp"
 #include "pose6d/estimate/frame.hpp"
 #include "pose6d/estimate/object_flags.hpp"
+#include "pose6d/estimate/world_frame.hpp"
 #include "pose6d/geometry/depth_projection.hpp"
 #include "pose6d/segment/cluster.hpp"
 #include "pose6d/segment/pipeline.hpp"
@@ -97,6 +99,9 @@ struct LocateParams {
   int threads = 1;
   // How LocatedObject::truncated and occluded are judged (object_flags.hpp); organised inputs only.
   ObjectFlagParams flags;
+  // Objects that hold smaller ones (containers.hpp): pieces of a container joined to it, contents
+  // reported as held by it. Not applied to a caller's labels (Region::labels).
+  ContainerParams containers;
 
   // The chain's settings for the locator (see `segment` above).
   static segment::PreprocessParams default_segment();
@@ -122,7 +127,9 @@ struct LocateParams {
 
 struct LocatedObject {
   Eigen::Isometry3d T_cam_obj = Eigen::Isometry3d::Identity();
-  std::optional<Eigen::Isometry3d> T_world_obj;  // when T_world_cam was given
+  // T_world_cam * T_cam_obj: in the given T_world_cam, or else in the support plane's world frame
+  // (LocateResult::world_frame); unset only when neither exists.
+  std::optional<Eigen::Isometry3d> T_world_obj;
   float length = 0, width = 0, height = 0;       // metres
   std::size_t point_count = 0;                   // points in the cluster
   segment::Indices indices;                      // the cluster's points (pixels for organised input)
@@ -131,6 +138,10 @@ struct LocatedObject {
   // in front) or missing depth hides part of it. Always false for unorganised clouds.
   bool truncated = false;
   bool occluded = false;
+  // Containers (containers.hpp): the objects this one holds, and the one that holds it (indices
+  // into LocateResult::objects).
+  std::vector<std::size_t> contents;
+  std::optional<std::size_t> held_by;
 };
 
 // Milliseconds per stage. deproject_ms: depth -> (decimated) organised cloud, or the decimation of
@@ -160,6 +171,11 @@ struct LocateResult {
   std::size_t support_index = 0;        // planes[support_index] is `plane`
   segment::Indices plane_indices;       // the plane's points (full resolution; see report_plane_points)
   std::vector<LocatedObject> objects;   // largest first
+  // When no T_world_cam was given and a plane was found: the world frame the support plane defines
+  // (world_frame.hpp: z up its normal, origin under the camera, x along the optical axis on the
+  // plane) with the camera's height, pitch and roll above it; every object's T_world_obj is in it.
+  // Unset when T_world_cam was given (the objects are in that frame) or there is no plane.
+  std::optional<CameraOnPlane> world_frame;
   LocateTimings timings;
   bool ok() const { return reason == segment::Reason::ok; }
 };
