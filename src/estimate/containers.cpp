@@ -80,7 +80,8 @@ std::vector<ContainerRelation> relate_containers(const std::vector<PlacedBox>& b
       for (const Eigen::Vector3d& p : measured->points) inside += stands_in(p, boxes[a], params.footprint_margin_m);
       const double fraction = static_cast<double>(inside) / static_cast<double>(measured->points.size());
       const bool rim_high = std::abs(boxes[b].height - boxes[a].height) <= params.piece_tolerance_m;
-      if (rim_high && fraction >= params.min_piece_inside_fraction) {
+      const bool scrap = measured->points.size() < params.min_content_points;
+      if ((rim_high || scrap) && fraction >= params.min_piece_inside_fraction) {
         relations[b] = {ContainerRole::piece, a};
         break;
       }

@@ -80,6 +80,14 @@ TEST(Containers, TheRuleOnKnownBoxes) {
   // The can moved half out of the tray (its centre still in it): its points are not, it is an object.
   boxes[1].T_cam_obj = pose(0.12, 0.0, 0.059, 0.0);
   EXPECT_EQ(relate_containers(boxes, points_of, params)[1].role, ContainerRole::object);
+  boxes[1].T_cam_obj = pose(0.03, 0.01, 0.059, 0.0);
+  // A box in the tray with fewer points than min_content_points (each box here has 242) is a scrap
+  // of the tray's surface, a piece, whatever its top; at 242 it is the content it was.
+  ContainerParams scraps = params;
+  scraps.min_content_points = 243;
+  EXPECT_EQ(relate_containers(boxes, points_of, scraps)[1].role, ContainerRole::piece);
+  scraps.min_content_points = 242;
+  EXPECT_EQ(relate_containers(boxes, points_of, scraps)[1].role, ContainerRole::content);
   // Off: every box an object.
   ContainerParams off;
   off.enabled = false;
@@ -165,11 +173,11 @@ TEST(Containers, ATrayHoldingACanIsOneContainerWithItsContent) {
     tray_objects_without_rule += tray_objects;
     fragmented_without_rule += tray_objects > 1;
   }
-  // Measured: the tray one object in 6 of 8 frames and 10 tray objects in all (without the rule 6
-  // of 8 frames fragmented, 19 tray objects); the can held by it in 5 of 8 (where the split leaves
+  // Measured: the tray one object in 7 of 8 frames and 9 tray objects in all (without the rule 7
+  // of 8 frames fragmented, 20 tray objects); the can held by it in 5 of 8 (where the split leaves
   // the outer walls and the inside as two parts that do not hold each other, the can's centre can
   // fall outside the part that is reported as the tray). The guards are those figures.
-  EXPECT_GE(whole_trays, 6);
+  EXPECT_GE(whole_trays, 7);
   EXPECT_LT(tray_objects_with_rule, tray_objects_without_rule);
   EXPECT_GE(fragmented_without_rule, 3);
   EXPECT_GE(cans_held, 5);

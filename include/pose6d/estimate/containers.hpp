@@ -15,6 +15,8 @@
 //                 at least min_piece_inside_fraction stand in A's grown footprint (a wall or the
 //                 inside of A that the split cut off): it is joined to A, whose box is measured
 //                 again on all its points, and the rule runs again;
+//                 A B with fewer than min_content_points points is a piece whatever its top: it is
+//                 a scrap of A's own surface (an inner wall's corner), too small for an object;
 //   content of A  such a B whose top is higher or lower than the rim, with at least
 //                 min_inside_fraction of its points in A's grown footprint (points, not B's
 //                 rectangle): an object of its own, reported as held by A, and A lists it among
@@ -50,6 +52,10 @@ struct ContainerParams {
   // B is a piece of A when its top is within this of A's rim (metres); a content must stand out of
   // it or stay below it by more.
   double piece_tolerance_m = 0.015;
+  // A B inside A with fewer measured points than this is a piece of A, not its content: on the
+  // rendered D435 trays the split left 80-point scraps of an inner wall (42 x 15 x 34 mm) that
+  // the rim test took for contents; a can in the tray had 2000 or more.
+  std::size_t min_content_points = 150;
 
   // Throws InvalidArgument naming the field unless the three distances are finite and >= 0 and
   // base_quantile and the two fractions are in [0, 1].
