@@ -202,10 +202,11 @@ void full_resolution_plane_points(const Pixels& full, const segment::Plane& plan
 // container, whose box is then measured on all of them, and the rule runs again on the joined
 // boxes until no piece is left (a joined container's footprint may now hold a content it did not);
 // then contents / held_by name the objects, kept largest first, by index. point(i, p): the
-// camera-frame point of pixel (or point) i.
+// camera-frame point of pixel (or point) i; world: T_world_cam when there is one (a grown
+// container's T_world_obj is world * its new T_cam_obj).
 template <class PointOf>
 void group_containers(std::vector<LocatedObject>& objects, const PointOf& point, const segment::Plane& plane,
-                      const LocateParams& locate) {
+                      const LocateParams& locate, const std::optional<Eigen::Isometry3d>& world) {
   const auto points_of = [&](std::size_t k) {
     std::vector<Eigen::Vector3d> points;
     points.reserve(objects[k].indices.size());
@@ -244,7 +245,7 @@ void group_containers(std::vector<LocatedObject>& objects, const PointOf& point,
       LocatedObject joined = box_on_plane(points, plane, locate);
       joined.indices = std::move(objects[k].indices);
       joined.point_count = objects[k].point_count;
-      if (const auto& T = objects[k].T_world_obj) joined.T_world_obj = *T * objects[k].T_cam_obj.inverse() * joined.T_cam_obj;
+      if (world) joined.T_world_obj = *world * joined.T_cam_obj;
       kept.push_back(std::move(joined));
     }
     objects = std::move(kept);
@@ -721,7 +722,7 @@ void PlaneLocator::run(const PointCloud& coarse, std::uint32_t step, const Pixel
       }
       return full->point(i % full->width(), i / full->width(), p);
     };
-    group_containers(result.objects, point, result.plane, params_);
+    group_containers(result.objects, point, result.plane, params_, world);
   }
   // 5. Whether each object is seen whole: on the full-resolution grid, all objects at once (a
   // neighbour's owner is one lookup).
