@@ -34,7 +34,14 @@ foreach(stage IN LISTS test_stages)
     POSE6D_CLI="$<TARGET_FILE:pose6d_cli>"
     POSE6D_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
   add_dependencies(${target} pose6d_cli)
-  gtest_discover_tests(${target} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
+  if(stage STREQUAL "learn")
+    # One ctest entry for the whole program: every process that links libtorch spends about 0.8 s
+    # CPU loading it, so one entry per case cost about 90 s of the serial test run for 16 s of tests.
+    add_test(NAME learn.all COMMAND ${target})
+    set_tests_properties(learn.all PROPERTIES TIMEOUT 300)
+  else()
+    gtest_discover_tests(${target} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
+  endif()
 endforeach()
 
 # test_learn links the learn stage, which the umbrella leaves out (CMakeLists.txt says why), and
