@@ -137,7 +137,7 @@ if(TARGET pose6d_learn)
   file(GLOB TRAIN_CLI_SOURCES CONFIGURE_DEPENDS "${CMAKE_SOURCE_DIR}/apps/pose6d_train/*.cpp")
   add_executable(pose6d_train_cli ${TRAIN_CLI_SOURCES})
   set_target_properties(pose6d_train_cli PROPERTIES OUTPUT_NAME pose6d-train RUNTIME_OUTPUT_DIRECTORY "${CMAKE_BINARY_DIR}")
-  target_include_directories(pose6d_train_cli PRIVATE "${CMAKE_SOURCE_DIR}/apps/pose6d")  # progress.hpp
+  target_include_directories(pose6d_train_cli PRIVATE "${CMAKE_SOURCE_DIR}/apps/pose6d")  # progress.hpp, run_cli.hpp
   target_link_libraries(pose6d_train_cli PRIVATE pose6d::learn CLI11::CLI11)
   target_compile_options(pose6d_train_cli PRIVATE ${POSE6D_WARNINGS})
   add_dependencies(pose6d_cli pose6d_train_cli)  # whatever builds the CLI builds its train program

@@ -1,10 +1,8 @@
 // pose6d: where is the object? The command-line front end of the pose6d library.
 #include <CLI/CLI.hpp>
-#include <exception>
-#include <iostream>
 
 #include "commands.hpp"
-#include "pose6d/core/error.hpp"
+#include "run_cli.hpp"
 
 int main(int argc, char** argv) {
   CLI::App app{
@@ -26,16 +24,5 @@ int main(int argc, char** argv) {
   pose6d::cli::add_render_command(app);
   pose6d::cli::add_train_command(app);
 
-  try {
-    app.parse(argc, argv);
-  } catch (const CLI::ParseError& e) {
-    return app.exit(e);
-  } catch (const pose6d::Error& e) {
-    std::cerr << "pose6d: error: " << e.what() << "\n";
-    return 1;
-  } catch (const std::exception& e) {
-    std::cerr << "pose6d: internal error: " << e.what() << "\n";
-    return 2;
-  }
-  return 0;
+  return pose6d::cli::run_cli(app, argc, argv);
 }

@@ -108,7 +108,7 @@ void add_train_options(CLI::App* cmd) {
       ->capture_default_str();
   cmd->add_option("--out", o->out, "the model folder (created; one holding a model needs --resume)")->required();
   cmd->add_option("--epochs", o->epochs, "epochs in all (a resumed run counts the earlier ones)")
-      ->check(CLI::PositiveNumber)
+      ->check(CLI::Range(1, 1000000))
       ->capture_default_str();
   cmd->add_option("--batch", o->batch, "samples per step (>= 2)")->check(CLI::Range(2, 100000))->capture_default_str();
   cmd->add_option("--points", o->points, "points per object (FPS), the network's input size")->capture_default_str();
@@ -122,7 +122,7 @@ void add_train_options(CLI::App* cmd) {
   cmd->add_option("--variants", o->variants, "models per class, each with its own Table C.1 sizes")->capture_default_str();
   cmd->add_option("--learning-rate", o->learning_rate, "Adam's step size at epoch 1")->capture_default_str();
   cmd->add_option("--seed", o->seed, "the splits' data, the initial weights, the shuffles")->capture_default_str();
-  cmd->add_option("--threads", o->threads, "torch and data threads")->check(CLI::PositiveNumber)->capture_default_str();
+  cmd->add_option("--threads", o->threads, "torch and data threads")->check(CLI::Range(1, 256))->capture_default_str();
   cmd->add_flag("--resume", o->resume, "go on from the model folder's last checkpoint (the same options but --epochs)");
   cmd->add_flag("--quiet", o->quiet, "no progress bar (the epoch lines stay)");
   cmd->callback([o] { run_train(*o); });
