@@ -20,9 +20,10 @@
 namespace {
 
 struct StageSums {
-  double deproject = 0, plane = 0, removal = 0, cluster = 0, pose = 0;
+  double deproject = 0, plane = 0, choice = 0, removal = 0, workspace = 0, cluster = 0, pose = 0;
   void add(const pose6d::estimate::LocateTimings& t) {
-    deproject += t.deproject_ms, plane += t.plane_ms, removal += t.removal_ms, cluster += t.cluster_ms, pose += t.pose_ms;
+    deproject += t.deproject_ms, plane += t.plane_ms, choice += t.choice_ms, removal += t.removal_ms;
+    workspace += t.workspace_ms, cluster += t.cluster_ms, pose += t.pose_ms;
   }
 };
 
@@ -30,7 +31,9 @@ void report(benchmark::State& state, const StageSums& s, const pose6d::estimate:
   const auto avg = benchmark::Counter::kAvgIterations;
   state.counters["deproject_ms"] = benchmark::Counter(s.deproject, avg);
   state.counters["plane_ms"] = benchmark::Counter(s.plane, avg);
+  state.counters["choice_ms"] = benchmark::Counter(s.choice, avg);  // the support choice and its refit
   state.counters["removal_ms"] = benchmark::Counter(s.removal, avg);
+  state.counters["workspace_ms"] = benchmark::Counter(s.workspace, avg);
   state.counters["cluster_ms"] = benchmark::Counter(s.cluster, avg);
   state.counters["pose_ms"] = benchmark::Counter(s.pose, avg);
   state.counters["objects"] = static_cast<double>(r.objects.size());

@@ -55,19 +55,21 @@ Eigen::Vector3f point_of(const PointCloud& c, std::uint32_t i) { return {c.x[i],
 // inliers fall into runs of consecutive pixels of one row, runs of neighbouring rows that share a
 // column are joined (union-find), so the work is one pass over the inliers plus one step per run
 // (a pixel-by-pixel flood fill of a 60,000-pixel table top cost as much as the rest of the frame).
+// With `step` > 1 the inliers lie on every step-th row and column only (on_grid) and the pieces
+// are those of that coarser grid: neighbours are step pixels apart.
 std::size_t large_pieces(const PointCloud& cloud, const Indices& inliers, double min_fraction,
-                         std::vector<std::uint8_t>& piece) {
+                         std::vector<std::uint8_t>& piece, std::uint32_t step = 1) {
   const std::uint32_t w = cloud.width;
   struct Run {
-    std::uint32_t row, begin, end;  // columns [begin, end)
-    std::size_t first;              // its first point's position in `inliers`
+    std::uint32_t row, begin, end;  // columns [begin, end): its first pixel to its last + 1
+    std::size_t first, count;       // its first point's position in `inliers`, its points
   };
   std::vector<Run> runs;
   for (std::size_t k = 0; k < inliers.size();) {
     const std::uint32_t i = inliers[k], row = i / w;
     std::size_t e = k + 1;
-    while (e < inliers.size() && inliers[e] == inliers[e - 1] + 1 && inliers[e] / w == row) ++e;
-    runs.push_back({row, i % w, static_cast<std::uint32_t>(i % w + (e - k)), k});
+    while (e < inliers.size() && inliers[e] == inliers[e - 1] + step && inliers[e] / w == row) ++e;
+    runs.push_back({row, i % w, static_cast<std::uint32_t>(i % w + step * (e - k - 1) + 1), k, e - k});
     k = e;
   }
   std::vector<std::size_t> parent(runs.size());
@@ -80,7 +82,7 @@ std::size_t large_pieces(const PointCloud& cloud, const Indices& inliers, double
   for (std::size_t r = 0; r < runs.size();) {
     std::size_t row_end = r;
     while (row_end < runs.size() && runs[row_end].row == runs[r].row) ++row_end;
-    if (prev_end > prev_begin && runs[prev_begin].row + 1 == runs[r].row) {
+    if (prev_end > prev_begin && runs[prev_begin].row + step == runs[r].row) {
       std::size_t p = prev_begin;
       for (std::size_t q = r; q < row_end; ++q) {
         while (p < prev_end && runs[p].end <= runs[q].begin) ++p;
@@ -92,7 +94,7 @@ std::size_t large_pieces(const PointCloud& cloud, const Indices& inliers, double
     r = row_end;
   }
   std::vector<std::size_t> sizes(runs.size(), 0);
-  for (std::size_t r = 0; r < runs.size(); ++r) sizes[find(r)] += runs[r].end - runs[r].begin;
+  for (std::size_t r = 0; r < runs.size(); ++r) sizes[find(r)] += runs[r].count;
   const double min_size = min_fraction * static_cast<double>(inliers.size());
   piece.assign(cloud.size(), 0);
   std::vector<std::uint8_t> label(runs.size(), 0);  // per root run
@@ -102,9 +104,8 @@ std::size_t large_pieces(const PointCloud& cloud, const Indices& inliers, double
     const std::size_t root = find(r);
     if (static_cast<double>(sizes[root]) < min_size) continue;
     if (label[root] == 0) label[root] = next < 255 ? ++next : next;
-    const std::size_t length = runs[r].end - runs[r].begin;
-    for (std::size_t k = runs[r].first; k < runs[r].first + length; ++k) piece[inliers[k]] = label[root];
-    kept += length;
+    for (std::size_t k = runs[r].first; k < runs[r].first + runs[r].count; ++k) piece[inliers[k]] = label[root];
+    kept += runs[r].count;
   }
   return kept;
 }
@@ -306,6 +307,7 @@ void WorkspaceParams::validate(const std::string& path) const {
                       "min_upper_standing_fraction", "in [0, 1]", detail::num(min_upper_standing_fraction));
   detail::check_field(max_footprint_m > 0 && max_footprint_m >= min_footprint_m, path, "max_footprint_m",
                       "> 0 (may be infinite) and >= min_footprint_m", detail::num(max_footprint_m));
+  detail::check_at_least(refit_grid_width, 1, path, "refit_grid_width");
 }
 
 namespace {
@@ -442,8 +444,15 @@ SupportChoice choose_support_plane(const PointCloud& cloud, const PlaneSet& plan
 }
 
 namespace {
-// The valid points of `given`, or of the whole cloud, within distance_m of the plane, ascending.
-void band_of(const PointCloud& cloud, const Indices* given, const Plane& plane, float distance_m, Indices& out) {
+// Whether pixel i lies on every step-th row and column of the grid (the refit's coarse grid).
+bool on_grid(std::uint32_t i, std::uint32_t width, std::uint32_t step) {
+  return (i / width) % step == 0 && (i % width) % step == 0;
+}
+
+// The valid points of `given`, or of the whole cloud, on every step-th row and column, within
+// distance_m of the plane, ascending.
+void band_of(const PointCloud& cloud, const Indices* given, std::uint32_t step, const Plane& plane, float distance_m,
+             Indices& out) {
   out.clear();
   const auto test = [&](std::uint32_t i) {
     if (detail::valid_point(cloud, i) && std::abs(plane.signed_distance(cloud.x[i], cloud.y[i], cloud.z[i])) <= distance_m) {
@@ -451,10 +460,51 @@ void band_of(const PointCloud& cloud, const Indices* given, const Plane& plane, 
     }
   };
   if (given != nullptr) {
-    for (std::uint32_t i : *given) test(i);
+    for (std::uint32_t i : *given)
+      if (step == 1 || on_grid(i, cloud.width, step)) test(i);
+  } else if (step == 1) {
+    // Every point: branch-free, so that the test vectorises (a NaN or infinite coordinate gives a
+    // NaN or infinite distance, which fails the comparison as valid_point would).
+    const std::size_t n = cloud.size();
+    out.resize(n);
+    const float nx = plane.normal.x(), ny = plane.normal.y(), nz = plane.normal.z(), d = plane.d;
+    const float* x = cloud.x.data();
+    const float* y = cloud.y.data();
+    const float* z = cloud.z.data();
+    std::uint32_t* o = out.data();
+    std::size_t k = 0;
+    for (std::size_t i = 0; i < n; ++i) {
+      o[k] = static_cast<std::uint32_t>(i);
+      k += std::fabs(nx * x[i] + ny * y[i] + nz * z[i] + d) <= distance_m;
+    }
+    out.resize(k);
   } else {
-    for (std::uint32_t i = 0; i < cloud.size(); ++i) test(i);
+    for (std::uint32_t v = 0; v < cloud.height; v += step)
+      for (std::uint32_t u = 0; u < cloud.width; u += step) test(v * cloud.width + u);
   }
+}
+
+// Of the pieces of `band` (labelled in `piece`), the one holding most of `member`'s points, and
+// every piece coplanar with `plane` (its points' mean distance within coplanar_m): `keep` per label.
+// False when no piece holds any of them.
+bool keep_pieces(const PointCloud& cloud, const Indices& band, const std::vector<std::uint8_t>& piece,
+                 const std::vector<std::uint8_t>& member, const Plane& plane, double coplanar_m,
+                 std::vector<bool>& keep) {
+  std::vector<std::size_t> overlap(256, 0), in_piece(256, 0);
+  std::vector<double> sum(256, 0.0);
+  for (std::uint32_t i : band) {
+    overlap[piece[i]] += member[i];
+    ++in_piece[piece[i]];
+    sum[piece[i]] += plane.signed_distance(cloud.x[i], cloud.y[i], cloud.z[i]);
+  }
+  overlap[0] = 0;
+  const auto best = static_cast<std::size_t>(std::max_element(overlap.begin(), overlap.end()) - overlap.begin());
+  if (best == 0 || overlap[best] == 0) return false;
+  keep.assign(256, false);
+  for (std::size_t p = 1; p < 256; ++p) {
+    keep[p] = p == best || (in_piece[p] > 0 && std::abs(sum[p] / static_cast<double>(in_piece[p])) <= coplanar_m);
+  }
+  return true;
 }
 
 void refit_support_plane_impl(const PointCloud& cloud, const Indices* given, const WorkspaceParams& params, double band_m,
@@ -467,44 +517,57 @@ void refit_support_plane_impl(const PointCloud& cloud, const Indices* given, con
   if (given != nullptr) detail::check_indices(cloud, *given, "refit_support_plane: indices");
   if (!cloud.is_organised()) return;  // no grid, no pieces: the plane stays as found
   FoundPlane& f = planes.planes[index];
+  // The search (which piece, which plane) runs on every step-th row and column
+  // (WorkspaceParams::refit_grid_width): a table top is thousands of points there too, and its
+  // pieces are the same surfaces; only the last band, the inliers and the extent are taken on the
+  // whole grid. Before, every round ran on every point and cost more than the rest of the chain.
+  const std::uint32_t step = std::max<std::uint32_t>(1, cloud.width / static_cast<std::uint32_t>(params.refit_grid_width));
+  Indices coarse;  // the plane's inliers on the coarse grid
+  for (std::uint32_t i : f.inliers)
+    if (step == 1 || on_grid(i, cloud.width, step)) coarse.push_back(i);
   std::vector<std::uint8_t> piece;
-  if (large_pieces(cloud, f.inliers, 0.02, piece) == 0) return;
+  if (large_pieces(cloud, coarse, 0.02, piece, step) == 0) return;
 
   // The piece the objects stand on: the most object-like points (as choose_support_plane counts
-  // them) with their foot inside its own hull, grown by the margin.
+  // them, on the coarse grid) with their foot inside its own hull, grown by the margin. One piece
+  // (a clear table) needs no count.
   std::uint8_t pieces = 0;
   std::vector<std::size_t> size(256, 0);
-  for (std::uint32_t i : f.inliers) {
+  for (std::uint32_t i : coarse) {
     pieces = std::max(pieces, piece[i]);
     ++size[piece[i]];
   }
-  std::vector<ExtentTest> hulls;
-  for (std::uint8_t p = 1; p <= pieces; ++p) {
-    FoundPlane one;
-    one.plane = f.plane;
-    std::vector<bool> just(256, false);
-    just[p] = true;
-    extent_of(cloud, f.inliers, &piece, one, &just);
-    hulls.emplace_back(one.extent, static_cast<float>(params.margin_m));
-  }
-  std::vector<std::size_t> standing(pieces + 1u, 0);
-  const auto lo = static_cast<float>(band_m), hi = static_cast<float>(params.max_height_m);
-  const auto count = [&](std::uint32_t i) {
-    if (!detail::valid_point(cloud, i)) return;
-    const Eigen::Vector3f q = point_of(cloud, i);
-    const float h = f.plane.signed_distance(q);
-    if (h <= lo || h > hi) return;
-    for (std::uint8_t p = 1; p <= pieces; ++p)
-      if (hulls[p - 1u].inside(q)) ++standing[p];
-  };
-  if (given != nullptr) {
-    for (std::uint32_t i : *given) count(i);
-  } else {
-    for (std::uint32_t i = 0; i < cloud.size(); ++i) count(i);
-  }
   std::uint8_t best = 1;
-  for (std::uint8_t p = 2; p <= pieces; ++p) {
-    if (standing[p] > standing[best] || (standing[p] == standing[best] && size[p] > size[best])) best = p;
+  if (pieces > 1) {
+    std::vector<ExtentTest> hulls;
+    for (std::uint8_t p = 1; p <= pieces; ++p) {
+      FoundPlane one;
+      one.plane = f.plane;
+      std::vector<bool> just(256, false);
+      just[p] = true;
+      extent_of(cloud, coarse, &piece, one, &just);
+      hulls.emplace_back(one.extent, static_cast<float>(params.margin_m));
+    }
+    std::vector<std::size_t> standing(pieces + 1u, 0);
+    const auto lo = static_cast<float>(band_m), hi = static_cast<float>(params.max_height_m);
+    const auto count = [&](std::uint32_t i) {
+      if (!detail::valid_point(cloud, i)) return;
+      const Eigen::Vector3f q = point_of(cloud, i);
+      const float h = f.plane.signed_distance(q);
+      if (h <= lo || h > hi) return;
+      for (std::uint8_t p = 1; p <= pieces; ++p)
+        if (hulls[p - 1u].inside(q)) ++standing[p];
+    };
+    if (given != nullptr) {
+      for (std::uint32_t i : *given)
+        if (step == 1 || on_grid(i, cloud.width, step)) count(i);
+    } else {
+      for (std::uint32_t v = 0; v < cloud.height; v += step)
+        for (std::uint32_t u = 0; u < cloud.width; u += step) count(v * cloud.width + u);
+    }
+    for (std::uint8_t p = 2; p <= pieces; ++p) {
+      if (standing[p] > standing[best] || (standing[p] == standing[best] && size[p] > size[best])) best = p;
+    }
   }
 
   // Refit on that piece, then twice: take the refit plane's band again (the band of a plane tilted
@@ -514,33 +577,46 @@ void refit_support_plane_impl(const PointCloud& cloud, const Indices* given, con
   // is one surface; another table 1-4 cm higher or lower is not), and refit on what is kept.
   constexpr double kCoplanar_m = 0.003;
   Indices members, band;
-  for (std::uint32_t i : f.inliers)
+  for (std::uint32_t i : coarse)
     if (piece[i] == best) members.push_back(i);
   std::vector<std::uint8_t> member(cloud.size(), 0);
-  std::vector<bool> keep(256, false);
+  std::vector<bool> keep;
   Plane plane = f.plane;
   for (int round = 0; round < 2; ++round) {
     if (!fit_plane_least_squares(cloud, members, plane)) return;
-    band_of(cloud, given, plane, static_cast<float>(distance_m), band);
-    std::fill(member.begin(), member.end(), 0);
+    band_of(cloud, given, step, plane, static_cast<float>(distance_m), band);
     for (std::uint32_t i : members) member[i] = 1;
-    if (large_pieces(cloud, band, 0.02, piece) == 0) return;
-    std::vector<std::size_t> overlap(256, 0), in_piece(256, 0);
-    std::vector<double> sum(256, 0.0);
-    for (std::uint32_t i : band) {
-      overlap[piece[i]] += member[i];
-      ++in_piece[piece[i]];
-      sum[piece[i]] += plane.signed_distance(cloud.x[i], cloud.y[i], cloud.z[i]);
-    }
-    overlap[0] = 0;
-    best = static_cast<std::uint8_t>(std::max_element(overlap.begin(), overlap.end()) - overlap.begin());
-    if (best == 0) return;
-    for (std::size_t p = 1; p < 256; ++p) {
-      keep[p] = p == best || (in_piece[p] > 0 && std::abs(sum[p] / static_cast<double>(in_piece[p])) <= kCoplanar_m);
-    }
+    if (large_pieces(cloud, band, 0.02, piece, step) == 0) return;
+    const bool found = keep_pieces(cloud, band, piece, member, plane, kCoplanar_m, keep);
+    for (std::uint32_t i : members) member[i] = 0;
+    if (!found) return;
     members.clear();
     for (std::uint32_t i : band)
       if (keep[piece[i]]) members.push_back(i);
+  }
+  // The last round's band on the whole grid: the inliers, the extent and the final fit use every
+  // point. Each point of it takes the piece of its grid cell's corner pixel (the coarse point of
+  // its step x step cell, when that is in the coarse band), so the pieces are labelled once, on the
+  // coarse grid, and the extent still reaches the band's outermost points.
+  if (step > 1) {
+    band_of(cloud, given, 1, plane, static_cast<float>(distance_m), band);
+    const std::uint32_t w = cloud.width;
+    members.clear();
+    std::uint32_t row = 0, corner_row = 0;  // the band is ascending: a division per row, not per point
+    for (std::uint32_t i : band) {
+      if (i >= (row + 1) * w) {
+        row = i / w;
+        corner_row = (row - row % step) * w;
+      }
+      const std::uint32_t u = i - row * w;
+      const std::uint8_t p = piece[corner_row + (u - u % step)];
+      if (p != 0 && keep[p]) {
+        piece[i] = p;
+        members.push_back(i);
+      } else {
+        piece[i] = 0;
+      }
+    }
   }
   double sum2 = 0;
   for (std::uint32_t i : members) {
@@ -551,7 +627,8 @@ void refit_support_plane_impl(const PointCloud& cloud, const Indices* given, con
   // sides, all on one side of the plane each, which tilt a least-squares plane by 0.4-0.9 degrees
   // at the camera's 1.2-2 m. Refitted twice on the points within 2 rms of the plane (the noise's
   // core), the synthetic rooms' camera height error fell from 1.4 to 0.6 mm (median; 1.5 and 2.5
-  // rms did worse, seed 1).
+  // rms did worse, seed 1). On every point, not the coarse grid's: the camera's roll is
+  // noise-limited here (on the coarse grid's quarter of the points its median error doubled).
   {
     for (int round = 0; round < 2; ++round) {
       const double lim = 2.0 * std::sqrt(sum2 / static_cast<double>(members.size()));
@@ -567,9 +644,10 @@ void refit_support_plane_impl(const PointCloud& cloud, const Indices* given, con
       sum2 *= static_cast<double>(members.size()) / static_cast<double>(core.size());
     }
   }
+  const std::size_t extent_points = members.size();
   f.plane = plane;
   f.rms_m = static_cast<float>(std::sqrt(sum2 / static_cast<double>(members.size())));
-  f.extent_points = members.size();
+  f.extent_points = extent_points;
   extent_of(cloud, band, &piece, f, &keep);
   f.inliers = std::move(band);
 }

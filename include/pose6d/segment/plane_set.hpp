@@ -137,6 +137,12 @@ struct WorkspaceParams {
   // with it), which are then its extent (refit_support_plane): off, the sequential fit's plane and
   // the hull of its whole band.
   bool refit_on_piece = true;
+  // The refit's search (the pieces, the standing count, the rounds of least squares) runs on
+  // every k-th row and column of the cloud, k = max(1, width / refit_grid_width): 160 keeps the
+  // fast preset's 160 x 120 grid whole, and takes every 2nd pixel of the standard preset's 320 x 240
+  // and every 4th of a 640 x 480 cloud. Only the last band, the inliers and the extent use every
+  // point. A large value (>= the width) searches on every point, as before the coarse grid.
+  int refit_grid_width = 160;
   // Off: no workspace (every point above the chosen plane, anywhere, of any size, is a candidate,
   // as before the plane set); the choice of the plane still uses max_height_m and margin_m.
   bool restrict = true;
@@ -144,7 +150,8 @@ struct WorkspaceParams {
   // Throws InvalidArgument naming the field: max_height_m > 0 (may be infinite), margin_m finite
   // and >= 0, up finite, max_up_angle_rad in [0, pi], min_height_m and min_footprint_m finite and
   // >= 0, max_image_up_angle_rad in [0, pi], max_footprint_m > 0 (may be infinite) and
-  // >= min_footprint_m, min_support_height_m finite and >= 0, min_upper_standing_fraction in [0, 1].
+  // >= min_footprint_m, min_support_height_m finite and >= 0, min_upper_standing_fraction in [0, 1],
+  // refit_grid_width >= 1.
   void validate() const;
   void validate(const std::string& path) const;
 };
