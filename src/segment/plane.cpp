@@ -431,6 +431,41 @@ bool fit_plane_least_squares(const PointCloud& cloud, const Indices& indices, Pl
   return plane_from_moments(m, origin, plane, rms);
 }
 
+bool fit_plane_least_squares_near(const PointCloud& cloud, const Indices& indices, const Plane& near,
+                                  float max_distance_m, Plane& plane, std::size_t& used, float& rms_m) {
+  detail::check_cloud(cloud, "fit_plane_least_squares_near: cloud");
+  detail::check_indices(cloud, indices, "fit_plane_least_squares_near: indices");
+  Moments m;
+  Eigen::Vector3f origin = Eigen::Vector3f::Zero();
+  bool have_origin = false;
+  for (std::uint32_t i : indices) {
+    // A NaN coordinate fails the comparison: invalid points are never near.
+    if (!(std::fabs(near.signed_distance(cloud.x[i], cloud.y[i], cloud.z[i])) <= max_distance_m)) continue;
+    if (!have_origin) {
+      origin = Eigen::Vector3f(cloud.x[i], cloud.y[i], cloud.z[i]);
+      have_origin = true;
+    }
+    const double x = cloud.x[i] - origin.x(), y = cloud.y[i] - origin.y(), z = cloud.z[i] - origin.z();
+    m.n += 1;
+    m.sx += x;
+    m.sy += y;
+    m.sz += z;
+    m.sxx += x * x;
+    m.sxy += x * y;
+    m.sxz += x * z;
+    m.syy += y * y;
+    m.syz += y * z;
+    m.szz += z * z;
+  }
+  Plane fitted;
+  float rms = 0;
+  if (!plane_from_moments(m, origin, fitted, rms)) return false;
+  plane = fitted;
+  used = static_cast<std::size_t>(m.n);
+  rms_m = rms;
+  return true;
+}
+
 // ---- removal ------------------------------------------------------------------------------------
 
 namespace {

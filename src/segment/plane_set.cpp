@@ -629,20 +629,13 @@ void refit_support_plane_impl(const PointCloud& cloud, const Indices* given, con
   // core), the synthetic rooms' camera height error fell from 1.4 to 0.6 mm (median; 1.5 and 2.5
   // rms did worse, seed 1). On every point, not the coarse grid's: the camera's roll is
   // noise-limited here (on the coarse grid's quarter of the points its median error doubled).
-  {
-    for (int round = 0; round < 2; ++round) {
-      const double lim = 2.0 * std::sqrt(sum2 / static_cast<double>(members.size()));
-      Indices core;
-      for (std::uint32_t i : members)
-        if (std::abs(plane.signed_distance(cloud.x[i], cloud.y[i], cloud.z[i])) <= lim) core.push_back(i);
-      if (core.size() < 3 || !fit_plane_least_squares(cloud, core, plane)) break;
-      sum2 = 0;
-      for (std::uint32_t i : core) {
-        const double e = plane.signed_distance(cloud.x[i], cloud.y[i], cloud.z[i]);
-        sum2 += e * e;
-      }
-      sum2 *= static_cast<double>(members.size()) / static_cast<double>(core.size());
-    }
+  for (int round = 0; round < 2; ++round) {
+    const double lim = 2.0 * std::sqrt(sum2 / static_cast<double>(members.size()));
+    std::size_t core = 0;
+    float core_rms = 0;
+    if (!fit_plane_least_squares_near(cloud, members, plane, static_cast<float>(lim), plane, core, core_rms)) break;
+    // The core's mean square about the new plane, as over all the members (their rms).
+    sum2 = static_cast<double>(core_rms) * core_rms * static_cast<double>(members.size());
   }
   const std::size_t extent_points = members.size();
   f.plane = plane;

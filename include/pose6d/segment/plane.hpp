@@ -74,6 +74,11 @@ PlaneFitResult fit_plane(const PointCloud& cloud, const Indices& indices, const 
 // Least-squares (total least squares) plane through the given points, oriented towards the origin.
 // Returns false (and leaves `plane` alone) for fewer than 3 points or collinear points.
 bool fit_plane_least_squares(const PointCloud& cloud, const Indices& indices, Plane& plane);
+// The same on those of the given points within max_distance_m of `near` (one pass, no index list
+// of them); `used` gets their count and `rms_m` their RMS distance to the new plane. Returns false
+// (and leaves `plane`, `used` and `rms_m` alone) as above.
+bool fit_plane_least_squares_near(const PointCloud& cloud, const Indices& indices, const Plane& near,
+                                  float max_distance_m, Plane& plane, std::size_t& used, float& rms_m);
 
 struct PlaneRemovalParams {
   // Points with |signed distance| <= distance_m are the plane's points (Algorithm 3 line 4:
