@@ -595,27 +595,33 @@ void refit_support_plane_impl(const PointCloud& cloud, const Indices* given, con
       if (keep[piece[i]]) members.push_back(i);
   }
   // The last round's band on the whole grid: the inliers, the extent and the final fit use every
-  // point. Each point of it takes the piece of its grid cell's corner pixel (the coarse point of
-  // its step x step cell, when that is in the coarse band), so the pieces are labelled once, on the
-  // coarse grid, and the extent still reaches the band's outermost points.
+  // point. A coarse point keeps its own piece; every other point takes the kept piece of the first
+  // of its step x step cell's four corners (coarse points) that has one, so the pieces are
+  // labelled once, on the coarse grid, and the extent still reaches the band's outermost points.
+  // (The top-left corner alone lost 2.7 % of the top's points along the objects' feet, where that
+  // corner is on the object.)
   if (step > 1) {
     band_of(cloud, given, 1, plane, static_cast<float>(distance_m), band);
-    const std::uint32_t w = cloud.width;
+    const std::uint32_t w = cloud.width, h = cloud.height;
     members.clear();
-    std::uint32_t row = 0, corner_row = 0;  // the band is ascending: a division per row, not per point
+    std::uint32_t row = 0;  // the band is ascending: a division per row, not per point
     for (std::uint32_t i : band) {
-      if (i >= (row + 1) * w) {
-        row = i / w;
-        corner_row = (row - row % step) * w;
-      }
-      const std::uint32_t u = i - row * w;
-      const std::uint8_t p = piece[corner_row + (u - u % step)];
-      if (p != 0 && keep[p]) {
-        piece[i] = p;
-        members.push_back(i);
+      if (i >= (row + 1) * w) row = i / w;
+      const std::uint32_t u = i - row * w, u0 = u - u % step, v0 = row - row % step;
+      std::uint8_t label = 0;
+      if (u == u0 && row == v0) {
+        label = keep[piece[i]] ? piece[i] : 0;
       } else {
-        piece[i] = 0;
+        for (const std::uint32_t v1 : {v0, v0 + step}) {
+          for (const std::uint32_t u1 : {u0, u0 + step}) {
+            if (label != 0 || v1 >= h || u1 >= w) continue;
+            const std::uint8_t p = piece[v1 * w + u1];
+            if (p != 0 && keep[p]) label = p;
+          }
+        }
       }
+      piece[i] = label;
+      if (label != 0) members.push_back(i);
     }
   }
   double sum2 = 0;

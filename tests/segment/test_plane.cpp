@@ -8,6 +8,7 @@
 #include "pose6d/core/error.hpp"
 #include "pose6d/segment/clip.hpp"
 #include "pose6d/segment/plane.hpp"
+#include "test_support.hpp"
 
 using namespace pose6d;
 using namespace pose6d::segment;
@@ -362,4 +363,42 @@ TEST(FitPlaneLeastSquares, ExactPlaneAndDegenerateInput) {
   c.x = {0, 1, 2, 3};
   c.y = {0, 0, 0, 0};
   EXPECT_FALSE(fit_plane_least_squares(c, Indices{0, 1, 2, 3}, p));  // collinear
+}
+
+// The fit on the points near a plane: the 2-rms refit of the support plane in one pass. Points on
+// z = 2 with +-1 mm of alternating offset, two 5 cm outliers and a NaN point: the outliers and the
+// NaN are left out, the plane is z = 2 and the rms is the offsets' 1 mm (computed here by hand).
+TEST(FitPlane, LeastSquaresNearAPlaneLeavesTheFarPointsOut) {
+  PointCloud c;
+  for (int v = 0; v < 10; ++v) {
+    for (int u = 0; u < 10; ++u) {
+      c.x.push_back(0.1f * u);
+      c.y.push_back(0.1f * v);
+      c.z.push_back(2.0f + ((u + v) % 2 == 0 ? 0.001f : -0.001f));
+    }
+  }
+  c.z[17] = 2.05f;
+  c.z[42] = 1.95f;
+  c.z[63] = std::nanf("");
+  c.width = 100;
+  Indices all(100);
+  for (std::uint32_t i = 0; i < 100; ++i) all[i] = i;
+  Plane near;
+  near.normal = Eigen::Vector3f(0, 0, -1);
+  near.d = 2.0f;
+  Plane p;
+  std::size_t used = 0;
+  float rms = 0;
+  ASSERT_TRUE(fit_plane_least_squares_near(c, all, near, 0.01f, p, used, rms));
+  EXPECT_EQ(used, 97u);
+  EXPECT_NEAR(p.normal.z(), -1.0f, 1e-4f);
+  EXPECT_NEAR(p.d, 2.0f, 1e-4f);
+  EXPECT_NEAR(rms, 0.001f, 1e-4f);
+  // Nothing within 0.5 mm of z = 2.01: no plane, and the outputs are left alone.
+  near.d = 2.01f;
+  used = 7;
+  EXPECT_FALSE(fit_plane_least_squares_near(c, all, near, 0.0005f, p, used, rms));
+  EXPECT_EQ(used, 7u);
+  test::expect_error<InvalidArgument>([&] { fit_plane_least_squares_near(c, Indices{100}, near, 0.01f, p, used, rms); },
+                                      {"fit_plane_least_squares_near", "100", "out of range"});
 }

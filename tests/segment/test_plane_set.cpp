@@ -160,6 +160,36 @@ TEST(PlaneSet, RefitOnTheTopsPieceKeepsTheTop) {
   EXPECT_GT(static_cast<double>(on_top) / top.inliers.size(), 0.97);
 }
 
+// The refit searches on a coarse grid (WorkspaceParams::refit_grid_width: every 4th row and column
+// of this 640 x 480 cloud) and takes the last band, the extent and the final fit on every point: the
+// same plane (within 0.05 degrees and 0.3 mm), the same band within 1 % and the same extent within
+// 2 % as the search on every point, and both on the table top of the scene's geometry.
+TEST(PlaneSet, RefitOnTheCoarseGridAgreesWithEveryPoint) {
+  const test::Scene s = room(0.002);
+  const PlaneSet found = fit_planes(s.cloud);
+  const SupportChoice choice = choose_support_plane(s.cloud, found, WorkspaceParams{}, 0.01);
+  WorkspaceParams every;
+  every.refit_grid_width = 100000;  // >= the width: the search on every point
+  PlaneSet coarse = found, fine = found;
+  refit_support_plane(s.cloud, WorkspaceParams{}, 0.01, 0.01, choice.index, coarse);
+  refit_support_plane(s.cloud, every, 0.01, 0.01, choice.index, fine);
+  const FoundPlane& a = coarse.planes[choice.index];
+  const FoundPlane& b = fine.planes[choice.index];
+  const Plane table = table_plane(s);
+  for (const FoundPlane* f : {&a, &b}) {
+    EXPECT_LT(angle_deg(f->plane.normal, table.normal), 0.2);
+    EXPECT_NEAR(f->plane.d, table.d, 0.002);
+  }
+  EXPECT_LT(angle_deg(a.plane.normal, b.plane.normal), 0.05);
+  EXPECT_NEAR(a.plane.d, b.plane.d, 0.0003);
+  EXPECT_NEAR(static_cast<double>(a.inliers.size()), static_cast<double>(b.inliers.size()), 0.01 * b.inliers.size());
+  EXPECT_NEAR(a.extent.area_m2(), b.extent.area_m2(), 0.02 * b.extent.area_m2());
+  EXPECT_NEAR(static_cast<double>(a.extent_points), static_cast<double>(b.extent_points), 0.01 * b.extent_points);
+  WorkspaceParams bad;
+  bad.refit_grid_width = 0;
+  test::expect_error<InvalidArgument>([&] { bad.validate(); }, {"WorkspaceParams.refit_grid_width", ">= 1", "0"});
+}
+
 TEST(PlaneSet, SamePlanesForAnyThreadCount) {
   const test::Scene s = room();
   PlaneSetParams p;
