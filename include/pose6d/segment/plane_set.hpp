@@ -177,7 +177,10 @@ SupportChoice choose_support_plane(const PointCloud& cloud, const PlaneSet& plan
 // valid points of `indices` or of the cloud) is taken again and the piece holding most of the
 // previous one refitted, with every piece coplanar with the plane (its points' mean distance
 // within 3 mm: one table top cut into pieces by the objects on it); last, twice on those points
-// within 2 rms of the plane (the band's edges hold object sides and the top's front face).
+// within 2 rms of the plane (the band's edges hold object sides and the top's front face). The
+// search (the pieces, the count, the two rounds) runs on every k-th row and column
+// (WorkspaceParams::refit_grid_width); the last round's band is then taken on every point, each
+// point in the kept piece of its grid cell's corners, and the 2-rms fits use all of them.
 // planes.planes[index] gets that plane, its band as inliers, and the kept pieces' hull as its
 // extent. An unorganised cloud keeps the plane as found. Throws
 // InvalidArgument for an index outside the set, distance_m not finite and > 0, or bad params.
