@@ -78,7 +78,7 @@ endif()
 pose6d_add_stage(synth DEPENDS core io geometry ${model_stages})
 pose6d_add_stage(segment DEPENDS core PRIVATE Threads::Threads)
 pose6d_add_stage(estimate DEPENDS core io geometry segment)
-pose6d_add_stage(refine DEPENDS core)
+pose6d_add_stage(refine DEPENDS core geometry PRIVATE Threads::Threads)
 # evaluate writes its PNG curves with OpenCV's drawing and codecs (src/evaluate/plot.cpp).
 pose6d_add_stage(evaluate DEPENDS core io synth ${model_stages} PRIVATE ${OpenCV_LIBS})
 target_include_directories(pose6d_evaluate SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
