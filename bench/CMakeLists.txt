@@ -16,6 +16,8 @@ foreach(source IN LISTS eval_sources)
   get_filename_component(name "${source}" NAME_WE)
   add_executable(${name} "${source}")
   target_link_libraries(${name} PRIVATE pose6d::pose6d nlohmann_json::nlohmann_json)
+  # bench_data.hpp's default folder, for the evaluations on the real models (eval_icp_basin).
+  target_compile_definitions(${name} PRIVATE POSE6D_SHARED_DATA="${POSE6D_SHARED_DATA}")
   target_compile_options(${name} PRIVATE ${POSE6D_WARNINGS})
   set_target_properties(${name} PROPERTIES RUNTIME_OUTPUT_DIRECTORY "${CMAKE_BINARY_DIR}/bench")
 endforeach()
