@@ -315,7 +315,8 @@ IcpResult icp_projective(const PointCloud& model, const PointCloud& scene, const
     in_view = true;
     const int u = static_cast<int>(uf), v = static_cast<int>(vf);
     // The valid scene point nearest to p among the pixels of the window, sampled on a grid of at
-    // most 7 x 7, then improved by one-pixel steps while a neighbour is nearer.
+    // most 7 x 7, then refined around the best by its 8 neighbours at half the grid's spacing, a
+    // quarter, ..., one pixel.
     const int radius = std::min(window_px, static_cast<int>(std::ceil(fx * max_distance_m / p.z())));
     const int step = std::max(1, (radius + 2) / 3);
     const Eigen::Vector3f pf = p.cast<float>();
@@ -332,17 +333,24 @@ IcpResult icp_projective(const PointCloud& model, const PointCloud& scene, const
       best_v = b;
       return true;
     };
+    // The pixel itself first: inside the object's silhouette it is near enough, and the search is
+    // only needed where it is not (past the silhouette, in a hole).
+    visit(u, v);
+    if (best <= static_cast<float>(max_distance_m * max_distance_m)) {
+      q = Eigen::Vector3d(scene.x[static_cast<std::size_t>(v) * static_cast<std::size_t>(width) + static_cast<std::size_t>(u)],
+                          scene.y[static_cast<std::size_t>(v) * static_cast<std::size_t>(width) + static_cast<std::size_t>(u)],
+                          scene.z[static_cast<std::size_t>(v) * static_cast<std::size_t>(width) + static_cast<std::size_t>(u)]);
+      return true;
+    }
     for (int dv = -(radius / step) * step; dv <= radius; dv += step) {
       for (int du = -(radius / step) * step; du <= radius; du += step) visit(u + du, v + dv);
     }
     if (best_u < 0) return false;
-    for (int moves = 0; step > 1 && moves < 2 * step; ++moves) {
+    for (int fine = step / 2; fine >= 1; fine /= 2) {  // the 8 neighbours at half the spacing, down to 1 px
       const int cu = best_u, cv = best_v;
-      bool moved = false;
-      for (int dv = -1; dv <= 1; ++dv) {
-        for (int du = -1; du <= 1; ++du) moved = visit(cu + du, cv + dv) || moved;
+      for (int dv = -fine; dv <= fine; dv += fine) {
+        for (int du = -fine; du <= fine; du += fine) visit(cu + du, cv + dv);
       }
-      if (!moved) break;
     }
     const std::size_t index = static_cast<std::size_t>(best_v) * static_cast<std::size_t>(width) + static_cast<std::size_t>(best_u);
     q = Eigen::Vector3d(scene.x[index], scene.y[index], scene.z[index]);

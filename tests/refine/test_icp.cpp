@@ -129,7 +129,7 @@ TEST(Icp, ReportsConvergenceIterationsRmsAndInliers) {
   const IcpResult r = icp_projective(m.surface, exact, lmo_camera(), T0);
   EXPECT_EQ(r.status, IcpStatus::converged);
   EXPECT_GE(r.iterations, 3);
-  EXPECT_LE(r.iterations, 35);  // the three default levels' limits
+  EXPECT_LE(r.iterations, 20);  // the three default levels' limits
   EXPECT_LT(r.rms_m, 0.0006);
   EXPECT_GT(r.inlier_fraction, 0.9);
   EXPECT_LE(r.pairs, r.candidates);

@@ -24,7 +24,8 @@
 //                   silhouette: a model point that has slid past the object's edge projects onto
 //                   the background, where the pixel alone gives no pair and nothing pulls it back
 //                   (LM-O's holepuncher slid 0.3 d off from 1 cm starts that way); the window finds
-//                   the edge. About 60 pixels are read per point (a 7 x 7 grid, then one-pixel steps).
+//                   the edge. At most 49 + 8 log2(spacing) pixels are read per point (a 7 x 7 grid, then
+//                   its 8 neighbours at half the spacing, a quarter, ..., one pixel).
 //   icp_kdtree      any cloud: p' is paired with its nearest scene point (geometry::KdTree).
 // Model points whose normal faces away from the camera (n' . p' >= 0) are left out by default: the
 // camera sees only the front, and a back point would pair with the front surface; so are points the
@@ -66,10 +67,12 @@ struct IcpLevel {
 };
 
 struct IcpParams {
-  // Coarse to fine. The defaults reach poses 2 cm and 10 degrees off (a 4 cm first distance covers
-  // the 2 cm plus the 10-degree turn of a point 10 cm from the centre) and end on every model point
-  // within 1 cm (a few times the Kinect's noise at 1 m, and LINEMOD's model-to-depth offset).
-  std::vector<IcpLevel> levels{{4, 0.04, 10}, {2, 0.02, 10}, {1, 0.01, 15}};
+  // Coarse to fine. The defaults reach poses 2 cm and 20 degrees off (a 4 cm first distance covers
+  // the 2 cm plus the turn of a point 10 cm from the centre) and end on every model point within
+  // 1 cm (a few times the Kinect's noise at 1 m, and LINEMOD's model-to-depth offset); 20 steps in
+  // all. More steps (10, 10, 15) widened the basin by nothing measurable on the rendered LM-O
+  // frames (bench/eval_icp_basin, docs/benchmarks.md) at 1.7 times the time.
+  std::vector<IcpLevel> levels{{4, 0.04, 8}, {2, 0.02, 6}, {1, 0.01, 6}};
   RobustKernel kernel = RobustKernel::tukey;
   // The kernel's c as a fraction of the level's max_distance_m (so that it shrinks with the levels);
   // in (0, 10]. 0.5: a pair half the rejection distance off the plane already counts little.
@@ -86,10 +89,10 @@ struct IcpParams {
   bool self_occlusion = true;
   double occlusion_cell_m = 0.01;       // 1 cm: a few of the 2048 surface samples of an LM-O model per cell
   double occlusion_tolerance_m = 0.005;
-  // A level ends when an update turns by less than this, radians, and moves by less than
-  // min_translation_step_m; both finite and >= 0.
-  double min_rotation_step_rad = 1e-5;
-  double min_translation_step_m = 1e-6;
+  // A level ends when an update turns by less than this, radians (0.01 degree), and moves by less
+  // than min_translation_step_m (0.02 mm): far below the pose's own noise; both finite and >= 0.
+  double min_rotation_step_rad = 2e-4;
+  double min_translation_step_m = 2e-5;
   // Fewer pairs than this in an iteration ends the ICP with IcpStatus::too_few_pairs; >= 6 (the
   // pose has 6 degrees of freedom).
   int min_pairs = 30;
