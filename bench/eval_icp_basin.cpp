@@ -6,8 +6,8 @@
 // Kinect, rendered by our renderer in front of a wall and measured by the Kinect model
 // (bench/refine_scenes.hpp). Per view and initial error (a turn of `deg` about a random axis
 // through the object's origin and a move of `cm` in a random direction), --starts starts.
-// ADD is evaluate::add_error against the rendered pose. Time: wall clock of icp_projective (or
-// icp_kdtree with --kdtree, the tree built once per frame, outside the time), one thread.
+// ADD is evaluate::add_error against the rendered pose. Time: icp_projective (or icp_kdtree with
+// --kdtree, the tree built once per frame, outside the time), one thread, CPU and wall clock.
 //
 // Usage: build/bench/eval_icp_basin [--views 10] [--starts 5] [--seed 1] [--kdtree]
 //                                   [--levels 4:0.04:10,2:0.02:10,1:0.01:15] [--kernel tukey|huber|none]
@@ -82,7 +82,7 @@ int main(int argc, char** argv) {
   const std::vector<double> turns_deg{0, 5, 10, 15, 20, 30};
   std::vector<std::vector<int>> success(shifts_cm.size(), std::vector<int>(turns_deg.size(), 0));
   int per_cell = 0;
-  std::vector<double> times_ms;
+  std::vector<double> times_ms, cpu_ms;
   std::mt19937_64 rng(seed);
   synth::Renderer renderer;
   const CameraIntrinsics camera = bench::lmo_camera();
@@ -100,10 +100,12 @@ int main(int argc, char** argv) {
         for (std::size_t b = 0; b < turns_deg.size(); ++b) {
           for (int s = 0; s < starts; ++s) {
             const Eigen::Isometry3d T0 = bench::perturbed(T_gt, turns_deg[b] * M_PI / 180.0, shifts_cm[a] * 0.01, rng);
-            const auto t0 = std::chrono::steady_clock::now();
+            const double cpu0 = bench::thread_cpu_ms();
+      const auto t0 = std::chrono::steady_clock::now();
             const refine::IcpResult r = kdtree ? refine::icp_kdtree(m.surface, packed, *tree, T0, params)
                                                : refine::icp_projective(m.surface, scene, camera, T0, params);
             times_ms.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
+            cpu_ms.push_back(bench::thread_cpu_ms() - cpu0);
             if (r.ok() && evaluate::add_error(r.T, T_gt, m) < 0.1 * m.diameter_m) ++success[a][b];
           }
         }
@@ -129,11 +131,14 @@ int main(int argc, char** argv) {
   }
   const double median = bench::median_or_nan(times_ms);
   const double p90 = bench::quantile_or_nan(times_ms, 0.9);
-  std::printf("\ntime per ICP call: median %.3f ms, 90th percentile %.3f ms (%zu calls)\n", median, p90, times_ms.size());
+  const double cpu_median = bench::median_or_nan(cpu_ms);
+  std::printf("\ntime per ICP call: CPU median %.3f ms; wall median %.3f ms, 90th percentile %.3f ms (%zu calls)\n",
+              cpu_median, median, p90, times_ms.size());
   nlohmann::json out{{"method", kdtree ? "kdtree" : "projective"}, {"views", views}, {"starts", starts},
                      {"window_px", params.projective_window_px}, {"self_occlusion", params.self_occlusion},
                      {"kernel", refine::robust_kernel_name(params.kernel)},
-                     {"seed", seed}, {"cells", cells}, {"median_ms", median}, {"p90_ms", p90}};
+                     {"seed", seed}, {"cells", cells}, {"median_ms", median}, {"p90_ms", p90},
+                     {"median_cpu_ms", cpu_median}};
   std::printf("%s\n", out.dump().c_str());
   return 0;
 }

@@ -1,0 +1,117 @@
+// Tracking by ICP alone on synthetic sequences of a moving object: each frame starts
+// icp_projective from the previous frame's estimate (the first from the true pose), with no
+// re-detection. The target: ADD(-S) < 0.1 d in >= 99 % of frames at >= 200 frames/s per
+// object on one core.
+//
+// Sequences: each of the six asymmetric LM-O objects (1, 5, 6, 8, 9, 12; ADD applies), --frames
+// frames; between frames the object turns by an angle uniform in [0, --max-deg] about a random axis
+// through its origin and moves by a distance uniform in [0, --max-cm] in a random direction (kept
+// 0.7-1.1 m from the camera and within 15 cm of the optical axis: a move that would leave is
+// mirrored). Each frame rendered by our renderer in front of a wall and measured by the Kinect model
+// (bench/refine_scenes.hpp). ADD is evaluate::add_error against the frame's true pose. Time: the
+// ICP call only (rendering and noise excluded), one thread: its CPU time (what an idle core would
+// take; the table) and wall clock (the JSON line). Run on one core: taskset -c 1.
+//
+// Usage: build/bench/eval_icp_tracking [--frames 200] [--max-cm 2] [--max-deg 5] [--seed 1]
+// Prints a Markdown table per object, then one JSON line.
+#include <chrono>
+#include <cstdio>
+#include <cstdlib>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "bench_data.hpp"
+#include "bench_stats.hpp"
+#include "pose6d/evaluate/pose_error.hpp"
+#include "pose6d/model/model_database.hpp"
+#include "pose6d/refine/icp.hpp"
+#include "refine_scenes.hpp"
+
+using namespace pose6d;
+
+int main(int argc, char** argv) {
+  int frames = 200;
+  double max_cm = 2.0, max_deg = 5.0;
+  std::uint64_t seed = 1;
+  for (int i = 1; i < argc; ++i) {
+    const std::string a = argv[i];
+    const bool has_value = i + 1 < argc;
+    if (a == "--frames" && has_value) frames = std::atoi(argv[++i]);
+    else if (a == "--max-cm" && has_value) max_cm = std::atof(argv[++i]);
+    else if (a == "--max-deg" && has_value) max_deg = std::atof(argv[++i]);
+    else if (a == "--seed" && has_value) seed = std::strtoull(argv[++i], nullptr, 10);
+    else {
+      std::fprintf(stderr, "usage: eval_icp_tracking [--frames N] [--max-cm CM] [--max-deg DEG] [--seed S]\n");
+      return 2;
+    }
+  }
+  const model::ModelDatabase db = model::load_bop_models(bench::shared_data("lmo"));
+  const CameraIntrinsics camera = bench::lmo_camera();
+  synth::Renderer renderer;
+  std::mt19937_64 rng(seed);
+  std::uniform_real_distribution<double> unit(0.0, 1.0);
+  std::printf("| object | frames | ADD < 0.1 d | median ADD (d) | ICP CPU ms, median | mean | frames/s (1000 / mean) |\n");
+  std::printf("|---|---|---|---|---|---|---|\n");
+  nlohmann::json objects = nlohmann::json::array();
+  int all_frames = 0, all_good = 0;
+  std::vector<double> all_ms, all_cpu_ms;
+  for (const int obj_id : {1, 5, 6, 8, 9, 12}) {
+    const model::ObjectModel& m = db.at(obj_id);
+    Eigen::Isometry3d T_gt = bench::random_view(rng);
+    Eigen::Isometry3d T_est = T_gt;
+    std::vector<double> ms, cpu_ms, add_rel;
+    int good = 0;
+    for (int f = 0; f < frames; ++f) {
+      if (f > 0) {  // the object moves
+        Eigen::Isometry3d next = bench::perturbed(T_gt, unit(rng) * max_deg * M_PI / 180.0, unit(rng) * max_cm * 0.01, rng);
+        Eigen::Vector3d t = next.translation();
+        for (int k = 0; k < 2; ++k) {
+          if (std::abs(t(k)) > 0.15) t(k) = 2.0 * std::copysign(0.15, t(k)) - t(k);
+        }
+        if (t.z() < 0.7) t.z() = 1.4 - t.z();
+        if (t.z() > 1.1) t.z() = 2.2 - t.z();
+        next.translation() = t;
+        T_gt = next;
+      }
+      const PointCloud scene = geometry::depth_to_cloud(bench::render_kinect(m, T_gt, rng(), renderer), camera);
+      const double cpu0 = bench::thread_cpu_ms();
+      const auto t0 = std::chrono::steady_clock::now();
+      const refine::IcpResult r = refine::icp_projective(m.surface, scene, camera, T_est);
+      ms.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
+      cpu_ms.push_back(bench::thread_cpu_ms() - cpu0);
+      if (r.ok()) T_est = r.T;  // a failed ICP keeps the previous estimate
+      const double add = evaluate::add_error(T_est, T_gt, m) / m.diameter_m;
+      add_rel.push_back(add);
+      good += add < 0.1 ? 1 : 0;
+    }
+    double mean_ms = 0.0, mean_cpu_ms = 0.0;
+    for (const double t : ms) mean_ms += t / static_cast<double>(ms.size());
+    for (const double t : cpu_ms) mean_cpu_ms += t / static_cast<double>(cpu_ms.size());
+    std::printf("| %d | %d | %.1f %% | %.4f | %.3f | %.3f | %.0f |\n", obj_id, frames, 100.0 * good / frames,
+                bench::median_or_nan(add_rel), bench::median_or_nan(cpu_ms), mean_cpu_ms, 1000.0 / mean_cpu_ms);
+    objects.push_back({{"obj_id", obj_id}, {"frames", frames}, {"success", static_cast<double>(good) / frames},
+                       {"median_add_d", bench::median_or_nan(add_rel)}, {"median_ms", bench::median_or_nan(ms)},
+                       {"mean_ms", mean_ms}, {"median_cpu_ms", bench::median_or_nan(cpu_ms)},
+                       {"mean_cpu_ms", mean_cpu_ms}});
+    all_frames += frames;
+    all_good += good;
+    all_ms.insert(all_ms.end(), ms.begin(), ms.end());
+    all_cpu_ms.insert(all_cpu_ms.end(), cpu_ms.begin(), cpu_ms.end());
+  }
+  double mean_ms = 0.0, mean_cpu_ms = 0.0;
+  for (const double t : all_ms) mean_ms += t / static_cast<double>(all_ms.size());
+  for (const double t : all_cpu_ms) mean_cpu_ms += t / static_cast<double>(all_cpu_ms.size());
+  std::printf("\nall: ADD < 0.1 d in %.2f %% of %d frames; ICP CPU median %.3f ms, mean %.3f ms (%.0f frames/s); "
+              "wall median %.3f ms, mean %.3f ms\n",
+              100.0 * all_good / all_frames, all_frames, bench::median_or_nan(all_cpu_ms), mean_cpu_ms,
+              1000.0 / mean_cpu_ms, bench::median_or_nan(all_ms), mean_ms);
+  const nlohmann::json out{{"frames", frames}, {"max_cm", max_cm}, {"max_deg", max_deg}, {"seed", seed},
+                           {"success", static_cast<double>(all_good) / all_frames},
+                           {"median_ms", bench::median_or_nan(all_ms)}, {"mean_ms", mean_ms},
+                           {"median_cpu_ms", bench::median_or_nan(all_cpu_ms)}, {"mean_cpu_ms", mean_cpu_ms},
+                           {"objects", objects}};
+  std::printf("%s\n", out.dump().c_str());
+  return 0;
+}
