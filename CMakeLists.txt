@@ -77,8 +77,10 @@ if(TARGET pose6d_model)
 endif()
 pose6d_add_stage(synth DEPENDS core io geometry ${model_stages})
 pose6d_add_stage(segment DEPENDS core PRIVATE Threads::Threads)
-pose6d_add_stage(estimate DEPENDS core io geometry segment)
+# refine before estimate: it needs only core and geometry, and the registration estimator will
+# call its RANSAC and ICP (estimate then adds refine to its DEPENDS).
 pose6d_add_stage(refine DEPENDS core geometry PRIVATE Threads::Threads)
+pose6d_add_stage(estimate DEPENDS core io geometry segment)
 # evaluate writes its PNG curves with OpenCV's drawing and codecs (src/evaluate/plot.cpp).
 pose6d_add_stage(evaluate DEPENDS core io synth ${model_stages} PRIVATE ${OpenCV_LIBS})
 target_include_directories(pose6d_evaluate SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})

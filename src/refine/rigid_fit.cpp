@@ -71,7 +71,7 @@ RigidFit fit(std::size_t n, Source source, Target target, Weight weight, const R
 
   const Eigen::JacobiSVD<Eigen::Matrix3d> svd(cross, Eigen::ComputeFullU | Eigen::ComputeFullV);
   Eigen::Matrix3d D = Eigen::Matrix3d::Identity();
-  // [Umeyama] eq. 43: flip the axis of the smallest singular value when U V^T is a reflection.
+  // [Umeyama]'s correction: flip the axis of the smallest singular value when U V^T is a reflection.
   if ((svd.matrixU() * svd.matrixV().transpose()).determinant() < 0.0) D(2, 2) = -1.0;
   const Eigen::Matrix3d R = svd.matrixU() * D * svd.matrixV().transpose();
   result.T = Eigen::Isometry3d::Identity();

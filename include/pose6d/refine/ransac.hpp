@@ -7,7 +7,7 @@
 //                   N = log(1 - confidence) / log(1 - w^3)
 //               samples have been drawn, w the best hypothesis' inlier fraction so far (the number
 //               of draws after which an all-inlier sample has been seen with that confidence).
-//   preemptive  [DGLL] sec. III-D (after Nister's preemptive RANSAC): generate a fixed number of
+//   preemptive  [DGLL] sec. III-D, after [Nister05]: generate a fixed number of
 //               hypotheses first, then score all survivors on a growing batch of the (shuffled)
 //               correspondences, preemptive_batch more each round, and drop the worse half each
 //               round until one is left. The cost is fixed in advance (about 2 x hypotheses x batch

@@ -5,7 +5,7 @@
 //
 //   minimise  sum_i w_i |R s_i + t - d_i|^2   over R in SO(3), t
 //   mu_s, mu_d = weighted means;  C = sum_i w_i (d_i - mu_d)(s_i - mu_s)^T = U S V^T
-//   R = U diag(1, 1, det(U V^T)) V^T,  t = mu_d - R mu_s            ([Umeyama] eq. 39-41)
+//   R = U diag(1, 1, det(U V^T)) V^T,  t = mu_d - R mu_s            ([Umeyama], scale fixed to 1)
 //
 // Three points that are not on a line fix the motion; fewer, or points (nearly) on a line, leave a
 // rotation about that line free. Those cases are results the caller tests for (RigidFitStatus),
