@@ -134,8 +134,9 @@ IcpResult icp_projective(const PointCloud& model, const PointCloud& scene, const
                          const Eigen::Isometry3d& T_init, const IcpParams& params = {});
 
 // Nearest-neighbour association in any scene cloud (camera frame), with the caller's tree over it
-// (geometry::KdTree(scene), kept for frame after frame of a static scene). Throws as above (the scene
-// may be unorganised), and for a tree of a different size than the scene's valid points.
+// (geometry::KdTree(scene), kept for frame after frame of a static scene). A scene without valid
+// points gives IcpStatus::too_few_pairs. Throws as above (the scene may be unorganised), and for a
+// tree of a different size than the scene's valid points.
 IcpResult icp_kdtree(const PointCloud& model, const PointCloud& scene, const geometry::KdTree& scene_tree,
                      const Eigen::Isometry3d& T_init, const IcpParams& params = {});
 // The same, building the tree.
