@@ -7,7 +7,9 @@
 # The threaded kernels are the segment stage's (fit_plane, remove_plane, radius_filter, dbscan,
 # split_surface_breaks, farthest_point_sampling and the preprocess chain and plane locator above
 # them, all with `threads`); test_segment runs each with 2 and 3 threads (test_determinism.cpp among
-# others), so the TSan stage builds and runs that program only.
+# others), so the TSan stage builds and runs that program, and of test_refine the RANSAC tests
+# (refine::ransac_rigid scores its hypotheses on `threads` workers; Ransac.SameSeedSamePoseFor...
+# runs 1, 2 and 3).
 # The ASan stage runs every stage's own tests, the parsers' (test_io, the truncated real files
 # included) and the threaded kernels', but not the tests whose suite name ends in "Slow"
 # (`TEST(LmoEvaluationSlow, ...)`): whole real scenes and datasets through the full pipeline, which
@@ -46,10 +48,12 @@ fi
 if [[ "$stage" == all || "$stage" == tsan ]]; then
   t0=$(seconds)
   cmake -S . -B build-tsan "${flags[@]}" -DPOSE6D_SANITIZE=thread
-  cmake --build build-tsan -j"$jobs" --target test_segment
+  cmake --build build-tsan -j"$jobs" --target test_segment test_refine
   t1=$(seconds)
-  # The program directly, not ctest: only test_segment is built here.
+  # The programs directly, not ctest: only test_segment and test_refine are built here.
   TSAN_OPTIONS="halt_on_error=1:second_deadlock_stack=1:suppressions=$supp/tsan.supp" build-tsan/tests/test_segment
+  TSAN_OPTIONS="halt_on_error=1:second_deadlock_stack=1:suppressions=$supp/tsan.supp" \
+    build-tsan/tests/test_refine --gtest_filter='Ransac.*'
   t2=$(seconds)
-  echo "sanitize: tsan build $((t1 - t0)) s, test_segment $((t2 - t1)) s"
+  echo "sanitize: tsan build $((t1 - t0)) s, test_segment + test_refine's Ransac $((t2 - t1)) s"
 fi
