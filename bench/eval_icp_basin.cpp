@@ -72,7 +72,9 @@ int main(int argc, char** argv) {
       params.kernel = k == "none" ? refine::RobustKernel::none
                       : k == "huber" ? refine::RobustKernel::huber : refine::RobustKernel::tukey;
     } else {
-      std::fprintf(stderr, "usage: eval_icp_basin [--views N] [--starts N] [--seed S] [--kdtree] [--levels ...] [--kernel K] [--window PX] [--no-self-occlusion]\n");
+      std::fprintf(stderr,
+                   "usage: eval_icp_basin [--views N] [--starts N] [--seed S] [--kdtree] [--levels ...] [--kernel K]"
+                   " [--window PX] [--no-self-occlusion]\n");
       return 2;
     }
   }

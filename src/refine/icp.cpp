@@ -154,7 +154,8 @@ class SelfOcclusion {
     if (cu < u0_ || cu > u1_ || cv < v0_ || cv > v1_) return false;
     const double nearest = nearest_[static_cast<std::size_t>((cv - v0_) * width_ + (cu - u0_))];
     const double cos_theta = std::abs(n.dot(p)) / p.norm();
-    const double tan_theta = std::min(3.0, std::sqrt(std::max(0.0, 1.0 - cos_theta * cos_theta)) / std::max(cos_theta, 1e-6));
+    const double sin_theta = std::sqrt(std::max(0.0, 1.0 - cos_theta * cos_theta));
+    const double tan_theta = std::min(3.0, sin_theta / std::max(cos_theta, 1e-6));
     return p.z() > nearest + tolerance_m_ + cell_m_ * tan_theta;
   }
 
@@ -322,37 +323,36 @@ IcpResult icp_projective(const PointCloud& model, const PointCloud& scene, const
     const Eigen::Vector3f pf = p.cast<float>();
     float best = std::numeric_limits<float>::infinity();
     int best_u = -1, best_v = -1;
+    auto pixel = [&](int a, int b) {
+      return static_cast<std::size_t>(b) * static_cast<std::size_t>(width) + static_cast<std::size_t>(a);
+    };
     auto visit = [&](int a, int b) {
-      if (a < 0 || b < 0 || a >= width || b >= height) return false;
-      const std::size_t index = static_cast<std::size_t>(b) * static_cast<std::size_t>(width) + static_cast<std::size_t>(a);
+      if (a < 0 || b < 0 || a >= width || b >= height) return;
+      const std::size_t index = pixel(a, b);
       const float dx = scene.x[index] - pf.x(), dy = scene.y[index] - pf.y(), dz = scene.z[index] - pf.z();
       const float d = dx * dx + dy * dy + dz * dz;  // NaN for an invalid point: never < best
-      if (!(d < best)) return false;
+      if (!(d < best)) return;
       best = d;
       best_u = a;
       best_v = b;
-      return true;
     };
     // The pixel itself first: inside the object's silhouette it is near enough, and the search is
     // only needed where it is not (past the silhouette, in a hole).
     visit(u, v);
-    if (best <= static_cast<float>(max_distance_m * max_distance_m)) {
-      q = Eigen::Vector3d(scene.x[static_cast<std::size_t>(v) * static_cast<std::size_t>(width) + static_cast<std::size_t>(u)],
-                          scene.y[static_cast<std::size_t>(v) * static_cast<std::size_t>(width) + static_cast<std::size_t>(u)],
-                          scene.z[static_cast<std::size_t>(v) * static_cast<std::size_t>(width) + static_cast<std::size_t>(u)]);
-      return true;
-    }
-    for (int dv = -(radius / step) * step; dv <= radius; dv += step) {
-      for (int du = -(radius / step) * step; du <= radius; du += step) visit(u + du, v + dv);
-    }
-    if (best_u < 0) return false;
-    for (int fine = step / 2; fine >= 1; fine /= 2) {  // the 8 neighbours at half the spacing, down to 1 px
-      const int cu = best_u, cv = best_v;
-      for (int dv = -fine; dv <= fine; dv += fine) {
-        for (int du = -fine; du <= fine; du += fine) visit(cu + du, cv + dv);
+    if (!(best <= static_cast<float>(max_distance_m * max_distance_m))) {
+      for (int dv = -(radius / step) * step; dv <= radius; dv += step) {
+        for (int du = -(radius / step) * step; du <= radius; du += step) visit(u + du, v + dv);
+      }
+      if (best_u < 0) return false;
+      for (int fine = step / 2; fine >= 1; fine /= 2) {  // 8 neighbours at half the spacing, ..., 1 px
+        const int cu = best_u, cv = best_v;
+        for (int dv = -fine; dv <= fine; dv += fine) {
+          for (int du = -fine; du <= fine; du += fine) visit(cu + du, cv + dv);
+        }
       }
     }
-    const std::size_t index = static_cast<std::size_t>(best_v) * static_cast<std::size_t>(width) + static_cast<std::size_t>(best_u);
+    if (best_u < 0) return false;
+    const std::size_t index = pixel(best_u, best_v);
     q = Eigen::Vector3d(scene.x[index], scene.y[index], scene.z[index]);
     return true;
   });
@@ -366,7 +366,8 @@ IcpResult icp_kdtree(const PointCloud& model, const PointCloud& scene, const geo
   const std::size_t valid = scene.count_valid();
   if (scene_tree.size() != valid) {
     throw InvalidArgument("icp_kdtree: the tree indexes " + std::to_string(scene_tree.size()) +
-                          " points but the scene has " + std::to_string(valid) + " valid points (build it as KdTree(scene))");
+                          " points but the scene has " + std::to_string(valid) +
+                          " valid points (build it as KdTree(scene))");
   }
   if (valid == 0) {
     IcpResult none;

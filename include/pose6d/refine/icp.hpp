@@ -18,14 +18,16 @@
 //
 // Pairing (data association), two variants:
 //   icp_projective  an organised cloud from a depth image: p' is projected with the camera and
-//                   paired with the scene point nearest to it in a window around that pixel (the
-//                   level's max distance in pixels, at most projective_window_px; 0 = the pixel
-//                   alone, KinectFusion's projective association). The window matters at an object's
-//                   silhouette: a model point that has slid past the object's edge projects onto
-//                   the background, where the pixel alone gives no pair and nothing pulls it back
-//                   (LM-O's holepuncher slid 0.3 d off from 1 cm starts that way); the window finds
-//                   the edge. At most 49 + 8 log2(spacing) pixels are read per point (a 7 x 7 grid, then
-//                   its 8 neighbours at half the spacing, a quarter, ..., one pixel).
+//                   paired with the scene point at that pixel (KinectFusion's projective
+//                   association). Where that point is farther than the level's max distance (or
+//                   missing), the scene point nearest p' in a window around the pixel is taken
+//                   instead (half-width: the level's distance in pixels, at most
+//                   projective_window_px; 0 = the pixel alone). That matters at an object's
+//                   silhouette: a model point that has slid past the object's edge projects onto the
+//                   background, where the pixel alone gives no pair and nothing pulls it back (LM-O's
+//                   holepuncher slid 0.3 d off from 1 cm starts that way); the window finds the
+//                   edge. At most 49 + 8 log2(spacing) more pixels are read for such a point (a 7 x 7
+//                   grid, then its 8 neighbours at half the spacing, a quarter, ..., one pixel).
 //   icp_kdtree      any cloud: p' is paired with its nearest scene point (geometry::KdTree).
 // Model points whose normal faces away from the camera (n' . p' >= 0) are left out by default: the
 // camera sees only the front, and a back point would pair with the front surface; so are points the
@@ -78,7 +80,9 @@ struct IcpParams {
   // in (0, 10]. 0.5: a pair half the rejection distance off the plane already counts little.
   double kernel_scale_rel = 0.5;
   bool visible_only = true;  // leave out model points facing away from the camera (see above)
-  int projective_window_px = 24;  // icp_projective's largest search half-width, pixels; 0..64 (see above)
+  // icp_projective's largest search half-width, pixels; 0..64 (see above). 24: the 4 cm of the
+  // first default level at 0.9 m with f = 572 px is 25 px.
+  int projective_window_px = 24;
   // Leave out model points the model itself hides at the current pose (under a handle, in a
   // concavity), by the model's own z-buffer on a grid of cells occlusion_cell_m wide (> 0) at the
   // object's depth: a point more than occlusion_tolerance_m (>= 0) plus its slope's span behind its
