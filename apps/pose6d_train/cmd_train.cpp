@@ -3,6 +3,7 @@
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
+#include <filesystem>
 #include <memory>
 #include <string>
 
@@ -18,6 +19,7 @@ namespace {
 
 struct TrainOptions {
   std::string task = "classify";
+  std::string loss = "l1";
   std::string synth = "primitives";
   std::string out;
   int epochs = 20;
@@ -33,16 +35,33 @@ struct TrainOptions {
   int threads = 1;
   bool resume = false;
   bool quiet = false;
+  bool fresh_data = false;
+  bool no_size_feature = false;
+  bool no_top_view = false;
 };
 
-void run_train(const TrainOptions& o) {
-  if (o.task != "classify") {
-    throw InvalidArgument("--task " + o.task + ": this build trains only 'classify' (the PointNet classifier) so far");
+// The test split's confusion matrix: a row per true class, a column per predicted class.
+void print_confusion(const std::vector<std::vector<int>>& confusion) {
+  const std::vector<std::string> names = learn::primitive_class_names();
+  auto name = [&](std::size_t c) { return c < names.size() ? names[c] : "class" + std::to_string(c); };
+  std::printf("  confusion (rows: true class, columns: predicted, in this order):\n");
+  for (std::size_t r = 0; r < confusion.size(); ++r) {
+    std::printf("    %-16s", name(r).c_str());
+    for (const int n : confusion[r]) std::printf(" %5d", n);
+    std::printf("\n");
   }
+}
+
+// One network: `task` into `out`.
+void train_one(const TrainOptions& o, const std::string& task, const std::string& out) {
   learn::TrainParams params;
   params.classifier.points = o.points;
   params.classifier.global_features = o.width;
+  params.classifier.size_feature = !o.no_size_feature;
+  params.loss = o.loss == "l2" ? learn::RegressionLoss::l2 : learn::RegressionLoss::l1;
+  params.fresh_data = o.fresh_data;
   params.data.variants = o.variants;
+  params.data.top_view = !o.no_top_view;
   params.train_frames = o.train_frames;
   params.validation_frames = o.val_frames;
   params.test_frames = o.test_frames;
@@ -51,43 +70,67 @@ void run_train(const TrainOptions& o) {
   params.learning_rate = o.learning_rate;
   params.seed = o.seed;
   params.threads = o.threads;
-  params.out_dir = o.out;
+  params.out_dir = out;
   params.resume = o.resume;
 
-  std::printf("pose6d train: task classify, %d points, width %d, %d epochs of batch %d, seed %llu, %d thread(s)%s\n",
-              o.points, o.width, o.epochs, o.batch, static_cast<unsigned long long>(o.seed), o.threads,
-              o.resume ? ", resumed" : "");
+  std::printf("pose6d train: task %s, %d points, width %d, %d epochs of batch %d, seed %llu, %d thread(s)%s%s\n",
+              task.c_str(), o.points, o.width, o.epochs, o.batch, static_cast<unsigned long long>(o.seed), o.threads,
+              o.fresh_data ? ", fresh data every epoch" : "", o.resume ? ", resumed" : "");
   std::fflush(stdout);
   std::unique_ptr<ProgressBar> bar;
-  const learn::TrainSummary s = learn::train_classifier(
-      params,
-      [&](const learn::TrainProgress& p) {
-        if (p.step == 1) {
-          bar = std::make_unique<ProgressBar>("epoch " + std::to_string(p.epoch) + "/" + std::to_string(p.epochs), p.steps,
-                                              "steps", !o.quiet);
-        }
-        char note[64];
-        std::snprintf(note, sizeof note, "loss %.4f", p.loss);
-        bar->update(p.step, note);
-      },
-      [&](const learn::EpochReport& r) {
-        std::printf("epoch %d/%d  lr %.3g  train loss %.4f acc %.4f  validation loss %.4f acc %.4f  %.1f s\n", r.epoch,
-                    o.epochs, r.learning_rate, r.train_loss, r.train_accuracy, r.validation_loss, r.validation_accuracy,
-                    r.seconds);
-        std::fflush(stdout);
-      });
+  const auto on_step = [&](const learn::TrainProgress& p) {
+    if (p.step == 1) {
+      bar = std::make_unique<ProgressBar>("epoch " + std::to_string(p.epoch) + "/" + std::to_string(p.epochs), p.steps,
+                                          "steps", !o.quiet);
+    }
+    char note[64];
+    std::snprintf(note, sizeof note, "loss %.4f", p.loss);
+    bar->update(p.step, note);
+  };
+  const char* unit = task == "translation" ? "cm" : "deg";
+  const auto on_epoch = [&](const learn::EpochReport& r) {
+    std::printf("epoch %d/%d  lr %.3g  train loss %.4f", r.epoch, o.epochs, r.learning_rate, r.train_loss);
+    if (!std::isnan(r.train_accuracy)) std::printf(" acc %.4f", r.train_accuracy);
+    std::printf("  validation loss %.4f", r.validation_loss);
+    if (!std::isnan(r.validation_accuracy)) std::printf(" acc %.4f", r.validation_accuracy);
+    if (!std::isnan(r.validation_error)) std::printf(" error %.3f %s", r.validation_error, unit);
+    std::printf("  %.1f s\n", r.seconds);
+    std::fflush(stdout);
+  };
+  const learn::TrainSummary s = task == "classify"
+                                    ? learn::train_classifier(params, on_step, on_epoch)
+                                    : learn::train_pose_network(learn::pose_task_from_name(task), params, on_step, on_epoch);
   std::printf("  data: %d train, %d validation samples (%d frame(s) skipped: too few points) in %.1f s\n",
               s.train_samples, s.validation_samples, s.skipped_frames, s.data_seconds);
-  if (s.test_accuracy >= 0) {
-    std::printf("  test: %d samples, accuracy %.4f; per class:", s.test_samples, s.test_accuracy);
-    const std::vector<std::string> names = learn::primitive_class_names();
-    for (std::size_t c = 0; c < s.test_class_accuracy.size(); ++c) {
-      std::printf(" %s %.3f", c < names.size() ? names[c].c_str() : "?", s.test_class_accuracy[c]);
+  const std::vector<std::string> names = learn::primitive_class_names();
+  const auto per_class = [&](const std::vector<double>& values) {
+    std::printf("; per class:");
+    for (std::size_t c = 0; c < values.size(); ++c) {
+      std::printf(" %s %.3f", c < names.size() ? names[c].c_str() : "?", values[c]);
     }
     std::printf("\n");
+  };
+  if (s.test_accuracy >= 0) {
+    std::printf("  test: %d samples, accuracy %.4f%s", s.test_samples, s.test_accuracy,
+                task == "sign" ? " (where psi's sign is defined)" : "");
+    per_class(s.test_class_accuracy);
+    if (task == "classify") print_confusion(s.test_confusion);
   }
-  std::printf("  model folder: %s (model.json, classifier.pt, checkpoint.pt, training.json, training_log.csv)\n",
-              o.out.c_str());
+  if (s.test_error >= 0) {
+    std::printf("  test: %d samples, mean %s error %.3f %s%s", s.test_samples, task.c_str(), s.test_error, unit,
+                task == "rotation" ? " (modulo the symmetries, psi's sign from the truth)" : "");
+    per_class(s.test_class_error);
+  }
+  std::printf("  model folder: %s (model.json, %s.pt, checkpoint.pt, training.json, training_log.csv)\n", out.c_str(),
+              task == "classify" ? "classifier" : task.c_str());
+}
+
+void run_train(const TrainOptions& o) {
+  if (o.task != "all") return train_one(o, o.task, o.out);
+  // All four networks, one model folder each under --out.
+  for (const char* task : {"classify", "translation", "rotation", "sign"}) {
+    train_one(o, task, (std::filesystem::path(o.out) / task).string());
+  }
 }
 
 }  // namespace
@@ -100,8 +143,14 @@ void add_train_options(CLI::App* cmd) {
       "a model folder: model.json, the weights, a checkpoint per epoch (--resume goes on from it) and\n"
       "training_log.csv. Deterministic on one thread for the same options.\n"
       "Example: pose6d train --task classify --synth primitives --out model --epochs 10 --threads 1");
-  cmd->add_option("--task", o->task, "classify: the PointNet classifier of [PointNetGrasp] section 3.4")
+  cmd->add_option("--task", o->task,
+                  "classify: the PointNet classifier of [PointNetGrasp] section 3.4; translation, rotation (phi, theta,\n"
+                  "|psi|), sign (of psi): its PointNet-like networks 1-3 of section 3.5; all: the four, into\n"
+                  "OUT/classify, OUT/translation, OUT/rotation, OUT/sign")
       ->check(CLI::IsMember({"classify", "translation", "rotation", "sign", "all"}))
+      ->capture_default_str();
+  cmd->add_option("--loss", o->loss, "translation and rotation: l1 or l2 ([PointNetGrasp] eqs. 3.9-3.10)")
+      ->check(CLI::IsMember({"l1", "l2"}))
       ->capture_default_str();
   cmd->add_option("--synth", o->synth, "the training data: primitives ([PointNetGrasp] Tables C.1 / C.2)")
       ->check(CLI::IsMember({"primitives"}))
@@ -125,6 +174,14 @@ void add_train_options(CLI::App* cmd) {
   cmd->add_option("--threads", o->threads, "torch and data threads")->check(CLI::Range(1, 256))->capture_default_str();
   cmd->add_flag("--resume", o->resume, "go on from the model folder's last checkpoint (the same options but --epochs)");
   cmd->add_flag("--quiet", o->quiet, "no progress bar (the epoch lines stay)");
+  cmd->add_flag("--fresh-data", o->fresh_data,
+                "a new train split every epoch (new models and poses, seeded by the seed and the epoch), made by a\n"
+                "background thread while the epoch before trains");
+  cmd->add_flag("--no-top-view", o->no_top_view,
+                "Table C.2's angles in the camera frame (the camera sees each part's underside) instead of a camera\n"
+                "looking down at the part's top");
+  cmd->add_flag("--no-size-feature", o->no_size_feature,
+                "leave the object's radius out of the classifier (the unit-sphere points alone, as [PointNetGrasp])");
   cmd->callback([o] { run_train(*o); });
 }
 

@@ -3,6 +3,7 @@
 #include <filesystem>
 
 #include "classifier_impl.hpp"
+#include "weights_file.hpp"
 #include "pose6d/core/error.hpp"
 #include "pose6d/core/param_check.hpp"
 #include "pose6d/learn/model_folder.hpp"
@@ -36,9 +37,10 @@ std::vector<ClassPrediction> PointNetClassifier::classify(const std::vector<Obje
   std::vector<ClassPrediction> out;
   if (objects.empty()) return out;
   const torch::Tensor input = detail::points_tensor(objects, impl_->config.points);
+  const torch::Tensor radius = detail::radius_tensor(objects);
   c10::InferenceMode inference;
   impl_->net->eval();
-  const torch::Tensor probabilities = impl_->net->forward(input).log_probabilities.exp().contiguous();
+  const torch::Tensor probabilities = impl_->net->forward(input, radius).log_probabilities.exp().contiguous();
   const float* p = probabilities.data_ptr<float>();
   const auto k = static_cast<std::size_t>(impl_->config.classes);
   for (std::size_t b = 0; b < objects.size(); ++b) {
@@ -56,12 +58,7 @@ void PointNetClassifier::save(const std::string& dir) const {
   std::error_code ec;
   fs::create_directories(dir, ec);
   if (!fs::is_directory(dir)) throw IoError(dir, "cannot create the model folder (" + ec.message() + ")");
-  const std::string weights = (fs::path(dir) / kClassifierWeightsFile).string();
-  try {
-    torch::save(impl_->net, weights);
-  } catch (const c10::Error& e) {
-    throw IoError(weights, "cannot write the weights (" + std::string(e.what_without_backtrace()) + ")");
-  }
+  detail::save_weights(impl_->net.ptr(), (fs::path(dir) / kClassifierWeightsFile).string());
   // model.json last: a folder with it is complete.
   ModelInfo info;
   info.classifier = impl_->config;
@@ -81,29 +78,11 @@ PointNetClassifier PointNetClassifier::load(const std::string& dir) {
   }
   const std::string weights = require_model_file(dir, kClassifierWeightsFile);
   PointNetClassifier classifier(info.classifier);
-  // torch::load replaces each tensor by the stored one whatever its shape, so the shapes that
-  // model.json implies are checked here: weights of another width would otherwise load silently.
-  std::vector<std::pair<std::string, std::vector<std::int64_t>>> expected;
-  for (const auto& item : classifier.impl_->net->named_parameters()) expected.emplace_back(item.key(), item.value().sizes().vec());
-  for (const auto& item : classifier.impl_->net->named_buffers()) expected.emplace_back(item.key(), item.value().sizes().vec());
-  try {
-    torch::load(classifier.impl_->net, weights);
-  } catch (const c10::Error& e) {
-    throw FormatError(weights, "not the weights of the network of model.json (" +
-                      std::string(e.what_without_backtrace()).substr(0, 200) + ")");
-  }
-  std::size_t k = 0;
-  auto check = [&](const std::string& name, const torch::Tensor& t) {
-    if (k >= expected.size() || expected[k].first != name || expected[k].second != t.sizes().vec()) {
-      throw FormatError(weights, "the weights do not fit the network of model.json (tensor '" + name +
-                                     "' has another shape than points " + std::to_string(info.classifier.points) +
-                                     ", global_features " + std::to_string(info.classifier.global_features) +
-                                     " and classes " + std::to_string(info.classifier.classes) + " give)");
-    }
-    ++k;
-  };
-  for (const auto& item : classifier.impl_->net->named_parameters()) check(item.key(), item.value());
-  for (const auto& item : classifier.impl_->net->named_buffers()) check(item.key(), item.value());
+  detail::load_weights(classifier.impl_->net.ptr(), weights,
+                       "points " + std::to_string(info.classifier.points) + ", global_features " +
+                           std::to_string(info.classifier.global_features) + ", classes " +
+                           std::to_string(info.classifier.classes) + " and size_feature " +
+                           (info.classifier.size_feature ? "true" : "false"));
   return classifier;
 }
 

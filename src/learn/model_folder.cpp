@@ -33,16 +33,27 @@ ModelInfo read_model_info(const std::string& dir) {
   }
   if (!j.contains("task") || !j["task"].is_string()) throw FormatError(path, "key 'task' must be a string");
   info.task = j["task"].get<std::string>();
-  if (!j.contains("classifier") || !j["classifier"].is_object()) {
-    throw FormatError(path, "key 'classifier' must be an object");
-  }
-  const nlohmann::json& c = j["classifier"];
-  info.classifier.points = static_cast<int>(io::json_number(c, "points", path));
-  info.classifier.global_features = static_cast<int>(io::json_number(c, "global_features", path));
-  info.classifier.classes = static_cast<int>(io::json_number(c, "classes", path));
-  info.classifier.dropout = io::json_number(c, "dropout", path);
+  const std::string key = info.task == "classify" ? "classifier" : "regressor";
+  if (!j.contains(key) || !j[key].is_object()) throw FormatError(path, "key '" + key + "' must be an object");
+  const nlohmann::json& c = j[key];
   try {
-    info.classifier.validate();
+    if (info.task == "classify") {
+      info.classifier.points = static_cast<int>(io::json_number(c, "points", path));
+      info.classifier.global_features = static_cast<int>(io::json_number(c, "global_features", path));
+      info.classifier.classes = static_cast<int>(io::json_number(c, "classes", path));
+      info.classifier.dropout = io::json_number(c, "dropout", path);
+      if (!c.contains("size_feature") || !c["size_feature"].is_boolean()) {
+        throw FormatError(path, "key 'classifier.size_feature' must be true or false");
+      }
+      info.classifier.size_feature = c["size_feature"].get<bool>();
+      info.classifier.validate();
+    } else {
+      info.regressor.task = pose_task_from_name(info.task);
+      info.regressor.points = static_cast<int>(io::json_number(c, "points", path));
+      info.regressor.global_features = static_cast<int>(io::json_number(c, "global_features", path));
+      info.regressor.classes = static_cast<int>(io::json_number(c, "classes", path));
+      info.regressor.validate();
+    }
   } catch (const InvalidArgument& e) {
     throw FormatError(path, e.what());
   }
@@ -53,9 +64,10 @@ ModelInfo read_model_info(const std::string& dir) {
       info.class_names.push_back(name.get<std::string>());
     }
   }
-  if (info.class_names.size() != static_cast<std::size_t>(info.classifier.classes)) {
+  const int classes = info.task == "classify" ? info.classifier.classes : info.regressor.classes;
+  if (info.class_names.size() != static_cast<std::size_t>(classes)) {
     throw FormatError(path, "'class_names' holds " + std::to_string(info.class_names.size()) + " names for " +
-                      std::to_string(info.classifier.classes) + " classes");
+                      std::to_string(classes) + " classes");
   }
   return info;
 }
@@ -65,10 +77,17 @@ void write_model_info(const std::string& dir, const ModelInfo& info) {
   j["format"] = kModelFormat;
   j["version"] = info.version;
   j["task"] = info.task;
-  j["classifier"] = {{"points", info.classifier.points},
-                     {"global_features", info.classifier.global_features},
-                     {"classes", info.classifier.classes},
-                     {"dropout", info.classifier.dropout}};
+  if (info.task == "classify") {
+    j["classifier"] = {{"points", info.classifier.points},
+                       {"global_features", info.classifier.global_features},
+                       {"classes", info.classifier.classes},
+                       {"dropout", info.classifier.dropout},
+                       {"size_feature", info.classifier.size_feature}};
+  } else {
+    j["regressor"] = {{"points", info.regressor.points},
+                      {"global_features", info.regressor.global_features},
+                      {"classes", info.regressor.classes}};
+  }
   j["class_names"] = info.class_names;
   io::write_json_file((fs::path(dir) / kModelInfoFile).string(), j);
 }

@@ -43,13 +43,13 @@ torch::Tensor TNetImpl::forward(const torch::Tensor& x) {
   return out(f).reshape({-1, k, k}) + identity;
 }
 
-PointNetClassifierNetImpl::PointNetClassifierNetImpl(const ClassifierConfig& c) {
+PointNetClassifierNetImpl::PointNetClassifierNetImpl(const ClassifierConfig& c) : size_feature(c.size_feature) {
   const int g = c.global_features;
   input_transform = register_module("input_transform", TNet(3, g));
   mlp1 = register_module("mlp1", point_mlp({3, g / 16, g / 16}));
   feature_transform = register_module("feature_transform", TNet(g / 16, g));
   mlp2 = register_module("mlp2", point_mlp({g / 16, g / 8, g}));
-  fc1 = register_module("fc1", torch::nn::Linear(g, g / 2));
+  fc1 = register_module("fc1", torch::nn::Linear(g + (c.size_feature ? 1 : 0), g / 2));
   fc2 = register_module("fc2", torch::nn::Linear(g / 2, g / 4));
   out = register_module("out", torch::nn::Linear(g / 4, c.classes));
   norm1 = register_module("norm1", torch::nn::BatchNorm1d(g / 2));
@@ -57,7 +57,7 @@ PointNetClassifierNetImpl::PointNetClassifierNetImpl(const ClassifierConfig& c) 
   dropout = register_module("dropout", torch::nn::Dropout(c.dropout));
 }
 
-ClassifierOutput PointNetClassifierNetImpl::forward(const torch::Tensor& points) {
+ClassifierOutput PointNetClassifierNetImpl::forward(const torch::Tensor& points, const torch::Tensor& radius) {
   // Transforms act on row vectors (points [B, N, 3] times A), as in [PointNet]'s implementation.
   const torch::Tensor aligned = torch::bmm(input_transform(points).transpose(1, 2), points);  // [B, 3, N]
   torch::Tensor f = mlp1->forward(aligned);
@@ -65,6 +65,10 @@ ClassifierOutput PointNetClassifierNetImpl::forward(const torch::Tensor& points)
   result.feature_transform = feature_transform(f);
   f = torch::bmm(result.feature_transform.transpose(1, 2), f);
   f = std::get<0>(mlp2->forward(f).max(2));  // the global feature [B, g]
+  // Beyond [PointNetGrasp]: eq. 3.8 scales every object to the unit sphere, which erases the size that
+  // tells Table C.1's classes apart (a 5 cm cube from a 10 cm one, say); the radius it divided by
+  // goes back in beside the global feature.
+  if (size_feature) f = torch::cat({f, radius.to(f.dtype())}, 1);
   f = torch::relu(norm1(fc1(f)));
   f = dropout(torch::relu(norm2(fc2(f))));
   result.log_probabilities = torch::log_softmax(out(f), 1);  // eq. 3.5
@@ -91,6 +95,13 @@ torch::Tensor points_tensor(const std::vector<ObjectPoints>& objects, int points
     std::copy(objects[b].xyz.begin(), objects[b].xyz.end(), data + b * 3 * n);
   }
   return batch.transpose(1, 2).contiguous();  // [B, 3, N]
+}
+
+torch::Tensor radius_tensor(const std::vector<ObjectPoints>& objects) {
+  torch::Tensor radius = torch::empty({static_cast<long>(objects.size()), 1}, torch::kFloat32);
+  float* data = radius.data_ptr<float>();
+  for (std::size_t b = 0; b < objects.size(); ++b) data[b] = static_cast<float>(objects[b].radius_m / kRadiusUnit_m);
+  return radius;
 }
 
 }  // namespace pose6d::learn::detail

@@ -43,7 +43,10 @@ struct ClassifierOutput {
 
 struct PointNetClassifierNetImpl : torch::nn::Module {
   explicit PointNetClassifierNetImpl(const ClassifierConfig& config);
-  ClassifierOutput forward(const torch::Tensor& points);  // points [B, 3, N]
+  // points [B, 3, N]; radius [B, 1] (radius_feature, see ClassifierConfig::size_feature), ignored
+  // (and may be undefined) without the size feature.
+  ClassifierOutput forward(const torch::Tensor& points, const torch::Tensor& radius = {});
+  bool size_feature = false;
   TNet input_transform{nullptr}, feature_transform{nullptr};
   torch::nn::Sequential mlp1{nullptr}, mlp2{nullptr};
   torch::nn::Linear fc1{nullptr}, fc2{nullptr}, out{nullptr};
@@ -59,5 +62,10 @@ torch::Tensor orthogonality_penalty(const torch::Tensor& transforms);
 // Objects (N x 3 each, in order) as the network's input [B, 3, N]. Throws InvalidArgument naming the
 // object whose point count is not `points`.
 torch::Tensor points_tensor(const std::vector<ObjectPoints>& objects, int points);
+
+// The size feature [B, 1]: each object's radius r of eq. 3.8 in units of kRadiusUnit_m, which puts the
+// primitives' radii (about 3-9 cm) near the range of the global feature's entries.
+inline constexpr double kRadiusUnit_m = 0.1;
+torch::Tensor radius_tensor(const std::vector<ObjectPoints>& objects);
 
 }  // namespace pose6d::learn::detail

@@ -102,12 +102,14 @@ SampleSet make_primitive_samples(const SampleSourceParams& params, Split split, 
   frame_params.seed = seed;
   frame_params.render.shade = false;
   frame_params.write_masks = false;
+  frame_params.single.top_view = params.top_view;
 
   // Frame i goes to thread i mod T; each frame depends only on its id, so the samples are the same
   // for every thread count.
   std::vector<ObjectPointsResult> results(static_cast<std::size_t>(frames));
   std::vector<int> obj_of(static_cast<std::size_t>(frames), 0);
   std::vector<Eigen::Isometry3d> pose_of(static_cast<std::size_t>(frames), Eigen::Isometry3d::Identity());
+  std::vector<Eigen::Isometry3d> world_of = pose_of;
   const int threads = std::min(params.threads, frames);
   auto work = [&](int t) {
     synth::FrameGenerator generator(models, frame_params);
@@ -120,6 +122,7 @@ SampleSet make_primitive_samples(const SampleSourceParams& params, Split split, 
       results[k] = frame_object(cloud, params, mix(seed + static_cast<std::uint64_t>(i)));
       obj_of[k] = frame.gt.front().obj_id;
       pose_of[k] = frame.gt.front().T_cam_obj;
+      world_of[k] = frame.T_world_cam;
     }
   };
   std::vector<std::thread> pool;
@@ -138,9 +141,13 @@ SampleSet make_primitive_samples(const SampleSourceParams& params, Split split, 
     PrimitiveSample s;
     s.points = std::move(results[k].points);
     s.obj_id = obj_of[k];
+    for (const synth::SynthObject& m : models) {
+      if (m.obj_id() == s.obj_id) s.model = m.model;
+    }
     s.label = (obj_of[k] - 1) % static_cast<int>(synth::kPrimitiveKinds.size());  // make_primitive_objects' ids
     s.image = i;
     s.T_cam_obj = pose_of[k];
+    s.T_world_cam = world_of[k];
     out.samples.push_back(std::move(s));
   }
   out.seconds = clock.seconds();

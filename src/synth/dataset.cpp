@@ -281,7 +281,7 @@ void FrameGenerator::make(int scene_id, int im_id, SynthFrame& frame, bool with_
     const std::size_t index = (static_cast<std::size_t>(scene_id) * static_cast<std::size_t>(params_.images_per_scene) +
                                static_cast<std::size_t>(im_id)) %
                               models_.size();
-    frame.T_world_cam = Eigen::Isometry3d::Identity();
+    frame.T_world_cam = params_.single.top_view ? single_top_view_world_from_camera() : Eigen::Isometry3d::Identity();
     add(*models_[index].model, sample_single_pose(models_[index], camera, params_.single, params_.seed, scene_id, im_id));
   }
 

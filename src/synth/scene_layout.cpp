@@ -134,6 +134,12 @@ SupportPlane table_in_camera(const Eigen::Isometry3d& T_world_cam) {
   return plane;
 }
 
+Eigen::Isometry3d single_top_view_world_from_camera() {
+  Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+  T.linear() = Eigen::AngleAxisd(M_PI, Eigen::Vector3d::UnitX()).toRotationMatrix();
+  return T;
+}
+
 Eigen::Isometry3d sample_single_pose(const SynthObject& object, const CameraIntrinsics& camera, const SingleParams& params,
                                      std::uint64_t seed, int scene_id, int im_id) {
   params.validate();
@@ -151,6 +157,7 @@ Eigen::Isometry3d sample_single_pose(const SynthObject& object, const CameraIntr
       e.theta = rng.uniform(r.theta_min, r.theta_max);
       e.psi = rng.uniform(r.psi_min, r.psi_max);
       R = rotation_from_euler_xyz(e);
+      if (params.top_view) R = single_top_view_world_from_camera().linear() * R;  // Rx(pi) is its own inverse
     } else {
       R = uniform_rotation(rng);
     }

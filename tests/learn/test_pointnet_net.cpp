@@ -37,7 +37,9 @@ TEST(PointNetNet, TNetsStartAtTheIdentityAndTheClassifierOutputsLogProbabilities
   EXPECT_TRUE(torch::allclose(t, torch::eye(3).expand({2, 3, 3})));
   pn::PointNetClassifierNet net(config);
   net->eval();
-  const pn::ClassifierOutput out = net->forward(x);
+  // The size feature: the radius beside the g global features, so fc1 takes g + 1 inputs.
+  EXPECT_EQ(net->fc1->weight.size(1), 65);
+  const pn::ClassifierOutput out = net->forward(x, torch::full({2, 1}, 0.5));
   ASSERT_EQ(out.log_probabilities.sizes(), (std::vector<std::int64_t>{2, 7}));
   ASSERT_EQ(out.feature_transform.sizes(), (std::vector<std::int64_t>{2, 4, 4}));  // g / 16 = 4 features
   EXPECT_TRUE(torch::allclose(out.log_probabilities.exp().sum(1), torch::ones({2}), 1e-5, 1e-5));

@@ -108,7 +108,31 @@ TEST(TrainCli, TrainsWithProgressAndWritesTheModelFolder) {
                                "--epochs 3 --batch 8 --seed 2 --threads 1");
   ASSERT_EQ(resumed.exit_code, 0) << resumed.output;
   expect_contains(resumed.output, "epoch 3/3");
-  const auto task = run_cli("train --task rotation --out " + dir.file("r"));
-  EXPECT_EQ(task.exit_code, 1);
-  expect_contains(task.output, "trains only 'classify'");
+  const auto task = run_cli("train --task yaw --out " + dir.file("r"));
+  EXPECT_NE(task.exit_code, 0);
+  expect_contains(task.output, "--task");
+}
+
+TEST(Training, TheConfusionMatrixCountsEachSampleOnceAtItsTrueAndPredictedClass) {
+  ClassifierConfig c;
+  c.points = 64;
+  c.global_features = 64;
+  const PointNetClassifier net(c, 3);
+  SampleSourceParams p = tiny("", 1).data;
+  p.points = 64;
+  const std::vector<PrimitiveSample> samples = make_primitive_samples(p, Split::test, 21).samples;
+  ASSERT_GE(samples.size(), 14u);
+  std::vector<std::vector<int>> confusion;
+  std::vector<double> per_class;
+  const double accuracy = classification_accuracy(net, samples, &per_class, &confusion);
+  // Independently: classify each sample alone and count.
+  std::vector<std::vector<int>> expected(7, std::vector<int>(7, 0));
+  int right = 0;
+  for (const PrimitiveSample& s : samples) {
+    const int predicted = net.classify({s.points}).front().label;
+    expected[static_cast<std::size_t>(s.label)][static_cast<std::size_t>(predicted)] += 1;
+    right += predicted == s.label ? 1 : 0;
+  }
+  EXPECT_EQ(confusion, expected);
+  EXPECT_DOUBLE_EQ(accuracy, static_cast<double>(right) / static_cast<double>(samples.size()));
 }

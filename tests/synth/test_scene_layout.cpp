@@ -197,6 +197,34 @@ TEST(SingleLayout, PosesFollowSeed001RangesAndTableC2) {
   EXPECT_GT(x_max, 0.45);
 }
 
+TEST(SingleLayout, TheTopViewLooksDownAtTheObjectWithTableC2AnglesInTheWorld) {
+  const std::vector<SynthObject>& models = primitives();
+  SingleParams params;
+  params.top_view = true;
+  const Eigen::Matrix3d Rx_pi = Eigen::Vector3d(1, -1, -1).asDiagonal();
+  EXPECT_TRUE(single_top_view_world_from_camera().linear().isApprox(Rx_pi, 1e-15));
+  for (const SynthObject& m : models) {
+    const EulerRange r = table_c2_rotation_range(m.primitive->kind);
+    for (int im = 0; im < 30; ++im) {
+      const Eigen::Isometry3d T = sample_single_pose(m, CameraIntrinsics{}, params, 1, 0, im);
+      // The same draw as without the top view, turned by Rx(pi): the position is kept.
+      SingleParams below = params;
+      below.top_view = false;
+      const Eigen::Isometry3d U = sample_single_pose(m, CameraIntrinsics{}, below, 1, 0, im);
+      EXPECT_TRUE(T.translation().isApprox(U.translation(), 1e-15));
+      EXPECT_TRUE(T.linear().isApprox(Rx_pi * U.linear(), 1e-12));
+      const EulerXYZ e = euler_xyz_from_rotation(Rx_pi * T.linear());
+      EXPECT_GE(e.phi, r.phi_min - 1e-9);
+      EXPECT_LE(e.phi, r.phi_max + 1e-9);
+      EXPECT_LE(std::abs(e.theta), 0.7854 + 1e-4);
+      // Up to 45 degrees of tilt about y, the object's up points towards the camera (negative z).
+      if (std::abs(e.phi) <= 0.7854 + 1e-9) {
+        EXPECT_LT(T.linear()(2, 2), -0.49);
+      }
+    }
+  }
+}
+
 TEST(SingleLayout, AModelThatIsNoPrimitiveGetsAnyRotation) {
   SynthObject m = primitives()[0];
   m.primitive.reset();

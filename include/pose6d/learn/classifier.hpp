@@ -21,6 +21,9 @@ struct ClassifierConfig {
                               // 16 in [64, 2048]
   int classes = 7;            // [PointNetGrasp]'s seven primitives, in synth::kPrimitiveKinds order; >= 2
   double dropout = 0.3;       // before the last layer while training ([PointNet]: keep ratio 0.7), in [0, 1)
+  // Beyond [PointNetGrasp]: the object's radius (r of eq. 3.8, which the normalisation divides out)
+  // concatenated to the global feature before the fully connected layers, so that size counts.
+  bool size_feature = true;
 
   // Throws InvalidArgument naming the field, the allowed range and the value.
   void validate() const;

@@ -1,10 +1,14 @@
 #pragma once
 // A model folder: what `pose6d train --out DIR` writes and the estimators load.
 //
-//   DIR/model.json        {"format": "pose6d-learn", "version": 1, "task": "classify",
-//                          "classifier": {"points", "global_features", "classes", "dropout"},
+//   DIR/model.json        {"format": "pose6d-learn", "version": 2, "task": "classify",
+//                          "classifier": {"points", "global_features", "classes", "dropout",
+//                          "size_feature"},
 //                          "class_names": [...]}: written last, so a folder without it is incomplete
-//   DIR/classifier.pt     the classifier's weights (torch::save of its parameters and buffers)
+//                         or, for a pose network, "task": "translation" | "rotation" | "sign" and
+//                         "regressor": {"points", "global_features", "classes"} (pose_regressor.hpp)
+//   DIR/classifier.pt     the classifier's weights (torch::save of its parameters and buffers), or
+//   DIR/<task>.pt         a pose network's
 //   DIR/checkpoint.pt     (training only) the optimiser's state, for --resume
 //   DIR/training.json     (training only) the epochs done, the parameters that must match on --resume
 //   DIR/training_log.csv  (training only) one row per epoch: losses, accuracies, seconds
@@ -15,18 +19,20 @@
 #include <vector>
 
 #include "pose6d/learn/classifier.hpp"
+#include "pose6d/learn/pose_regressor.hpp"
 
 namespace pose6d::learn {
 
 inline constexpr const char* kModelFormat = "pose6d-learn";
-inline constexpr int kModelFormatVersion = 1;
+inline constexpr int kModelFormatVersion = 2;  // 2: the classifier's size feature
 inline constexpr const char* kModelInfoFile = "model.json";
 inline constexpr const char* kClassifierWeightsFile = "classifier.pt";
 
 struct ModelInfo {
   int version = kModelFormatVersion;
   std::string task = "classify";
-  ClassifierConfig classifier;
+  ClassifierConfig classifier;  // task "classify"
+  RegressorConfig regressor;    // the other tasks (regressor.task is the task)
   std::vector<std::string> class_names;  // classifier.classes names, in label order
 };
 

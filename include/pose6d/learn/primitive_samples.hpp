@@ -16,10 +16,12 @@
 // Deterministic: the same parameters give the same samples, whatever the thread count.
 #include <Eigen/Geometry>
 #include <cstdint>
+#include <memory>
 #include <string>
 #include <vector>
 
 #include "pose6d/learn/object_points.hpp"
+#include "pose6d/model/object_model.hpp"
 #include "pose6d/segment/cluster.hpp"
 #include "pose6d/segment/filter.hpp"
 #include "pose6d/synth/sensor.hpp"
@@ -39,6 +41,10 @@ struct SampleSourceParams {
   segment::RadiusFilterParams filter;
   segment::DbscanParams dbscan;
   std::uint64_t seed = 0;
+  // The camera looks down at the object's top (synth::SingleParams::top_view), as [PointNetGrasp]'s
+  // camera above the workbench does; false: the single layout's Euler angles in the camera frame,
+  // where the camera sees each part's underside and a stacked part looks like its bottom part alone.
+  bool top_view = true;
   int threads = 1;     // frames made in parallel, one generator per thread (>= 1); same samples
 
   // Throws InvalidArgument naming the field: points >= 16, variants >= 1, threads >= 1, and what
@@ -51,8 +57,13 @@ struct PrimitiveSample {
   ObjectPoints points;
   int label = 0;      // index in synth::kPrimitiveKinds (0 cube ... 6 cuboid_cylinder)
   int obj_id = 0;     // the synthetic model it shows
+  std::shared_ptr<const model::ObjectModel> model;  // that model (its symmetries, for the pose errors)
   int image = 0;      // the frame it was cut from (its im_id in the split)
   Eigen::Isometry3d T_cam_obj = Eigen::Isometry3d::Identity();  // ground truth
+  // The frame's world (z up; synth::single_top_view_world_from_camera with top_view, else the
+  // camera's own): the Euler angles of T_world_cam * T_cam_obj are Table C.2's, the pose networks' targets.
+  Eigen::Isometry3d T_world_cam = Eigen::Isometry3d::Identity();
+  Eigen::Isometry3d T_world_obj() const { return T_world_cam * T_cam_obj; }
 };
 
 struct SampleSet {

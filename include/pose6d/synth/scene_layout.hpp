@@ -13,7 +13,7 @@
 // Single ([PointNetGrasp]'s dataset, section 3.6): one object at a random pose in the camera frame,
 // X, Y uniform in [-0.5, 0.5] m, Z in [0.6, 1.0] m, Euler angles uniform in Table C.2's ranges for
 // the primitives (a uniformly random rotation for any other model); no table, world frame = camera
-// frame. Where the seed cut half of a point cloud away to mimic one view, the renderer gives a true
+// frame (or, with SingleParams::top_view, a camera looking straight down). Where the seed cut half of a point cloud away to mimic one view, the renderer gives a true
 // single view.
 #include <Eigen/Geometry>
 #include <cstdint>
@@ -81,11 +81,21 @@ struct SingleParams {
   // (the object may still be cut by the border), so that every image shows its object.
   bool require_in_view = true;
   int max_tries = 1000;  // draws before giving up with InvalidArgument (>= 1)
+  // false: the Euler angles are those of T_cam_obj (the object's "up", its z, points away from the
+  // camera at angles 0: the camera sees its underside). true: they are the object's rotation in a
+  // world frame whose z is up, seen by a camera looking straight down (T_world_cam = Rx(pi), the
+  // world's origin at the camera), as [PointNetGrasp]'s camera above the workbench sees its parts:
+  // T_cam_obj = Rx(pi) R(phi, theta, psi). A stacked part (two cuboids, ...) then shows its top part.
+  bool top_view = false;
 
   // Throws InvalidArgument naming the field: finite ranges with min <= max, z_min_m > 0,
   // max_tries >= 1.
   void validate() const;
 };
+
+// T_world_cam of the single layout with top_view: Rx(pi), the camera at the world's origin looking
+// down its -z (camera x = world x, camera y = -world y).
+Eigen::Isometry3d single_top_view_world_from_camera();
 
 // The pose T_cam_obj of the single object of image im_id. Throws InvalidArgument for bad ranges, an
 // invalid camera, or no pose in view within max_tries.
