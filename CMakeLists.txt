@@ -106,7 +106,7 @@ if(POSE6D_TORCH)
   if(NOT Torch_FOUND)
     message(FATAL_ERROR "POSE6D_TORCH=ON but libtorch was not found: install libtorch-dev (scripts/setup.sh)")
   endif()
-  pose6d_add_stage(learn DEPENDS core io geometry model segment synth PRIVATE torch)
+  pose6d_add_stage(learn DEPENDS core io geometry model segment synth evaluate PRIVATE torch)  # evaluate: the learning-curve PNG
 else()
   message(STATUS "pose6d: the learn stage is skipped (POSE6D_TORCH=OFF; it needs libtorch-dev and no "
                  "sanitizer: Torch found: ${Torch_FOUND}, POSE6D_SANITIZE: '${POSE6D_SANITIZE}')")

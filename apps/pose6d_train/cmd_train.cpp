@@ -121,7 +121,7 @@ void train_one(const TrainOptions& o, const std::string& task, const std::string
                 task == "rotation" ? " (modulo the symmetries, psi's sign from the truth)" : "");
     per_class(s.test_class_error);
   }
-  std::printf("  model folder: %s (model.json, %s.pt, checkpoint.pt, training.json, training_log.csv)\n", out.c_str(),
+  std::printf("  model folder: %s (model.json, %s.pt, checkpoint.pt, training.json, training_log.csv, training_curves.png)\n", out.c_str(),
               task == "classify" ? "classifier" : task.c_str());
 }
 

@@ -1,4 +1,4 @@
-#include "plot.hpp"
+#include "pose6d/evaluate/plot.hpp"
 
 #include <algorithm>
 #include <array>

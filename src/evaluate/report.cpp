@@ -7,7 +7,7 @@
 #include <fstream>
 #include <nlohmann/json.hpp>
 
-#include "plot.hpp"
+#include "pose6d/evaluate/plot.hpp"
 #include "pose6d/core/error.hpp"
 #include "pose6d/io/json_file.hpp"
 

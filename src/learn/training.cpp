@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <future>
@@ -10,6 +11,7 @@
 #include <nlohmann/json.hpp>
 
 #include "classifier_impl.hpp"
+#include "learning_curves.hpp"
 #include "pose6d/core/error.hpp"
 #include "pose6d/core/param_check.hpp"
 #include "pose6d/core/stopwatch.hpp"
@@ -25,6 +27,7 @@ namespace {
 constexpr const char* kCheckpointFile = "checkpoint.pt";
 constexpr const char* kTrainingFile = "training.json";
 constexpr const char* kLogFile = "training_log.csv";
+constexpr const char* kCurvesFile = "training_curves.png";
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 
 // What a resumed run must share with the run that made the folder (everything but `epochs`).
@@ -318,6 +321,27 @@ void append_log_row(const std::string& path, const EpochReport& r) {
   if (!f) throw IoError(path, "cannot write the training log");
 }
 
+// The rows of training_log.csv (every epoch of the run, resumed ones included), for the curves.
+std::vector<EpochReport> read_log_rows(const std::string& path) {
+  std::ifstream f(path);
+  std::vector<EpochReport> rows;
+  std::string line;
+  std::getline(f, line);  // the header
+  while (std::getline(f, line)) {
+    EpochReport r;
+    char* p = line.data();
+    double* fields[] = {&r.learning_rate, &r.train_loss, &r.train_accuracy, &r.validation_loss,
+                        &r.validation_accuracy, &r.validation_error, &r.seconds};
+    r.epoch = static_cast<int>(std::strtol(p, &p, 10));
+    for (double* field : fields) {
+      if (*p == ',') ++p;
+      *field = std::strtod(p, &p);  // "nan" reads as NaN
+    }
+    rows.push_back(r);
+  }
+  return rows;
+}
+
 }  // namespace
 
 void TrainParams::validate() const {
@@ -507,6 +531,10 @@ TrainSummary train(Trainee& trainee, const std::string& task, const TrainParams&
     }
     io::write_json_file(training_path, {{"epochs_done", epoch}, {"params", fixed_params(params, task)}});
     append_log_row(log_path, report);
+    detail::write_learning_curves((dir / kCurvesFile).string(), read_log_rows(log_path),
+                                  task == "translation" ? "validation error (cm)"
+                                  : task == "rotation"  ? "validation error (degrees)"
+                                                        : "accuracy");
     summary.epochs.push_back(report);
     if (on_epoch) on_epoch(report);
   }

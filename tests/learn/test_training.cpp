@@ -4,6 +4,7 @@
 #include <filesystem>
 
 #include "pose6d/core/error.hpp"
+#include "pose6d/io/image_io.hpp"
 #include "pose6d/learn/classifier.hpp"
 #include "pose6d/learn/training.hpp"
 #include "test_support.hpp"
@@ -52,6 +53,10 @@ TEST(Training, ATinyRunLowersTheLossAndResumesExactly) {
   EXPECT_GT(full.epochs.front().train_loss, 1.5);
   EXPECT_LT(full.epochs.back().train_loss, 0.9 * full.epochs.front().train_loss);
   EXPECT_EQ(lines(read_text(dir.file("full/training_log.csv"))), 1u + 6u);  // header + a row per epoch
+  // The learning curves beside the log: a PNG of two 640 x 480 panels side by side.
+  const ColorImage curves = io::read_color(dir.file("full/training_curves.png"));
+  EXPECT_EQ(curves.width, 1280);
+  EXPECT_EQ(curves.height, 480);
 
   // Three epochs, then --resume to six: the same losses and weights as the uninterrupted run, bit for bit.
   train_classifier(tiny(dir.file("split"), 3));

@@ -11,7 +11,8 @@
 //   DIR/<task>.pt         a pose network's
 //   DIR/checkpoint.pt     (training only) the optimiser's state, for --resume
 //   DIR/training.json     (training only) the epochs done, the parameters that must match on --resume
-//   DIR/training_log.csv  (training only) one row per epoch: losses, accuracies, seconds
+//   DIR/training_log.csv  (training only) one row per epoch: losses, accuracies, validation error, seconds
+//   DIR/training_curves.png (training only) the log's curves: loss; accuracy or validation error
 //
 // A folder of another format version is refused with a FormatError naming model.json: weights of
 // another layout would load into the wrong layers or fail deep inside libtorch.

@@ -1,6 +1,6 @@
 #pragma once
-// Line charts and bar charts as PNG files, for the evaluation report (internal to the evaluate
-// stage; OpenCV draws them, inside plot.cpp only).
+// Line charts and bar charts as PNG files, for the evaluation report and the learn stage's learning
+// curves (OpenCV draws them, inside plot.cpp only: this header is OpenCV-free).
 #include <string>
 #include <vector>
 
