@@ -10,6 +10,14 @@ foreach(source IN LISTS bench_sources)
   set_target_properties(${name} PROPERTIES RUNTIME_OUTPUT_DIRECTORY "${CMAKE_BINARY_DIR}/bench")
 endforeach()
 
+# The learn stage's inference time (it links pose6d::learn, which the umbrella leaves out).
+if(TARGET pose6d_learn)
+  add_executable(learn_inference learn_inference.cpp)
+  target_link_libraries(learn_inference PRIVATE pose6d::learn torch benchmark::benchmark)
+  target_compile_options(learn_inference PRIVATE ${POSE6D_WARNINGS})
+  set_target_properties(learn_inference PROPERTIES RUNTIME_OUTPUT_DIRECTORY "${CMAKE_BINARY_DIR}/bench")
+endif()
+
 # Accuracy evaluations (plain programs printing a table and a JSON line): bench/eval_*.cpp.
 file(GLOB eval_sources CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/eval_*.cpp")
 foreach(source IN LISTS eval_sources)
