@@ -169,7 +169,7 @@ TEST(Tabletop, CameraLooksAtTheObjectsFromTheSampledDistanceAndPitch) {
   EXPECT_TRUE(sample_tabletop_camera(scene, params, 9, 0, 3).isApprox(sample_tabletop_camera(scene, params, 9, 0, 3), 0.0));
 }
 
-TEST(SingleLayout, PosesFollowSeed001RangesAndTableC2) {
+TEST(SingleLayout, PosesFollowPointNetGraspRangesAndTableC2) {
   const std::vector<SynthObject>& models = primitives();
   const CameraIntrinsics camera;
   SingleParams params;
@@ -190,7 +190,7 @@ TEST(SingleLayout, PosesFollowSeed001RangesAndTableC2) {
       EXPECT_LE(e.psi, r.psi_max + 1e-9);
     }
   }
-  // Without the in-view requirement the whole X-Y range of the seed is used.
+  // Without the in-view requirement the whole X-Y range of [PointNetGrasp] is used.
   params.require_in_view = false;
   double x_max = 0.0;
   for (int im = 0; im < 200; ++im) x_max = std::max(x_max, sample_single_pose(models[0], camera, params, 1, 0, im).translation().x());

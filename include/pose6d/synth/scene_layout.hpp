@@ -13,8 +13,8 @@
 // Single ([PointNetGrasp]'s dataset, section 3.6): one object at a random pose in the camera frame,
 // X, Y uniform in [-0.5, 0.5] m, Z in [0.6, 1.0] m, Euler angles uniform in Table C.2's ranges for
 // the primitives (a uniformly random rotation for any other model); no table, world frame = camera
-// frame (or, with SingleParams::top_view, a camera looking straight down). Where the seed cut half of a point cloud away to mimic one view, the renderer gives a true
-// single view.
+// frame (or, with SingleParams::top_view, a camera looking straight down). Where [PointNetGrasp]
+// cut half of a point cloud away to mimic one view, the renderer gives a true single view.
 #include <Eigen/Geometry>
 #include <cstdint>
 #include <vector>
