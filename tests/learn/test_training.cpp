@@ -4,6 +4,7 @@
 #include <filesystem>
 
 #include "pose6d/core/error.hpp"
+#include "pose6d/io/image_io.hpp"
 #include "pose6d/learn/classifier.hpp"
 #include "pose6d/learn/training.hpp"
 #include "test_support.hpp"
@@ -52,6 +53,10 @@ TEST(Training, ATinyRunLowersTheLossAndResumesExactly) {
   EXPECT_GT(full.epochs.front().train_loss, 1.5);
   EXPECT_LT(full.epochs.back().train_loss, 0.9 * full.epochs.front().train_loss);
   EXPECT_EQ(lines(read_text(dir.file("full/training_log.csv"))), 1u + 6u);  // header + a row per epoch
+  // The learning curves beside the log: a PNG of two 640 x 480 panels side by side.
+  const ColorImage curves = io::read_color(dir.file("full/training_curves.png"));
+  EXPECT_EQ(curves.width, 1280);
+  EXPECT_EQ(curves.height, 480);
 
   // Three epochs, then --resume to six: the same losses and weights as the uninterrupted run, bit for bit.
   train_classifier(tiny(dir.file("split"), 3));
@@ -108,7 +113,31 @@ TEST(TrainCli, TrainsWithProgressAndWritesTheModelFolder) {
                                "--epochs 3 --batch 8 --seed 2 --threads 1");
   ASSERT_EQ(resumed.exit_code, 0) << resumed.output;
   expect_contains(resumed.output, "epoch 3/3");
-  const auto task = run_cli("train --task rotation --out " + dir.file("r"));
-  EXPECT_EQ(task.exit_code, 1);
-  expect_contains(task.output, "trains only 'classify'");
+  const auto task = run_cli("train --task yaw --out " + dir.file("r"));
+  EXPECT_NE(task.exit_code, 0);
+  expect_contains(task.output, "--task");
+}
+
+TEST(Training, TheConfusionMatrixCountsEachSampleOnceAtItsTrueAndPredictedClass) {
+  ClassifierConfig c;
+  c.points = 64;
+  c.global_features = 64;
+  const PointNetClassifier net(c, 3);
+  SampleSourceParams p = tiny("", 1).data;
+  p.points = 64;
+  const std::vector<PrimitiveSample> samples = make_primitive_samples(p, Split::test, 21).samples;
+  ASSERT_GE(samples.size(), 14u);
+  std::vector<std::vector<int>> confusion;
+  std::vector<double> per_class;
+  const double accuracy = classification_accuracy(net, samples, &per_class, &confusion);
+  // Independently: classify each sample alone and count.
+  std::vector<std::vector<int>> expected(7, std::vector<int>(7, 0));
+  int right = 0;
+  for (const PrimitiveSample& s : samples) {
+    const int predicted = net.classify({s.points}).front().label;
+    expected[static_cast<std::size_t>(s.label)][static_cast<std::size_t>(predicted)] += 1;
+    right += predicted == s.label ? 1 : 0;
+  }
+  EXPECT_EQ(confusion, expected);
+  EXPECT_DOUBLE_EQ(accuracy, static_cast<double>(right) / static_cast<double>(samples.size()));
 }
