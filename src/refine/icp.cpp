@@ -208,7 +208,7 @@ IcpResult run_icp(const PointCloud& model, const Eigen::Isometry3d& T_init, cons
         const Eigen::Vector3d n = R * Eigen::Vector3d(model.nx[i], model.ny[i], model.nz[i]);
         if (params.visible_only && n.dot(p) >= 0.0) continue;  // faces away from the camera
         if (params.self_occlusion && occlusion.hidden(p, n)) continue;
-        Eigen::Vector3d q;
+        Eigen::Vector3d q = Eigen::Vector3d::Zero();  // zero: GCC -O1 (the sanitizer builds) cannot see associate sets it whenever it pairs
         bool in_view = false;
         const bool paired = associate(p, level.max_distance_m, q, in_view);
         if (in_view) ++s.candidates;
