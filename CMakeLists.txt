@@ -183,6 +183,33 @@ if(POSE6D_FUZZ)
   add_subdirectory(tests/fuzz)
 endif()
 
+# The ROS 1 node pose6d_node (ros1/, docs/ros.md): on by default when Debian's ROS 1 development
+# packages are found (scripts/setup.sh installs them), found by pkg-config: Debian ships ROS as plain
+# -dev packages, not a catkin workspace. Off under the sanitizers (scripts/sanitize.sh): the ROS
+# libraries are not instrumented, and the node only converts messages and calls the library, whose
+# code the sanitized tests run. The library never includes ROS.
+set(POSE6D_ROS1_MODULES roscpp tf2_ros message_filters sensor_msgs geometry_msgs visualization_msgs std_msgs)
+find_package(PkgConfig QUIET)
+if(PkgConfig_FOUND AND NOT POSE6D_SANITIZE)
+  pkg_check_modules(POSE6D_ROS1_DEPS QUIET IMPORTED_TARGET ${POSE6D_ROS1_MODULES})
+endif()
+if(POSE6D_ROS1_DEPS_FOUND AND NOT POSE6D_SANITIZE)
+  set(ros_default ON)
+else()
+  set(ros_default OFF)
+endif()
+option(POSE6D_ROS "Build the ROS 1 node pose6d_node (ros1/)" ${ros_default})
+if(POSE6D_ROS)
+  if(NOT POSE6D_ROS1_DEPS_FOUND)
+    message(FATAL_ERROR "POSE6D_ROS=ON but the ROS 1 packages were not found by pkg-config (${POSE6D_ROS1_MODULES}): "
+                        "install them with scripts/setup.sh")
+  endif()
+  add_subdirectory(ros1)
+else()
+  message(STATUS "pose6d: the ROS node pose6d_node is skipped (POSE6D_ROS=OFF; it needs Debian's ROS 1 packages, "
+                 "scripts/setup.sh, and no sanitizer: found: '${POSE6D_ROS1_DEPS_FOUND}', POSE6D_SANITIZE: '${POSE6D_SANITIZE}')")
+endif()
+
 # The Python module pose6d (python/CMakeLists.txt): on by default when pybind11 and Python 3 (the
 # interpreter and its development files) are found. The system /usr/bin/python3 is preferred, as
 # Debian's python3-numpy and python3-open3d belong to it (not to a pyenv python first on PATH).
