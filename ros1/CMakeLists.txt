@@ -12,8 +12,11 @@ target_include_directories(pose6d_ros1 PUBLIC "${CMAKE_CURRENT_SOURCE_DIR}/node"
 target_link_libraries(pose6d_ros1 PUBLIC pose6d::pose6d PkgConfig::POSE6D_ROS1_DEPS nlohmann_json::nlohmann_json Threads::Threads)
 target_compile_options(pose6d_ros1 PRIVATE ${POSE6D_WARNINGS})
 
+# The node lands in the build's ros1 folder next to a copy of package.xml, so that folder is the ROS
+# package "pose6d" for roslaunch (ROS_PACKAGE_PATH=build/ros1; no catkin workspace).
 add_executable(pose6d_node node/main.cpp)
-set_target_properties(pose6d_node PROPERTIES RUNTIME_OUTPUT_DIRECTORY "${CMAKE_BINARY_DIR}")
+set_target_properties(pose6d_node PROPERTIES RUNTIME_OUTPUT_DIRECTORY "${CMAKE_CURRENT_BINARY_DIR}")
+configure_file(package.xml "${CMAKE_CURRENT_BINARY_DIR}/package.xml" COPYONLY)
 target_link_libraries(pose6d_node PRIVATE pose6d_ros1)
 target_compile_options(pose6d_node PRIVATE ${POSE6D_WARNINGS})
 install(TARGETS pose6d_node RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
@@ -22,7 +25,7 @@ install(DIRECTORY launch rviz DESTINATION ${CMAKE_INSTALL_DATADIR}/pose6d/ros1)
 # pose6d_ros_stream: publishes depth frames at a rate and reports the node's ~stats (bench/ros_latency.sh).
 add_executable(pose6d_ros_stream tools/stream_frames.cpp)
 set_target_properties(pose6d_ros_stream PROPERTIES RUNTIME_OUTPUT_DIRECTORY "${CMAKE_BINARY_DIR}")
-target_link_libraries(pose6d_ros_stream PRIVATE pose6d_ros1)
+target_link_libraries(pose6d_ros_stream PRIVATE pose6d_ros1 CLI11::CLI11)
 target_compile_options(pose6d_ros_stream PRIVATE ${POSE6D_WARNINGS})
 
 if(POSE6D_BUILD_TESTS)
@@ -42,4 +45,12 @@ if(POSE6D_BUILD_TESTS)
   add_dependencies(test_ros1 pose6d_cli pose6d_node)
   add_test(NAME ros1.all COMMAND test_ros1)
   set_tests_properties(ros1.all PROPERTIES TIMEOUT 300)
+  # The launch file resolves: roslaunch finds the package and prints the node's command line with the
+  # D435 topics (no master needed).
+  add_test(NAME ros1.launch_file
+           COMMAND roslaunch --args /pose6d_node "${CMAKE_CURRENT_SOURCE_DIR}/launch/pose6d_d435.launch")
+  set_tests_properties(ros1.launch_file PROPERTIES
+    ENVIRONMENT "ROS_PACKAGE_PATH=${CMAKE_CURRENT_BINARY_DIR};ROS_HOME=${CMAKE_CURRENT_BINARY_DIR}/ros_home"
+    PASS_REGULAR_EXPRESSION "pose6d_node.*depth/image_raw:=/camera/aligned_depth_to_color/image_raw"
+    TIMEOUT 60)
 endif()

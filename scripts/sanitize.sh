@@ -22,7 +22,9 @@ case "$stage" in all | asan | tsan) ;; *) echo "usage: $0 [asan|tsan]" >&2; exit
 jobs="${POSE6D_JOBS:-$(nproc)}"
 # No learn stage (POSE6D_TORCH=OFF; CMake also turns it off under POSE6D_SANITIZE): libtorch is not
 # instrumented, and TSan would report its OpenMP thread pool, whose synchronisation it cannot see.
-flags=(-DCMAKE_BUILD_TYPE=RelWithDebInfo "-DCMAKE_CXX_FLAGS_RELWITHDEBINFO=-O1 -g1 -DNDEBUG" -DPOSE6D_BUILD_BENCH=OFF -DPOSE6D_PYTHON=OFF -DPOSE6D_TORCH=OFF)
+# No ROS node (POSE6D_ROS=OFF; CMake also turns it off under POSE6D_SANITIZE): the ROS libraries are not
+# instrumented, and the node only converts messages and calls the library, whose code these tests run.
+flags=(-DCMAKE_BUILD_TYPE=RelWithDebInfo "-DCMAKE_CXX_FLAGS_RELWITHDEBINFO=-O1 -g1 -DNDEBUG" -DPOSE6D_BUILD_BENCH=OFF -DPOSE6D_PYTHON=OFF -DPOSE6D_TORCH=OFF -DPOSE6D_ROS=OFF)
 supp="$(pwd)/scripts/sanitize"
 seconds() { date +%s; }
 slow_tests='Slow\.'  # ctest names are Suite.Test: every suite whose name ends in Slow

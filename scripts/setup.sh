@@ -10,7 +10,10 @@ packages=(build-essential cmake pkg-config libeigen3-dev libopencv-dev libnanofl
           nlohmann-json3-dev libgtest-dev libgmock-dev libbenchmark-dev
           python3 python3-dev pybind11-dev python3-numpy python3-pytest python3-open3d  # the Python module and its tests
           python3-dask python3-distributed  # pose6d.dask and its test
-          libtorch-dev)  # the learn stage (PointNet, CPU libtorch 1.13)
+          libtorch-dev  # the learn stage (PointNet, CPU libtorch 1.13)
+          # pose6d_node (ros1/, docs/ros.md): Debian's ROS 1 development packages and the master its tests start
+          libroscpp-dev libtf2-ros-dev libmessage-filters-dev libsensor-msgs-dev libgeometry-msgs-dev
+          libvisualization-msgs-dev libstd-msgs-dev python3-rosmaster python3-roslaunch)
 if [[ "${1:-}" == "--bench" ]]; then
   packages+=(libpcl-dev)
 fi

@@ -3,6 +3,8 @@
 #include <geometry_msgs/PoseStamped.h>
 #include <std_msgs/String.h>
 
+#include <time.h>
+
 #include <cmath>
 #include <nlohmann/json.hpp>
 #include <utility>
@@ -18,6 +20,14 @@ namespace {
 
 double ms_between(std::chrono::steady_clock::time_point a, std::chrono::steady_clock::time_point b) {
   return std::chrono::duration<double, std::milli>(b - a).count();
+}
+
+// This thread's CPU time, ms: on a loaded machine the wall clock also counts the time the thread
+// waited for a core, which the CPU time leaves out.
+double thread_cpu_ms() {
+  timespec t{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t);
+  return static_cast<double>(t.tv_sec) * 1e3 + static_cast<double>(t.tv_nsec) * 1e-6;
 }
 
 std::shared_ptr<const model::ModelDatabase> load_models(const ::ros::NodeHandle& pnh) {
@@ -185,12 +195,13 @@ std::optional<Eigen::Isometry3d> PoseNode::world_from_camera(const std::string& 
 
 void PoseNode::process(const Pending& in) {
   const Clock::time_point start = Clock::now();
+  const double cpu_start = thread_cpu_ms();
   read_params();
   std_msgs::Header header = in.depth->header;
   if (!params_.camera_frame.empty()) header.frame_id = params_.camera_frame;
 
   estimate::EstimateResult result;
-  double estimate_ms = 0;
+  double estimate_ms = 0, estimate_cpu_ms = 0;
   estimate::Frame frame;
   bool usable = false;
   try {
@@ -234,13 +245,16 @@ void PoseNode::process(const Pending& in) {
   }
   if (usable) {
     const Clock::time_point t0 = Clock::now();
+    const double cpu0 = thread_cpu_ms();
     result = estimator_->estimator().estimate(frame);
     estimate_ms = ms_between(t0, Clock::now());
+    estimate_cpu_ms = thread_cpu_ms() - cpu0;
   }
 
   // The PoseArray first: its publication ends the latency the issue measures.
   poses_pub_.publish(pose_array(header, result));
   const Clock::time_point published = Clock::now();
+  const double node_cpu_ms = thread_cpu_ms() - cpu_start - estimate_cpu_ms;
 
   for (std::size_t k = 0; k < result.detections.size(); ++k) {
     object_pub_.publish(pose_with_covariance(header, result.detections[k]));
@@ -289,6 +303,7 @@ void PoseNode::process(const Pending& in) {
                                 {"library_total_ms", result.timings.total_ms},
                                 {"latency_ms", ms_between(in.arrival, published)},
                                 {"overhead_ms", ms_between(in.arrival, published) - estimate_ms},
+                                {"node_cpu_ms", node_cpu_ms},
                                 {"received", received},
                                 {"processed", processed_},
                                 {"dropped", dropped},

@@ -25,6 +25,7 @@ namespace fs = std::filesystem;
 ChildProcess::ChildProcess(const std::vector<std::string>& argv, const std::string& log_path) : log_path_(log_path) {
   pid_ = fork();
   if (pid_ == 0) {
+    signal(SIGINT, SIG_DFL);  // a shell's background job inherits SIGINT ignored; the stop below sends it
     const int fd = open(log_path.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
     if (fd >= 0) {
       dup2(fd, 1);
