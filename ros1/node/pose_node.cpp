@@ -76,7 +76,13 @@ void read_field(const ::ros::NodeHandle& pnh, const char* name, NodeParams& para
 PoseNode::PoseNode(::ros::NodeHandle nh, ::ros::NodeHandle pnh)
     : nh_(std::move(nh)), pnh_(std::move(pnh)) {
   read_params();
-  estimator_ = std::make_unique<EstimatorParameters>(params_.method, load_models(pnh_));
+  const auto models = load_models(pnh_);
+  try {
+    estimator_ = std::make_unique<EstimatorParameters>(params_.method, models);
+  } catch (const Error& e) {  // a bad ~method at start: the default, as a bad value later keeps the last good one
+    ROS_ERROR("pose6d_node: ~method = '%s': %s; using 'locate'", params_.method.c_str(), e.what());
+    estimator_ = std::make_unique<EstimatorParameters>("locate", models);
+  }
   read_params();  // the method's own parameters
 
   poses_pub_ = pnh_.advertise<geometry_msgs::PoseArray>("poses", 2);

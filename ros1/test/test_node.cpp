@@ -311,6 +311,19 @@ TEST_F(RosNode, ABadParameterIsLoggedByNameAndTheLastGoodValueKept) {
   EXPECT_TRUE(node.running());
 }
 
+TEST_F(RosNode, ABadMethodAtStartIsLoggedAndTheDefaultRuns) {
+  NodeUnderTest node(unique_ns(), {"_method:=nope"});
+  const synth::BoxSceneParams p;
+  const synth::BoxScene scene = synth::make_box_scene(p);
+  const Received r = node.process(box_frame(scene, p.camera), stamp_at(1));
+  ASSERT_TRUE(r.poses && r.detections);
+  EXPECT_EQ((*r.detections)["method"], "locate");
+  ASSERT_EQ(r.poses->poses.size(), 1u);
+  EXPECT_LT(centre_error_m(pose_of(r.poses->poses[0]), scene, p.height_m), 0.005);
+  pose6d::test::expect_contains(node.log(), "~method = 'nope'");
+  pose6d::test::expect_contains(node.log(), "using 'locate'");
+}
+
 TEST_F(RosNode, ACameraInfoThatChangesIsFollowed) {
   NodeUnderTest node(unique_ns());
   synth::BoxSceneParams a;
