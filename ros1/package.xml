@@ -14,4 +14,8 @@
   <depend>std_msgs</depend>
   <depend>tf2_ros</depend>
   <depend>message_filters</depend>
+  <depend>nodelet</depend>
+  <export>
+    <nodelet plugin="${prefix}/nodelet_plugins.xml"/>
+  </export>
 </package>

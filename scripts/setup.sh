@@ -13,7 +13,8 @@ packages=(build-essential cmake pkg-config libeigen3-dev libopencv-dev libnanofl
           libtorch-dev  # the learn stage (PointNet, CPU libtorch 1.13)
           # pose6d_node (ros1/, docs/ros.md): Debian's ROS 1 development packages and the master its tests start
           libroscpp-dev libtf2-ros-dev libmessage-filters-dev libsensor-msgs-dev libgeometry-msgs-dev
-          libvisualization-msgs-dev libstd-msgs-dev python3-rosmaster python3-roslaunch)
+          libvisualization-msgs-dev libstd-msgs-dev python3-rosmaster python3-roslaunch
+          libnodeletlib-dev libnodeletlib-tools)  # the nodelet pose6d/PoseNodelet and the loader its test runs
 if [[ "${1:-}" == "--bench" ]]; then
   packages+=(libpcl-dev)
 fi

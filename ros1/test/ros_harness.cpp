@@ -16,6 +16,7 @@
 #include <filesystem>
 #include <fstream>
 #include <sstream>
+#include <stdexcept>
 #include <thread>
 
 namespace pose6d::ros1::test {
@@ -186,8 +187,19 @@ sensor_msgs::CameraInfo info_message(const CameraIntrinsics& c, int width, int h
   return info;
 }
 
-NodeUnderTest::NodeUnderTest(const std::string& ns, const std::vector<std::string>& params) : ns_(ns) {
+NodeUnderTest::NodeUnderTest(const std::string& ns, const std::vector<std::string>& params, bool as_nodelet) : ns_(ns) {
   std::vector<std::string> argv = {POSE6D_NODE, "__ns:=/" + ns};
+  if (as_nodelet) {
+#ifdef POSE6D_NODELET_LOADER
+    // pluginlib finds the plugin through rospack: the build's ros1 folder is the package pose6d, and
+    // Debian's ROS packages (nodelet's own package.xml among them) are under /usr/share.
+    const std::string packages = std::string(POSE6D_ROS_PACKAGE_DIR) + ":/usr/share";
+    setenv("ROS_PACKAGE_PATH", packages.c_str(), 1);
+    argv = {POSE6D_NODELET_LOADER, "standalone", "pose6d/PoseNodelet", "__name:=pose6d_node", "__ns:=/" + ns};
+#else
+    throw std::runtime_error("NodeUnderTest: this build has no nodelet (pose6d_nodelet)");
+#endif
+  }
   argv.insert(argv.end(), params.begin(), params.end());
   process_ = std::make_unique<ChildProcess>(argv, log_dir() + "/" + ns + ".log");
   depth_pub_ = nh_.advertise<sensor_msgs::Image>("/" + ns + "/depth/image_raw", 50);

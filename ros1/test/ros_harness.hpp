@@ -69,9 +69,11 @@ struct Received {
 // A pose6d_node in namespace /<ns> (topics /<ns>/depth/image_raw, /<ns>/depth/camera_info,
 // /<ns>/color/image_raw; outputs /<ns>/pose6d_node/...), private parameters given as _name:=value
 // arguments, and the client's publishers and subscribers connected to it.
+// As a nodelet (`as_nodelet`), the node runs in Debian's standalone nodelet loader
+// (`nodelet standalone pose6d/PoseNodelet`, named pose6d_node), found through the build's package.
 class NodeUnderTest {
  public:
-  NodeUnderTest(const std::string& ns, const std::vector<std::string>& params = {});
+  NodeUnderTest(const std::string& ns, const std::vector<std::string>& params = {}, bool as_nodelet = false);
   // Publishes camera_info and depth with `stamp` (and frame id camera_test).
   void publish(const SentFrame& frame, const ::ros::Time& stamp);
   void publish_color(const sensor_msgs::Image& color, const ::ros::Time& stamp);

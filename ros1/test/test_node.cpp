@@ -155,6 +155,34 @@ TEST_F(RosNode, RenderedBoxMatchesTheGroundTruthOnEveryOutput) {
   EXPECT_EQ(t.transform.rotation.w, r.poses->poses[0].orientation.w);
 }
 
+#ifdef POSE6D_NODELET_LOADER
+// The nodelet is the same PoseNode on a nodelet's node handles: the same topics and, for the same
+// frames, the same outputs bit for bit as the process.
+TEST_F(RosNode, TheNodeletPublishesWhatTheNodeDoes) {
+  NodeUnderTest nodelet(unique_ns(), {"_preset:=fast"}, true);
+  NodeUnderTest node_fast(unique_ns(), {"_preset:=fast"});
+  synth::BoxSceneParams p;
+  p.box_yaw_rad = 0.7;
+  const synth::BoxScene scene = synth::make_box_scene(p);
+  for (int n = 1; n <= 3; ++n) {
+    const Received a = node_fast.process(box_frame(scene, p.camera), stamp_at(n));
+    const Received b = nodelet.process(box_frame(scene, p.camera), stamp_at(n));
+    ASSERT_TRUE(a.poses && b.poses && a.detections && b.detections) << nodelet.log();
+    ASSERT_EQ(b.poses->poses.size(), 1u) << b.detections->dump();
+    EXPECT_EQ(a.poses->poses, b.poses->poses);
+    EXPECT_EQ((*a.detections)["objects"], (*b.detections)["objects"]);
+    ASSERT_TRUE(b.filtered);
+    EXPECT_EQ(a.filtered->pose, b.filtered->pose);
+    EXPECT_LT(centre_error_m(pose_of(b.poses->poses[0]), scene, p.height_m), 0.005);
+  }
+  // Its private parameters are where the process's are (~preset given as _preset:=fast).
+  ros::NodeHandle nh;
+  std::string preset;
+  ASSERT_TRUE(nh.getParam(nodelet.param("preset"), preset));
+  EXPECT_EQ(preset, "fast");
+}
+#endif
+
 TEST_F(RosNode, MetresAsFloatGiveTheSamePosesAsMillimetres) {
   NodeUnderTest node(unique_ns());
   synth::BoxSceneParams p;
