@@ -7,7 +7,9 @@
 #include <random>
 #include <time.h>
 
+#include "bench_data.hpp"
 #include "pose6d/geometry/depth_projection.hpp"
+#include "pose6d/io/camera_json.hpp"
 #include "pose6d/model/object_model.hpp"
 #include "pose6d/synth/renderer.hpp"
 #include "pose6d/synth/sensor.hpp"
@@ -22,16 +24,9 @@ inline double thread_cpu_ms() {
   return 1e3 * static_cast<double>(ts.tv_sec) + 1e-6 * static_cast<double>(ts.tv_nsec);
 }
 
-// LM-O's Kinect (../shared/data/lmo README), depth in mm.
+// LM-O's Kinect, from the dataset's own camera.json (depth in mm).
 inline CameraIntrinsics lmo_camera() {
-  CameraIntrinsics c;
-  c.fx = 572.4114;
-  c.fy = 573.57043;
-  c.cx = 325.2611;
-  c.cy = 242.04899;
-  c.width = 640;
-  c.height = 480;
-  c.depth_scale = 1.0;
+  static const CameraIntrinsics c = io::read_camera_json(shared_data("lmo/camera.json"));
   return c;
 }
 

@@ -403,14 +403,16 @@ PlaneFitResult fit_plane(const PointCloud& cloud, const Indices& indices, const 
   return fit_plane_impl(cloud, indices.data(), indices.size(), params);
 }
 
-bool fit_plane_least_squares(const PointCloud& cloud, const Indices& indices, Plane& plane) {
-  detail::check_cloud(cloud, "fit_plane_least_squares: cloud");
-  detail::check_indices(cloud, indices, "fit_plane_least_squares: indices");
-  Moments m;
-  Eigen::Vector3f origin = Eigen::Vector3f::Zero();
+namespace {
+
+// The moments of the indexed points that `keep` accepts, about the first of them (`origin`):
+// centred sums keep the normal equations well conditioned at a table's 1-2 m from the camera.
+template <class Keep>
+void centred_moments(const PointCloud& cloud, const Indices& indices, Keep keep, Moments& m, Eigen::Vector3f& origin) {
+  origin = Eigen::Vector3f::Zero();
   bool have_origin = false;
   for (std::uint32_t i : indices) {
-    if (!detail::valid_point(cloud, i)) continue;
+    if (!keep(i)) continue;
     if (!have_origin) {
       origin = Eigen::Vector3f(cloud.x[i], cloud.y[i], cloud.z[i]);
       have_origin = true;
@@ -427,6 +429,16 @@ bool fit_plane_least_squares(const PointCloud& cloud, const Indices& indices, Pl
     m.syz += y * z;
     m.szz += z * z;
   }
+}
+
+}  // namespace
+
+bool fit_plane_least_squares(const PointCloud& cloud, const Indices& indices, Plane& plane) {
+  detail::check_cloud(cloud, "fit_plane_least_squares: cloud");
+  detail::check_indices(cloud, indices, "fit_plane_least_squares: indices");
+  Moments m;
+  Eigen::Vector3f origin;
+  centred_moments(cloud, indices, [&](std::uint32_t i) { return detail::valid_point(cloud, i); }, m, origin);
   float rms = 0;
   return plane_from_moments(m, origin, plane, rms);
 }
@@ -436,27 +448,11 @@ bool fit_plane_least_squares_near(const PointCloud& cloud, const Indices& indice
   detail::check_cloud(cloud, "fit_plane_least_squares_near: cloud");
   detail::check_indices(cloud, indices, "fit_plane_least_squares_near: indices");
   Moments m;
-  Eigen::Vector3f origin = Eigen::Vector3f::Zero();
-  bool have_origin = false;
-  for (std::uint32_t i : indices) {
-    // A NaN coordinate fails the comparison: invalid points are never near.
-    if (!(std::fabs(near.signed_distance(cloud.x[i], cloud.y[i], cloud.z[i])) <= max_distance_m)) continue;
-    if (!have_origin) {
-      origin = Eigen::Vector3f(cloud.x[i], cloud.y[i], cloud.z[i]);
-      have_origin = true;
-    }
-    const double x = cloud.x[i] - origin.x(), y = cloud.y[i] - origin.y(), z = cloud.z[i] - origin.z();
-    m.n += 1;
-    m.sx += x;
-    m.sy += y;
-    m.sz += z;
-    m.sxx += x * x;
-    m.sxy += x * y;
-    m.sxz += x * z;
-    m.syy += y * y;
-    m.syz += y * z;
-    m.szz += z * z;
-  }
+  Eigen::Vector3f origin;
+  // A NaN coordinate fails the comparison: invalid points are never near.
+  centred_moments(cloud, indices, [&](std::uint32_t i) {
+    return std::fabs(near.signed_distance(cloud.x[i], cloud.y[i], cloud.z[i])) <= max_distance_m;
+  }, m, origin);
   Plane fitted;
   float rms = 0;
   if (!plane_from_moments(m, origin, fitted, rms)) return false;

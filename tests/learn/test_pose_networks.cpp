@@ -12,10 +12,13 @@
 #include "pose6d/learn/pose_regressor.hpp"
 #include "pose6d/learn/primitive_samples.hpp"
 #include "pose6d/learn/training.hpp"
+#include "learn_fixtures.hpp"
 #include "test_support.hpp"
 
 using namespace pose6d;
 using namespace pose6d::learn;
+using pose6d::learn::test::small;
+using pose6d::learn::test::tiny;
 using pose6d::test::expect_contains;
 using pose6d::test::expect_error;
 using pose6d::test::read_text;
@@ -24,14 +27,6 @@ using pose6d::test::TempDir;
 namespace fs = std::filesystem;
 
 namespace {
-
-SampleSourceParams small(int points = 64) {
-  SampleSourceParams p;
-  p.points = points;
-  p.variants = 2;
-  p.seed = 3;
-  return p;
-}
 
 // The first sample of each class from 14 frames.
 std::vector<PrimitiveSample> one_per_class(const SampleSet& set) {
@@ -45,20 +40,6 @@ std::vector<PrimitiveSample> one_per_class(const SampleSet& set) {
     }
   }
   return out;
-}
-
-TrainParams tiny(const std::string& out, int epochs) {
-  TrainParams p;
-  p.classifier.points = 64;
-  p.classifier.global_features = 128;
-  p.data.variants = 2;
-  p.train_frames = 70;
-  p.validation_frames = 14;
-  p.epochs = epochs;
-  p.batch = 16;
-  p.seed = 4;
-  p.out_dir = out;
-  return p;
 }
 
 double degrees(double rad) { return rad * 180.0 / M_PI; }

@@ -8,23 +8,13 @@
 #include "pose6d/core/error.hpp"
 #include "pose6d/learn/object_points.hpp"
 #include "pose6d/learn/primitive_samples.hpp"
+#include "learn_fixtures.hpp"
 #include "test_support.hpp"
 
 using namespace pose6d;
 using namespace pose6d::learn;
+using pose6d::learn::test::small;
 using pose6d::test::expect_error;
-
-namespace {
-
-SampleSourceParams small(int points = 64) {
-  SampleSourceParams p;
-  p.points = points;
-  p.variants = 2;
-  p.seed = 3;
-  return p;
-}
-
-}  // namespace
 
 TEST(PrimitiveSamples, ClassesCycleAndPointsAreOnTheUnitSphereAroundTheObject) {
   const SampleSet set = make_primitive_samples(small(), Split::train, 14);

@@ -7,10 +7,12 @@
 #include "pose6d/io/image_io.hpp"
 #include "pose6d/learn/classifier.hpp"
 #include "pose6d/learn/training.hpp"
+#include "learn_fixtures.hpp"
 #include "test_support.hpp"
 
 using namespace pose6d;
 using namespace pose6d::learn;
+using pose6d::learn::test::tiny;
 using pose6d::test::expect_contains;
 using pose6d::test::expect_error;
 using pose6d::test::read_text;
@@ -19,21 +21,6 @@ using pose6d::test::TempDir;
 namespace fs = std::filesystem;
 
 namespace {
-
-// A few seconds of training: 70 frames of 64 points, a narrow network.
-TrainParams tiny(const std::string& out, int epochs) {
-  TrainParams p;
-  p.classifier.points = 64;
-  p.classifier.global_features = 128;
-  p.data.variants = 2;
-  p.train_frames = 70;
-  p.validation_frames = 14;
-  p.epochs = epochs;
-  p.batch = 16;
-  p.seed = 4;
-  p.out_dir = out;
-  return p;
-}
 
 std::size_t lines(const std::string& text) { return static_cast<std::size_t>(std::count(text.begin(), text.end(), '\n')); }
 

@@ -10,6 +10,7 @@
 #include "pose6d/core/error.hpp"
 #include "pose6d/evaluate/pose_error.hpp"
 #include "pose6d/geometry/depth_projection.hpp"
+#include "pose6d/io/camera_json.hpp"
 #include "pose6d/refine/icp.hpp"
 #include "pose6d/synth/renderer.hpp"
 #include "pose6d/synth/sensor.hpp"
@@ -21,16 +22,9 @@ using namespace pose6d;
 using namespace pose6d::refine;
 using test::expect_error;
 
-// LM-O's Kinect (../shared/data/lmo README), depth in mm.
+// LM-O's Kinect, from the dataset's own camera.json (depth in mm).
 CameraIntrinsics lmo_camera() {
-  CameraIntrinsics c;
-  c.fx = 572.4114;
-  c.fy = 573.57043;
-  c.cx = 325.2611;
-  c.cy = 242.04899;
-  c.width = 640;
-  c.height = 480;
-  c.depth_scale = 1.0;
+  static const CameraIntrinsics c = io::read_camera_json(test::shared_data("lmo/camera.json"));
   return c;
 }
 
