@@ -26,6 +26,7 @@ struct SynthOptions {
   std::string sensor = "none";
   std::uint64_t seed = 0;
   int objects_per_scene = 5;
+  int distractors = 0;
   int variants = 1;
   double model_scale = 0.001;
   std::string camera = "d435";
@@ -39,6 +40,7 @@ void run_synth(const SynthOptions& o) {
   params.images_per_scene = o.images;
   params.layout = o.layout == "single" ? synth::LayoutKind::single
                   : o.layout == "room"  ? synth::LayoutKind::room
+                  : o.layout == "clutter" ? synth::LayoutKind::clutter
                                         : synth::LayoutKind::tabletop;
   params.sensor.kind = o.sensor == "d435" ? synth::SensorKind::d435
                        : o.sensor == "kinect" ? synth::SensorKind::kinect
@@ -46,6 +48,7 @@ void run_synth(const SynthOptions& o) {
   params.seed = o.seed;
   params.tabletop.objects = o.objects_per_scene;
   params.room.objects = o.objects_per_scene;
+  params.clutter.distractors = o.distractors;
   params.render.shade = !o.no_rgb;
   if (!o.shard.empty()) params.shard = io::parse_shard(o.shard, "--shard");
   if (o.camera != "d435") {
@@ -122,8 +125,11 @@ void add_synth_command(CLI::App& app) {
                   "chairs and shelves on the floor off the table, the objects on the top; a camera in front, 1.2-2.0 m\n"
                   "from the objects at a pitch of 25-40 deg and an azimuth within 35 deg of straight on. World frame\n"
                   "on the table top (z up, origin at its centre); scene_gt holds only the objects on the table;\n"
-                  "scene_room.json holds the table, its top plane and the scenery's boxes")
-      ->check(CLI::IsMember({"tabletop", "single", "room"}))
+                  "scene_room.json holds the table, its top plane and the scenery's boxes;\n"
+                  "clutter: as LM-O, 5-8 objects in a tight group on a table, touching and hiding one another\n"
+                  "(mean visib_fract about 0.75, 0.7 with 2 distractors), some on their sides, a camera 0.6-1.0 m\n"
+                  "away at a pitch of 5-25 deg; --distractors adds primitives drawn but left out of the ground truth")
+      ->check(CLI::IsMember({"tabletop", "single", "room", "clutter"}))
       ->capture_default_str();
   cmd->add_option("--sensor", o->sensor, "depth noise model: none (exact), d435 (active stereo), kinect (Kinect v1)")
       ->check(CLI::IsMember({"none", "d435", "kinect"}))
@@ -131,6 +137,10 @@ void add_synth_command(CLI::App& app) {
   cmd->add_option("--seed", o->seed, "random seed (sizes, layouts, cameras, noise)")->capture_default_str();
   cmd->add_option("--objects-per-scene", o->objects_per_scene, "tabletop, room: objects per scene")
       ->check(CLI::PositiveNumber)
+      ->capture_default_str();
+  cmd->add_option("--distractors", o->distractors,
+                  "clutter: non-target primitives per scene, drawn but not in scene_gt/scene_gt_info/masks/targets")
+      ->check(CLI::NonNegativeNumber)
       ->capture_default_str();
   cmd->add_option("--variants", o->variants, "primitives: models per kind, each with its own sizes (obj ids 1..7*V)")
       ->check(CLI::PositiveNumber)

@@ -175,6 +175,7 @@ const char* layout_name(LayoutKind kind) {
     case LayoutKind::tabletop: return "tabletop";
     case LayoutKind::single: return "single";
     case LayoutKind::room: return "room";
+    case LayoutKind::clutter: return "clutter";
   }
   return "?";
 }
@@ -182,8 +183,9 @@ const char* layout_name(LayoutKind kind) {
 void SynthParams::validate() const {
   require_param(scenes >= 1, "SynthParams.scenes", ">= 1", scenes);
   require_param(images_per_scene >= 1, "SynthParams.images_per_scene", ">= 1", images_per_scene);
-  require_param(layout == LayoutKind::tabletop || layout == LayoutKind::single || layout == LayoutKind::room,
-                "SynthParams.layout", "tabletop, single or room",
+  require_param(layout == LayoutKind::tabletop || layout == LayoutKind::single || layout == LayoutKind::room ||
+                    layout == LayoutKind::clutter,
+                "SynthParams.layout", "tabletop, single, room or clutter",
                 static_cast<int>(layout));
   camera.validate();
   require_param(camera.width > 0, "SynthParams.camera.width", "> 0 (the image size)", camera.width);
@@ -197,6 +199,7 @@ void SynthParams::validate() const {
   tabletop.validate();
   single.validate();
   room.validate();
+  clutter.validate();
   gt_info.validate();
   render.validate();
   shard.validate();
@@ -205,6 +208,19 @@ void SynthParams::validate() const {
 FrameGenerator::FrameGenerator(const std::vector<SynthObject>& models, const SynthParams& params)
     : models_(models), params_(params), renderer_(params.render), sensor_(params.sensor), gt_info_(params.gt_info, params.render) {
   validate(models_, params_);
+  if (params_.layout == LayoutKind::clutter && params_.clutter.distractors > 0) {
+    // [PointNetGrasp]'s primitives, sizes of their own stream: the same for every scene of the run.
+    distractor_models_ = make_primitive_objects(detail::stream_seed(params_.seed, detail::kPurposeDistractors));
+  }
+}
+
+const ClutterScene& FrameGenerator::clutter_scene(int scene_id) {
+  require(scene_id >= 0, "synth: scene_id must be >= 0");
+  if (clutter_cached_ != scene_id) {
+    clutter_ = make_clutter_scene(models_, distractor_models_, params_.clutter, params_.seed, scene_id);
+    clutter_cached_ = scene_id;
+  }
+  return clutter_;
 }
 
 const TabletopScene& FrameGenerator::tabletop_scene(int scene_id) {
@@ -277,6 +293,12 @@ void FrameGenerator::make(int scene_id, int im_id, SynthFrame& frame, bool with_
     const Eigen::Isometry3d T_cam_world = frame.T_world_cam.inverse();
     for (const PlacedObject& o : scene.objects) add(*models_[o.model].model, T_cam_world * o.T_world_obj);
     plane = floor_in_camera(scene, frame.T_world_cam);
+  } else if (params_.layout == LayoutKind::clutter) {
+    const ClutterScene& scene = clutter_scene(scene_id);
+    frame.T_world_cam = sample_clutter_camera(scene, params_.clutter, params_.seed, scene_id, im_id);
+    const Eigen::Isometry3d T_cam_world = frame.T_world_cam.inverse();
+    for (const PlacedObject& o : scene.objects) add(*models_[o.model].model, T_cam_world * o.T_world_obj);
+    plane = table_in_camera(frame.T_world_cam);
   } else {
     const std::size_t index = (static_cast<std::size_t>(scene_id) * static_cast<std::size_t>(params_.images_per_scene) +
                                static_cast<std::size_t>(im_id)) %
@@ -295,6 +317,19 @@ void FrameGenerator::make(int scene_id, int im_id, SynthFrame& frame, bool with_
       o.T_cam_obj = frame.T_world_cam.inverse() * room_.boxes[k].T_world_box;
       o.color = room_color(room_.boxes[k]);
       o.closed = true;  // box_mesh is closed with its fronts outwards
+      drawn_.push_back(o);
+    }
+    drawn = &drawn_;
+  } else if (params_.layout == LayoutKind::clutter && !clutter_.distractors.empty()) {
+    // The distractors: drawn, hiding targets like any object, in no ground truth.
+    drawn_ = objects_;
+    for (const PlacedObject& d : clutter_.distractors) {
+      const model::ObjectModel& model = *distractor_models_[d.model].model;
+      RenderObject o;
+      o.mesh = &model.mesh;
+      o.T_cam_obj = frame.T_world_cam.inverse() * d.T_world_obj;
+      o.closed = model.closed;
+      o.color = kPrimitiveColors[d.model % kPrimitiveColors.size()];
       drawn_.push_back(o);
     }
     drawn = &drawn_;
@@ -388,6 +423,7 @@ SynthSummary write_synthetic_dataset(const std::string& out_dir, const std::vect
       if (progress) progress({summary.images, total});
     }
     if (params.layout == LayoutKind::tabletop) summary.left_out += generator.tabletop_scene(s).left_out;
+    if (params.layout == LayoutKind::clutter) summary.left_out += generator.clutter_scene(s).left_out;
     const Stopwatch watch;
     if (params.layout == LayoutKind::room) {
       const RoomScene& room = generator.room_scene(s);

@@ -40,6 +40,8 @@ enum Purpose : std::uint64_t {
   kPurposeSingle = 5,   // [PointNetGrasp] single-object pose (per image)
   kPurposeRoom = 6,     // the room: table, walls, clutter, objects (per scene)
   kPurposeRoomCamera = 7,  // the room's camera pose (per image)
+  kPurposeClutter = 8,     // the clutter layout: objects, distractors (per scene)
+  kPurposeDistractors = 9, // the clutter layout's distractor primitives (per dataset)
 };
 
 // xoshiro256** 1.0 (Blackman & Vigna, "Scrambled linear pseudorandom number generators", ACM TOMS

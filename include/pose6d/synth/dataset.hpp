@@ -20,7 +20,9 @@
 // image (scene_layout.hpp); single: one object per image, the models taken in turn (image i of scene
 // s shows model (s * images + i) mod models), world = camera frame; room: a table on a floor with
 // furniture around it (room_layout.hpp), one arrangement per scene, one camera per image, the world
-// frame on the table top (z up), scene_gt holding only the objects on the table.
+// frame on the table top (z up), scene_gt holding only the objects on the table; clutter: LM-O-like
+// groups of touching objects on a table (clutter_layout.hpp), one arrangement per scene, one camera
+// per image, scene_gt holding the targets only (not the distractors).
 //
 // Determinism: the same models, parameters and seed give byte-identical files, whatever else runs;
 // every random choice comes from a stream keyed by (seed, purpose, scene, image).
@@ -32,6 +34,7 @@
 #include "pose6d/core/camera.hpp"
 #include "pose6d/io/bop.hpp"
 #include "pose6d/io/shard.hpp"
+#include "pose6d/synth/clutter_layout.hpp"
 #include "pose6d/synth/gt_info.hpp"
 #include "pose6d/synth/synth_object.hpp"
 #include "pose6d/synth/renderer.hpp"
@@ -41,8 +44,8 @@
 
 namespace pose6d::synth {
 
-enum class LayoutKind { tabletop, single, room };
-const char* layout_name(LayoutKind kind);  // "tabletop", "single", "room"
+enum class LayoutKind { tabletop, single, room, clutter };
+const char* layout_name(LayoutKind kind);  // "tabletop", "single", "room", "clutter"
 
 struct SynthParams {
   int scenes = 1;            // >= 1
@@ -54,6 +57,7 @@ struct SynthParams {
   TabletopParams tabletop;
   SingleParams single;
   RoomParams room;
+  ClutterParams clutter;
   GtInfoParams gt_info;
   RenderParams render;        // shade = false: no rgb/ images
   std::string split = "test";  // the folder of the scenes
@@ -101,6 +105,7 @@ class FrameGenerator {
 
   const TabletopScene& tabletop_scene(int scene_id);  // the arrangement of a tabletop scene
   const RoomScene& room_scene(int scene_id);          // the arrangement of a room scene
+  const ClutterScene& clutter_scene(int scene_id);    // the arrangement of a clutter scene
   const SynthTimings& timings() const { return timings_; }
 
  private:
@@ -114,6 +119,9 @@ class FrameGenerator {
   int room_cached_ = -1;
   RoomScene room_;
   std::vector<TriangleMesh> room_meshes_;  // one per box of room_.boxes
+  int clutter_cached_ = -1;
+  ClutterScene clutter_;
+  std::vector<SynthObject> distractor_models_;  // the clutter layout's primitives, made once
   std::vector<RenderObject> objects_;      // the targets (what scene_gt and gt_info hold)
   std::vector<RenderObject> drawn_;        // the targets, then the scenery
   SynthTimings timings_;
@@ -130,7 +138,7 @@ struct SynthSummary {
   int instances = 0;         // scene_gt entries
   int targets = 0;           // instances with visib_fract >= target_min_visib_fract
   bool targets_written = false;  // test_targets_bop19.json written (by a shard: it found every scene done)
-  int left_out = 0;          // tabletop / room objects that found no free place (summed over scenes)
+  int left_out = 0;          // tabletop / room / clutter objects that found no free place (summed over scenes)
   double mean_visib_fract = 0.0;
   int files = 0;
   std::uintmax_t bytes = 0;
