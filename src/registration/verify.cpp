@@ -20,6 +20,8 @@ void VerifyParams::validate() const {
                 "finite and > 0", tolerance_sigmas);
   require_param(std::isfinite(min_tolerance_m) && min_tolerance_m >= 0.0, "VerifyParams.min_tolerance_m",
                 "finite and >= 0", min_tolerance_m);
+  require_param(std::isfinite(tolerance_diameter_fraction) && tolerance_diameter_fraction >= 0.0,
+                "VerifyParams.tolerance_diameter_fraction", "finite and >= 0", tolerance_diameter_fraction);
   require_param(min_visible_fraction > 0.0 && min_visible_fraction <= 1.0, "VerifyParams.min_visible_fraction",
                 "in (0, 1]", min_visible_fraction);
   require_param(std::isfinite(splat_half_size_m) && splat_half_size_m >= 0.0, "VerifyParams.splat_half_size_m",
@@ -205,6 +207,7 @@ VerifyResult PoseVerifier::verify(const CameraIntrinsics& camera, const DepthIma
   // Per pixel: agree, violation, occluded or unknown (header comment).
   const double metres_per_unit = camera.metres_per_unit();
   const double k = params_.tolerance_sigmas * params_.noise_at_1m_m;
+  const double min_tol = std::max(params_.min_tolerance_m, params_.tolerance_diameter_fraction * model.diameter_m);
   double fit_sum = 0.0;
   long long mask_and_visible = 0;
   for (int b = 0; b < r.crop.height; ++b) {
@@ -219,7 +222,7 @@ VerifyResult PoseVerifier::verify(const CameraIntrinsics& camera, const DepthIma
       if (zm_row[a] == 0) continue;
       ++r.measured_pixels;
       const double zm = zm_row[a] * metres_per_unit;
-      const double tol = std::max(params_.min_tolerance_m, k * zr * zr);
+      const double tol = std::max(min_tol, k * zr * zr);
       const double e = zm - zr;
       if (e < -tol) {
         ++r.occluded_pixels;
@@ -244,7 +247,7 @@ VerifyResult PoseVerifier::verify(const CameraIntrinsics& camera, const DepthIma
   }
   if (r.measured_pixels > 0) r.occluded_fraction = static_cast<double>(r.occluded_pixels) / r.measured_pixels;
   if (r.drawn_pixels > 0) {
-    r.support = std::min(1.0, visible / (params_.min_visible_fraction * r.drawn_pixels));
+    r.support = std::min(1.0, (r.drawn_pixels - r.occluded_pixels) / (params_.min_visible_fraction * r.drawn_pixels));
   }
   if (mask) {
     r.has_mask = true;

@@ -187,12 +187,18 @@ TEST(VerifyLmo, TrueMeshPosesScoreAboveNinetyOnACleanFrame) {
 
 TEST(VerifyLmo, APoseTwoCentimetresTowardsTheCameraViolatesFreeSpace) {
   POSE6D_REQUIRE_DATA();
+  int tested = 0;
   for (const model::ObjectModel& m : lmo()) {
+    // 2 cm is a wrong pose by ADD(-S) (> 0.1 d) for the objects under 20 cm, six of the eight; the
+    // can and the driller forgive it (VerifyParams::tolerance_diameter_fraction).
+    if (0.1 * m.diameter_m >= 0.02) continue;
+    ++tested;
     const RenderedScene s = render_scene(m, tilted_pose(0.8));
     const VerifyResult r = verify_pose(s.camera, s.depth, m, towards_camera(s.T_cam_obj, 0.02));
     EXPECT_GT(r.violation_fraction, 0.8) << "obj " << m.obj_id;
     EXPECT_LT(r.score, 0.2) << "obj " << m.obj_id;
   }
+  EXPECT_EQ(tested, 6);
 }
 
 TEST(VerifyLmo, AMostlyHiddenTruePoseScoresOnItsVisiblePart) {
@@ -217,8 +223,8 @@ TEST(VerifyLmo, AMostlyHiddenTruePoseScoresOnItsVisiblePart) {
   const VerifyResult r = verify_pose(s.camera, s.depth, m, T);
   EXPECT_NEAR(r.occluded_fraction, hidden, 0.02);
   EXPECT_GT(r.score, 0.9);
-  // ... and moved towards the camera it still fails on that visible part.
-  EXPECT_LT(verify_pose(s.camera, s.depth, m, towards_camera(T, 0.02)).score, 0.2);
+  // ... and moved 3 cm (0.15 d, a wrong pose) towards the camera it fails on that visible part.
+  EXPECT_LT(verify_pose(s.camera, s.depth, m, towards_camera(T, 0.03)).score, 0.2);
 }
 
 TEST(VerifyLmo, APointModelIsDrawnAsSplats) {

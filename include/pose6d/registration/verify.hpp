@@ -5,9 +5,11 @@
 // z-buffer the size of the model's bounding rectangle in the image only (a crop: the projection of
 // its box's eight corners, clamped to the image), and each drawn pixel's rendered depth z_r is
 // compared with the measured depth z_m of the frame there. With the tolerance
-//   tol(z_r) = max(min_tolerance_m, tolerance_sigmas * noise_at_1m_m * z_r^2)
+//   tol(z_r) = max(min_tolerance_m, tolerance_sigmas * noise_at_1m_m * z_r^2,
+//                  tolerance_diameter_fraction * diameter)
 // (structured-light and stereo depth noise grows with the square of the distance, e.g. Khoshelham &
-// Oude Elberink 2012 for the Kinect), each drawn pixel is one of:
+// Oude Elberink 2012 for the Kinect; the last term makes a pose off by a small share of the object's
+// size, which ADD(-S) < 0.1 d calls correct, agree), each drawn pixel is one of:
 //   no measurement  z_m = 0                  unknown: counted nowhere else
 //   agrees          |z_m - z_r| <= tol       the model explains the measurement
 //   violation       z_r < z_m - tol          free-space violation: the camera saw through where the
@@ -17,9 +19,10 @@
 //   fit     = (1 / visible) * sum over agreeing pixels of (1 - (e / tol)^2),  e = z_m - z_r
 //             (a truncated quadratic: exact agreement counts 1, agreement at the tolerance 0;
 //             violations count 0)
-//   support = min(1, visible / (min_visible_fraction * drawn)), drawn = all drawn pixels in the image
-//             (a pose whose model lies behind measured surfaces everywhere has nothing to agree with,
-//             and is not trusted; a true pose 10 % visible, as [BOP]'s targets, keeps support 1)
+//   support = min(1, (drawn - occluded) / (min_visible_fraction * drawn)), drawn = all drawn pixels
+//             in the image (a pose whose model lies behind measured surfaces everywhere has nothing
+//             to agree with, and is not trusted; a true pose 10 % visible, as [BOP]'s targets, keeps
+//             support 1; unmeasured pixels count as visible, as in [BOP]'s visib_fract)
 //   score   = fit * support * silhouette, silhouette = the IoU of the visible pixels with the mask
 //             when a mask is given, else 1.
 // This is [MixedDL]'s check of a registered model against the depth made per pixel, in the spirit
@@ -48,6 +51,13 @@ struct VerifyParams {
   // A floor on the tolerance, metres (>= 0): model and calibration errors a depth noise model does
   // not cover (BOP's meshes are scans with mm errors; pixels at a silhouette mix two depths).
   double min_tolerance_m = 0.004;
+  // A floor on the tolerance as a fraction of the model's diameter (>= 0): 0.1 d, ADD(-S)'s
+  // threshold of a correct pose. On the clutter benchmark (bench/eval_verify_score.cpp, tuned on seed
+  // 2) the ROC AUC of correct against wrong rises from 0.86 (0) over 0.88 (0.05) to 0.89 (0.1) with
+  // ADD-S labels, 0.93 (0.05) to 0.94 (0.1) with ADD(-S) labels; above 0.1 it gains < 0.01. A larger
+  // object thus forgives a larger offset: a 2 cm error of the 26 cm driller (0.08 d) is a correct
+  // pose by ADD(-S), and agrees.
+  double tolerance_diameter_fraction = 0.1;
   // Visible pixels needed, as a fraction of the drawn pixels, for full support (in (0, 1]).
   double min_visible_fraction = 0.1;
   // Point-cloud models: half the side of each square splat, metres (>= 0). 0: half the point

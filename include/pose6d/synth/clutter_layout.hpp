@@ -41,8 +41,8 @@ struct ClutterParams {
   // looking across its table: with the LM-O models the targets are then 0.755 visible on average
   // (40 frames of seed 21), 0.70 with 2 distractors; at 25-50 degrees 0.88 (LM-O: about 0.7).
   // tests/synth/test_clutter_layout.cpp checks [0.6, 0.8] on 20 frames (0.726).
-  double distance_min_m = 0.6;
-  double distance_max_m = 1.0;
+  double distance_min_m = 0.8;  // the near objects stay beyond the Kinect's 0.5 m
+  double distance_max_m = 1.2;
   double pitch_min_rad = 0.0873;  // 5 degrees
   double pitch_max_rad = 0.4363;  // 25 degrees
   double look_at_jitter_m = 0.03;
