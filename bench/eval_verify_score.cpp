@@ -209,11 +209,9 @@ int main(int argc, char** argv) {
   }
   reliability.series = {measured, ideal};
   evaluate::PlotPanel histogram;
-  histogram.kind = evaluate::PlotPanel::Kind::bars;
-  histogram.title = "Score histogram";
+  histogram.title = "Score histogram (per 0.05)";
   histogram.x_label = "score";
   histogram.y_label = "share of the class";
-  histogram.bar_width = 0.05;
   evaluate::PlotSeries hc{"correct", {}, {}, true}, hw{"wrong", {}, {}, false};
   double y_max = 0.0;
   for (int b = 0; b < 20; ++b) {
@@ -223,9 +221,9 @@ int main(int argc, char** argv) {
       for (double s : v) c += (s >= lo && (s < hi || (b == 19 && s <= 1.0))) ? 1 : 0;
       return v.empty() ? 0.0 : c / v.size();
     };
-    hc.x.push_back(lo);
+    hc.x.push_back(lo + 0.025);
     hc.y.push_back(share(correct_scores));
-    hw.x.push_back(lo);
+    hw.x.push_back(lo + 0.025);
     hw.y.push_back(share(wrong_scores));
     y_max = std::max({y_max, hc.y.back(), hw.y.back()});
   }

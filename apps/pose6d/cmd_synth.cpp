@@ -127,7 +127,7 @@ void add_synth_command(CLI::App& app) {
                   "on the table top (z up, origin at its centre); scene_gt holds only the objects on the table;\n"
                   "scene_room.json holds the table, its top plane and the scenery's boxes;\n"
                   "clutter: as LM-O, 5-8 objects in a tight group on a table, touching and hiding one another\n"
-                  "(mean visib_fract about 0.75, 0.7 with 2 distractors), some on their sides, a camera 0.8-1.2 m\n"
+                  "(mean visib_fract about 0.7), some on their sides, a camera 0.8-1.2 m\n"
                   "away at a pitch of 5-25 deg; --distractors adds primitives drawn but left out of the ground truth")
       ->check(CLI::IsMember({"tabletop", "single", "room", "clutter"}))
       ->capture_default_str();

@@ -38,9 +38,9 @@ struct ClutterParams {
   int max_tries = 50;     // directions tried per object before it is left out (>= 1)
   // The camera per image (as TabletopParams): distance to the look-at point (> 0, min <= max),
   // pitch below the horizontal within (0, pi/2), look-at jitter (>= 0). A low camera, as a robot's
-  // looking across its table: with the LM-O models the targets are then 0.755 visible on average
-  // (40 frames of seed 21), 0.70 with 2 distractors; at 25-50 degrees 0.88 (LM-O: about 0.7).
-  // tests/synth/test_clutter_layout.cpp checks [0.6, 0.8] on 20 frames (0.726).
+  // looking across its table: with the LM-O models the targets are then 0.70 visible on average
+  // (tests/synth/test_clutter_layout.cpp: 20 frames of seed 21, checked to lie in [0.6, 0.8]; LM-O:
+  // about 0.7); at a pitch of 25-50 degrees they were 0.88 visible.
   double distance_min_m = 0.8;  // the near objects stay beyond the Kinect's 0.5 m
   double distance_max_m = 1.2;
   double pitch_min_rad = 0.0873;  // 5 degrees
