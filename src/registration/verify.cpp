@@ -51,7 +51,7 @@ void check_pose(const Eigen::Isometry3d& T, const model::ObjectModel& model) {
 double auto_splat_half_size(const model::ObjectModel& model, std::size_t points) {
   const Eigen::Vector3d s = model.bbox_size;
   const double area = 2.0 * (s.x() * s.y() + s.y() * s.z() + s.z() * s.x());
-  if (!(area > 0.0) || points == 0) return 0.5 * model.diameter_m / 100.0;  // a degenerate box: 1 % of the size
+  if (!(area > 0.0) || points == 0) return 0.005 * model.diameter_m;  // a degenerate box: 0.5 % of the diameter
   return 0.5 * std::sqrt(area / static_cast<double>(points));
 }
 
@@ -83,8 +83,9 @@ PoseVerifier& PoseVerifier::operator=(PoseVerifier&&) noexcept = default;
 
 namespace {
 
-// The pixels whose centres the projections of `points` (camera frame, all at z >= near) can cover,
-// grown by `grow_px` and clamped to the image; empty when outside it.
+// The pixels whose centres the projections of `points` (camera frame, all at z >= near), each grown
+// by `grow_m` metres sideways (a splat's half side), can cover, clamped to the image; empty when
+// outside it.
 PixelRect bounding_rect(const std::vector<Eigen::Vector3d>& points, const CameraIntrinsics& camera, double grow_m) {
   double u_lo = INFINITY, u_hi = -INFINITY, v_lo = INFINITY, v_hi = -INFINITY;
   for (const Eigen::Vector3d& p : points) {
