@@ -1,0 +1,76 @@
+// Registration on the real LM-O frame (scene 2, image 3, depth only; ../shared/data/lmo): every
+// annotated object searched in the whole frame with one parameter set, its ADD(-S) against the
+// ground truth as a fraction of the diameter, and the time per object (this thread's CPU time).
+//   build/bench/eval_register_lmo [threads]
+#include <cstdio>
+#include <cstdlib>
+#include <string>
+#include <time.h>
+
+#include "bench_data.hpp"
+#include "pose6d/core/stopwatch.hpp"
+#include "pose6d/evaluate/pose_error.hpp"
+#include "pose6d/io/bop.hpp"
+#include "pose6d/io/camera_json.hpp"
+#include "pose6d/io/image_io.hpp"
+#include "pose6d/model/model_database.hpp"
+#include "pose6d/registration/register_object.hpp"
+
+namespace {
+double cpu_ms() {
+  timespec ts{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return 1e3 * static_cast<double>(ts.tv_sec) + 1e-6 * static_cast<double>(ts.tv_nsec);
+}
+}  // namespace
+
+int main(int argc, char** argv) {
+  using namespace pose6d;
+  const int threads = argc > 1 ? std::atoi(argv[1]) : 1;
+  // Optional overrides for exploring: sampling, distance step, reference step, margin, refine count.
+  registration::RegistrationModelParams model_params;
+  registration::RegisterParams params;
+  params.match.threads = threads;
+  if (argc > 2) model_params.ppf.sampling_rel = std::atof(argv[2]);
+  if (argc > 3) model_params.ppf.distance_step_rel = std::atof(argv[3]);
+  if (argc > 4) params.match.reference_step = std::atoi(argv[4]);
+  if (argc > 5) params.match.neighbour_margin = std::atof(argv[5]);
+  if (argc > 6) params.refine_hypotheses = std::atoi(argv[6]);
+  const char* only = std::getenv("POSE6D_OBJECTS");
+  const std::string root = bench::shared_data("lmo");
+  const model::ModelDatabase models = model::load_bop_models(root);
+  const CameraIntrinsics camera = io::read_camera_json(root + "/camera.json");
+  const DepthImage depth = io::read_depth(root + "/test/000002/depth/000003.png");
+  const auto gt = io::read_scene_gt(root + "/test/000002/scene_gt.json").at(3);
+  const auto info = io::read_scene_gt_info(root + "/test/000002/scene_gt_info.json").at(3);
+
+  double t0 = cpu_ms();
+  const registration::RegistrationScene scene = registration::make_registration_scene(depth, camera);
+  const double scene_ms = cpu_ms() - t0;
+  std::printf("scene (cloud + normals): %.1f ms\n", scene_ms);
+  std::printf("obj  visib  add/d   score  votes  model_ms  ppf_pts scene_pts  refs   pairs     votes  samp_ms match_ms icp_ms total_ms\n");
+  for (std::size_t k = 0; k < gt.size(); ++k) {
+    if (only && std::string(only).find("," + std::to_string(gt[k].obj_id) + ",") == std::string::npos) continue;
+    const model::ObjectModel& m = models.at(gt[k].obj_id);
+    t0 = cpu_ms();
+    const registration::RegistrationModel rm = registration::make_registration_model(m, model_params);
+    const double model_ms = cpu_ms() - t0;
+    registration::RegisterStats stats;
+    t0 = cpu_ms();
+    const auto poses = registration::register_object(rm, scene, params, &stats);
+    const double total_ms = cpu_ms() - t0;
+    const double err = poses.empty() ? -1.0 : evaluate::add_s_error(poses[0].T_cam_obj, gt[k].T_cam_obj, m) / m.diameter_m;
+    std::printf("%3d  %.2f  %6.3f  %.3f %6.0f  %8.1f  %7zu %9zu %5zu %7zu %9zu  %7.1f %8.1f %6.1f %8.1f\n", gt[k].obj_id,
+                info[k].visib_fract, err, poses.empty() ? 0.0 : poses[0].score, poses.empty() ? 0.0 : poses[0].votes,
+                model_ms, rm.ppf->points().size(), stats.match.scene_points, stats.match.reference_points,
+                stats.match.pairs, stats.match.votes, stats.scene_ms, stats.match_ms, stats.refine_ms, total_ms);
+    if (std::getenv("POSE6D_ALL")) {
+      params.instances = 100;
+      for (const auto& p : registration::register_object(rm, scene, params))
+        std::printf("      add/d %.3f score %.3f votes %.0f pairs %zu cand %zu\n",
+                    evaluate::add_s_error(p.T_cam_obj, gt[k].T_cam_obj, m) / m.diameter_m, p.score, p.votes, p.icp.pairs, p.icp.candidates);
+      params.instances = 1;
+    }
+  }
+  return 0;
+}

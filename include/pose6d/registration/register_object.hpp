@@ -1,0 +1,121 @@
+#pragma once
+// A known object's pose in a frame by registration: point-pair-feature hypotheses (ppf.hpp), each of
+// the best refined by the refine stage's point-to-plane ICP, scored, and the best kept (or several
+// instances). The model side is built once per object (RegistrationModel), the scene side once per
+// frame (RegistrationScene) and shared by every object searched in it.
+#include <Eigen/Geometry>
+#include <cstdint>
+#include <memory>
+#include <optional>
+#include <vector>
+
+#include "pose6d/core/camera.hpp"
+#include "pose6d/core/image.hpp"
+#include "pose6d/core/point_cloud.hpp"
+#include "pose6d/geometry/kdtree.hpp"
+#include "pose6d/geometry/normals.hpp"
+#include "pose6d/model/object_model.hpp"
+#include "pose6d/refine/icp.hpp"
+#include "pose6d/registration/ppf.hpp"
+
+namespace pose6d::registration {
+
+// What registration needs of one object.
+struct RegistrationModel {
+  int obj_id = 0;
+  double diameter_m = 0.0;
+  PointCloud icp_points;  // surface points with unit normals (model frame) that ICP fits
+  std::shared_ptr<const PpfModel> ppf;
+};
+
+struct RegistrationModelParams {
+  PpfModelParams ppf;
+  // Surface points sampled on a mesh for the PPF table before its sampling (model::sample_surface,
+  // area-weighted), so that every voxel of the table's grid holds a few; >= 100. The model's own
+  // ObjectModel::surface (2048 points) is what ICP fits.
+  int mesh_samples = 20000;
+  std::uint64_t seed = 1;
+  // Throws InvalidArgument naming RegistrationModelParams, the field and its allowed range.
+  void validate() const;
+};
+
+// From a mesh model (model::ObjectModel with faces and surface samples). Throws InvalidArgument
+// naming the model for one without faces (a point model: use the overload below with its points
+// and normals), without surface samples, or bad params.
+RegistrationModel make_registration_model(const model::ObjectModel& model, const RegistrationModelParams& params = {});
+// From points with unit normals in the model frame (a scanned model: geometry::estimate_normals),
+// used both for the table and for ICP. Throws InvalidArgument for points without normals, too few of
+// them, a diameter not finite and > 0, or bad params (PpfModel's messages).
+RegistrationModel make_registration_model(int obj_id, const PointCloud& points_with_normals, double diameter_m,
+                                          const RegistrationModelParams& params = {});
+
+struct SceneParams {
+  // Normals of an organised scene from a pixel window (geometry::estimate_normals_organised) on the
+  // frame decimated by this step (every step-th pixel, geometry::decimate_depth): the PPF sampling is
+  // far coarser than a pixel, and the normals cost a quarter at 2. 1..8.
+  int normal_decimation = 2;
+  geometry::OrganisedNormalParams organised_normals;
+  // Unorganised clouds: k-nearest normals (geometry::estimate_normals) facing the camera centre.
+  geometry::NormalParams cloud_normals;
+  // Throws InvalidArgument naming SceneParams, the field and its allowed range.
+  void validate() const;
+};
+
+// One frame, prepared once for every object searched in it (camera frame, metres).
+struct RegistrationScene {
+  PointCloud cloud;                         // every measured point (organised for a depth frame), what ICP fits
+  std::optional<CameraIntrinsics> camera;  // set for a depth frame: ICP associates projectively
+  std::unique_ptr<geometry::KdTree> tree;  // unorganised clouds: ICP's nearest-neighbour search
+  PointCloud normals_cloud;                 // the points with normals that the PPF scene samples
+  std::vector<std::uint8_t> keep;           // normals_cloud's points inside the search region ("" = all)
+};
+
+// A depth frame (raw units, camera.depth_scale). `region_mask` (optional, the frame's size): only
+// its non-zero pixels are searched by the point-pair features (ICP still sees the whole frame, so
+// that an object cut by a box edge is fitted on all its points). Throws InvalidArgument for an empty
+// depth, a camera of another size, a mask of another size or bad params.
+RegistrationScene make_registration_scene(const DepthImage& depth, const CameraIntrinsics& camera,
+                                          const LabelImage* region_mask = nullptr, const SceneParams& params = {});
+// An unorganised (or organised) cloud without a camera: ICP by KD-tree. Throws InvalidArgument for a
+// cloud without valid points or bad params.
+RegistrationScene make_registration_scene(const PointCloud& cloud, const SceneParams& params = {});
+
+struct RegisterParams {
+  PpfMatchParams match;
+  int refine_hypotheses = 6;  // the best PPF hypotheses refined by ICP; >= 1
+  // ICP: the refine stage's defaults (three levels, 4 cm to 1 cm) for both associations.
+  refine::IcpParams icp;
+  int instances = 1;  // poses kept, best first; >= 1 (a pose within a tenth of the diameter of a kept one is the same instance)
+  // A refined pose scoring below this is not reported; [0, 1].
+  double min_score = 0.0;
+  // Throws InvalidArgument naming RegisterParams, the field and its allowed range.
+  void validate() const;
+};
+
+struct ObjectPose {
+  Eigen::Isometry3d T_cam_obj = Eigen::Isometry3d::Identity();
+  double score = 0.0;      // hypothesis_score of the refined pose, in [0, 1]
+  double votes = 0.0;      // the PPF cluster's votes
+  refine::IcpResult icp;   // the refinement's report (covariance included)
+};
+
+struct RegisterStats {
+  PpfMatchStats match;
+  std::size_t hypotheses = 0;  // PPF hypotheses refined
+  double scene_ms = 0.0;       // the PPF scene sampling for this object
+  double match_ms = 0.0;
+  double refine_ms = 0.0;      // ICP and scoring of every hypothesis
+};
+
+// The one place that turns a refined hypothesis into its score in [0, 1]: the ICP's inlier fraction
+// of the visible model points (pairs within the last level's distance / model points facing the
+// camera inside the image). A wrong pose leaves most of its visible points unmatched.
+// (Verification by rendering the model at the pose replaces this function.)
+double hypothesis_score(const refine::IcpResult& refined);
+
+// The object's poses in the scene, best first (empty when no hypothesis refined: ICP found too few
+// pairs for each). Throws InvalidArgument for bad params.
+std::vector<ObjectPose> register_object(const RegistrationModel& model, const RegistrationScene& scene,
+                                        const RegisterParams& params = {}, RegisterStats* stats = nullptr);
+
+}  // namespace pose6d::registration

@@ -1,0 +1,298 @@
+// The scene side of the point-pair features: Hough voting over (model point, alpha) per reference
+// point ([Drost10] sec. 3.3-3.4, [Vidal18] sec. 2.2) and pose clustering ([Drost10] sec. 3.5).
+#include <algorithm>
+#include <atomic>
+#include <cmath>
+#include <cstring>
+#include <limits>
+#include <string>
+#include <thread>
+
+#include "pose6d/core/error.hpp"
+#include "pose6d/core/param_check.hpp"
+#include "pose6d/geometry/voxel_grid.hpp"
+#include "pose6d/registration/ppf.hpp"
+#include "ppf_feature.hpp"
+
+namespace pose6d::registration {
+
+void PpfMatchParams::validate() const {
+  require_param(reference_step >= 1, "PpfMatchParams.reference_step", ">= 1", reference_step);
+  require_param(std::isfinite(neighbour_margin) && neighbour_margin >= 0.0 && neighbour_margin <= 0.5,
+                "PpfMatchParams.neighbour_margin", "in [0, 0.5]", neighbour_margin);
+  require_param(std::isfinite(cluster_rotation_deg) && cluster_rotation_deg > 0.0 && cluster_rotation_deg <= 180.0,
+                "PpfMatchParams.cluster_rotation_deg", "in (0, 180]", cluster_rotation_deg);
+  require_param(std::isfinite(cluster_translation_rel) && cluster_translation_rel > 0.0 && cluster_translation_rel <= 1.0,
+                "PpfMatchParams.cluster_translation_rel", "in (0, 1]", cluster_translation_rel);
+  require_param(max_hypotheses >= 1, "PpfMatchParams.max_hypotheses", ">= 1", max_hypotheses);
+  require_param(threads >= 1 && threads <= 256, "PpfMatchParams.threads", "in [1, 256]", threads);
+}
+
+PpfScene make_ppf_scene(const PointCloud& cloud, double voxel_m, const std::vector<std::uint8_t>* keep) {
+  if (!cloud.has_normals() || cloud.nx.size() != cloud.size()) {
+    throw InvalidArgument("make_ppf_scene: the scene cloud has no normals (geometry::estimate_normals_organised)");
+  }
+  if (keep && keep->size() != cloud.size()) {
+    throw InvalidArgument("make_ppf_scene: keep has " + std::to_string(keep->size()) + " entries for a cloud of " +
+                          std::to_string(cloud.size()) + " points");
+  }
+  if (!std::isfinite(voxel_m) || voxel_m <= 0.0) {
+    throw InvalidArgument("make_ppf_scene: voxel must be finite and > 0, got " + param_value_text(voxel_m));
+  }
+  // Only points with a normal (a NaN normal would spoil its voxel's average), inside `keep`.
+  PointCloud usable;
+  usable.nx.reserve(cloud.size());
+  for (std::size_t i = 0; i < cloud.size(); ++i) {
+    if (keep && (*keep)[i] == 0) continue;
+    if (!cloud.valid(i) || !std::isfinite(cloud.nx[i]) || !std::isfinite(cloud.ny[i]) || !std::isfinite(cloud.nz[i])) continue;
+    usable.x.push_back(cloud.x[i]);
+    usable.y.push_back(cloud.y[i]);
+    usable.z.push_back(cloud.z[i]);
+    usable.nx.push_back(cloud.nx[i]);
+    usable.ny.push_back(cloud.ny[i]);
+    usable.nz.push_back(cloud.nz[i]);
+  }
+  usable.width = static_cast<std::uint32_t>(usable.x.size());
+  PpfScene scene;
+  scene.points = usable.empty() ? usable : geometry::voxel_downsample(usable, voxel_m);
+  // Opposite normals in one voxel average to nothing: drop what did not come out a unit normal.
+  PointCloud& s = scene.points;
+  std::size_t kept = 0;
+  for (std::size_t i = 0; i < s.size(); ++i) {
+    const float len = std::sqrt(s.nx[i] * s.nx[i] + s.ny[i] * s.ny[i] + s.nz[i] * s.nz[i]);
+    if (!(len > 0.5f)) continue;
+    s.x[kept] = s.x[i], s.y[kept] = s.y[i], s.z[kept] = s.z[i];
+    s.nx[kept] = s.nx[i] / len, s.ny[kept] = s.ny[i] / len, s.nz[kept] = s.nz[i] / len;
+    ++kept;
+  }
+  s.resize(kept);
+  scene.tree = std::make_unique<geometry::KdTree>(s);
+  return scene;
+}
+
+namespace {
+
+// The peak of one reference point's accumulator.
+struct ReferencePeak {
+  std::uint32_t reference = 0;  // scene point index
+  std::uint32_t model_point = 0;
+  int alpha_bin = 0;
+  std::uint32_t votes = 0;  // 0: no vote
+};
+
+// One worker's buffers, reused over its reference points.
+struct Voter {
+  std::vector<std::uint16_t> accumulator;   // model points x alpha bins
+  std::vector<std::uint32_t> flags;         // per feature key: alpha_s bins already voted
+  std::vector<int> touched_keys;
+  std::vector<geometry::KdTree::Neighbour> neighbours;
+  std::size_t pairs = 0, votes = 0;
+};
+
+// The bins of one feature dimension to vote in: its own, and the neighbour across the nearer edge
+// when within `margin` of it ([Vidal18]). Returns how many (1 or 2).
+int dimension_bins(float value, int bins, float margin, int out[2]) {
+  const int b = std::min(static_cast<int>(value), bins - 1);
+  out[0] = b;
+  const float frac = value - static_cast<float>(b);
+  if (frac < margin && b > 0) {
+    out[1] = b - 1;
+    return 2;
+  }
+  if (frac > 1.0f - margin && b + 1 < bins) {
+    out[1] = b + 1;
+    return 2;
+  }
+  return 1;
+}
+
+void vote_reference(const PpfModel& model, const PpfScene& scene, std::uint32_t r, const PpfMatchParams& params,
+                    Voter& voter, ReferencePeak& peak) {
+  const PointCloud& s = scene.points;
+  const Eigen::Vector3f pr(s.x[r], s.y[r], s.z[r]);
+  const Eigen::Vector3f nr(s.nx[r], s.ny[r], s.nz[r]);
+  const Eigen::Matrix3f R_r = Eigen::Quaternionf::FromTwoVectors(nr, Eigen::Vector3f::UnitX()).toRotationMatrix();
+  const int nA = model.alpha_bins(), nAng = model.angle_bins(), nD = model.distance_bins();
+  const float inv_d = static_cast<float>(1.0 / model.distance_step_m());
+  const float inv_a = static_cast<float>(180.0 / (model.params().angle_step_deg * M_PI));
+  const float inv_alpha = static_cast<float>(nA / (2.0 * M_PI));
+  const float margin = static_cast<float>(params.neighbour_margin);
+  const auto& offsets = model.offsets();
+  const auto& entries = model.entries();
+
+  std::fill(voter.accumulator.begin(), voter.accumulator.end(), std::uint16_t{0});
+  std::uint16_t best = 0;
+  std::size_t best_cell = 0;
+  scene.tree->within(pr, static_cast<float>(model.diameter_m()), 0, voter.neighbours);
+  for (const auto& nb : voter.neighbours) {
+    const std::uint32_t j = nb.index;
+    if (j == r || nb.distance <= 0.0f) continue;
+    const Eigen::Vector3f d = Eigen::Vector3f(s.x[j], s.y[j], s.z[j]) - pr;
+    const Eigen::Vector3f nj(s.nx[j], s.ny[j], s.nz[j]);
+    const detail::FeatureBins f = detail::feature_bins(nr, nj, d, nb.distance, inv_d, inv_a);
+    if (f.f[0] >= static_cast<float>(nD)) continue;
+    ++voter.pairs;
+    const float alpha_s = detail::pair_alpha(R_r * d);
+    const int alpha_s_bin = std::clamp(static_cast<int>((alpha_s + detail::kPi) * inv_alpha), 0, nA - 1);
+    const std::uint32_t alpha_bit = std::uint32_t{1} << alpha_s_bin;
+
+    int bins[4][2];
+    int counts[4];
+    counts[0] = dimension_bins(f.f[0], nD, margin, bins[0]);
+    for (int k = 1; k < 4; ++k) counts[k] = dimension_bins(f.f[k], nAng, margin, bins[k]);
+    for (int i0 = 0; i0 < counts[0]; ++i0)
+      for (int i1 = 0; i1 < counts[1]; ++i1)
+        for (int i2 = 0; i2 < counts[2]; ++i2)
+          for (int i3 = 0; i3 < counts[3]; ++i3) {
+            const int key = detail::feature_key(bins[0][i0], bins[1][i1], bins[2][i2], bins[3][i3], nAng);
+            const std::uint32_t begin = offsets[static_cast<std::size_t>(key)];
+            const std::uint32_t end = offsets[static_cast<std::size_t>(key) + 1];
+            if (begin == end) continue;
+            if (params.vote_flags) {
+              std::uint32_t& flag = voter.flags[static_cast<std::size_t>(key)];
+              if (flag & alpha_bit) continue;
+              if (flag == 0) voter.touched_keys.push_back(key);
+              flag |= alpha_bit;
+            }
+            for (std::uint32_t e = begin; e < end; ++e) {
+              float a = entries[e].alpha - alpha_s;
+              if (a < 0.0f) a += 2.0f * detail::kPi;
+              if (a >= 2.0f * detail::kPi) a -= 2.0f * detail::kPi;
+              const int bin = std::min(static_cast<int>(a * inv_alpha), nA - 1);
+              const std::size_t cell = static_cast<std::size_t>(entries[e].point) * nA + static_cast<std::size_t>(bin);
+              std::uint16_t& c = voter.accumulator[cell];
+              if (c < std::numeric_limits<std::uint16_t>::max()) ++c;
+              if (c > best || (c == best && cell < best_cell)) {
+                best = c;
+                best_cell = cell;
+              }
+            }
+            voter.votes += end - begin;
+          }
+  }
+  for (int key : voter.touched_keys) voter.flags[static_cast<std::size_t>(key)] = 0;
+  voter.touched_keys.clear();
+  peak.reference = r;
+  peak.votes = best;
+  peak.model_point = static_cast<std::uint32_t>(best_cell / static_cast<std::size_t>(nA));
+  peak.alpha_bin = static_cast<int>(best_cell % static_cast<std::size_t>(nA));
+}
+
+struct Cluster {
+  Eigen::Isometry3d first;  // the pose that opened it (the comparison's centre)
+  double votes = 0.0;
+  int poses = 0;
+  Eigen::Vector4d quaternion_sum = Eigen::Vector4d::Zero();  // vote-weighted, signs aligned to first's
+  Eigen::Vector3d translation_sum = Eigen::Vector3d::Zero();
+};
+
+}  // namespace
+
+std::vector<PoseHypothesis> match_ppf(const PpfModel& model, const PpfScene& scene, const PpfMatchParams& params,
+                                      PpfMatchStats* stats) {
+  params.validate();
+  const std::size_t n = scene.points.size();
+  if (stats) *stats = PpfMatchStats{n, 0, 0, 0};
+  if (n < 2 || !scene.tree) return {};
+
+  std::vector<std::uint32_t> references;
+  for (std::size_t i = 0; i < n; i += static_cast<std::size_t>(params.reference_step))
+    references.push_back(static_cast<std::uint32_t>(i));
+  std::vector<ReferencePeak> peaks(references.size());
+
+  // Fixed blocks of reference points, taken in turn by the workers: each peak depends on its
+  // reference alone, so the thread count changes nothing.
+  constexpr std::size_t kBlock = 32;
+  const std::size_t blocks = (references.size() + kBlock - 1) / kBlock;
+  const std::size_t cells = model.points().size() * static_cast<std::size_t>(model.alpha_bins());
+  const std::size_t keys = model.offsets().size() - 1;
+  const int workers = static_cast<int>(std::min<std::size_t>(static_cast<std::size_t>(params.threads), std::max<std::size_t>(blocks, 1)));
+  std::vector<Voter> voters(static_cast<std::size_t>(workers));
+  std::atomic<std::size_t> next{0};
+  auto work = [&](Voter& voter) {
+    voter.accumulator.assign(cells, 0);
+    voter.flags.assign(keys, 0);
+    for (std::size_t b = next++; b < blocks; b = next++) {
+      const std::size_t end = std::min(references.size(), (b + 1) * kBlock);
+      for (std::size_t k = b * kBlock; k < end; ++k) vote_reference(model, scene, references[k], params, voter, peaks[k]);
+    }
+  };
+  if (workers == 1) {
+    work(voters[0]);
+  } else {
+    std::vector<std::thread> pool;
+    for (int w = 1; w < workers; ++w) pool.emplace_back(work, std::ref(voters[static_cast<std::size_t>(w)]));
+    work(voters[0]);
+    for (auto& t : pool) t.join();
+  }
+  if (stats) {
+    stats->reference_points = references.size();
+    for (const Voter& v : voters) stats->pairs += v.pairs, stats->votes += v.votes;
+  }
+
+  // One pose per reference: T_cam_obj = T_s^-1 R_x(alpha) T_m, alpha at its bin's centre.
+  struct Candidate {
+    Eigen::Isometry3d T;
+    double votes;
+    std::size_t order;
+  };
+  std::vector<Candidate> candidates;
+  const double alpha_step = 2.0 * M_PI / model.alpha_bins();
+  for (std::size_t k = 0; k < peaks.size(); ++k) {
+    const ReferencePeak& p = peaks[k];
+    if (p.votes == 0) continue;
+    const PointCloud& s = scene.points;
+    const Eigen::Vector3f pr(s.x[p.reference], s.y[p.reference], s.z[p.reference]);
+    const Eigen::Vector3f nr(s.nx[p.reference], s.ny[p.reference], s.nz[p.reference]);
+    const Eigen::Isometry3d T_s = detail::to_local_frame(pr, nr).cast<double>();
+    const Eigen::Isometry3d T_m = model.to_local()[p.model_point].cast<double>();
+    const Eigen::Isometry3d R_alpha(Eigen::AngleAxisd((p.alpha_bin + 0.5) * alpha_step, Eigen::Vector3d::UnitX()));
+    candidates.push_back({T_s.inverse() * R_alpha * T_m, static_cast<double>(p.votes), k});
+  }
+  std::stable_sort(candidates.begin(), candidates.end(),
+                   [](const Candidate& a, const Candidate& b) { return a.votes > b.votes; });
+
+  // Greedy clustering, most votes first ([Drost10] sec. 3.5).
+  const double max_angle = params.cluster_rotation_deg * M_PI / 180.0;
+  const double max_shift = params.cluster_translation_rel * model.diameter_m();
+  std::vector<Cluster> clusters;
+  for (const Candidate& c : candidates) {
+    const Eigen::Quaterniond q(c.T.linear());
+    Cluster* home = nullptr;
+    for (Cluster& cl : clusters) {
+      if ((cl.first.translation() - c.T.translation()).norm() > max_shift) continue;
+      const Eigen::Quaterniond qf(cl.first.linear());
+      if (qf.angularDistance(q) > max_angle) continue;
+      home = &cl;
+      break;
+    }
+    if (!home) {
+      clusters.push_back(Cluster{c.T, 0.0, 0, Eigen::Vector4d::Zero(), Eigen::Vector3d::Zero()});
+      home = &clusters.back();
+    }
+    const Eigen::Quaterniond qf(home->first.linear());
+    Eigen::Vector4d qv = q.coeffs();
+    if (qv.dot(qf.coeffs()) < 0.0) qv = -qv;
+    home->votes += c.votes;
+    home->poses += 1;
+    home->quaternion_sum += c.votes * qv;
+    home->translation_sum += c.votes * c.T.translation();
+  }
+  std::stable_sort(clusters.begin(), clusters.end(), [](const Cluster& a, const Cluster& b) { return a.votes > b.votes; });
+  std::vector<PoseHypothesis> out;
+  for (const Cluster& cl : clusters) {
+    if (out.size() >= static_cast<std::size_t>(params.max_hypotheses)) break;
+    PoseHypothesis h;
+    Eigen::Quaterniond q;
+    q.coeffs() = cl.quaternion_sum.normalized();
+    h.T_cam_obj = Eigen::Isometry3d::Identity();
+    h.T_cam_obj.linear() = q.toRotationMatrix();
+    h.T_cam_obj.translation() = cl.translation_sum / cl.votes;
+    h.votes = cl.votes;
+    h.poses = cl.poses;
+    out.push_back(h);
+  }
+  return out;
+}
+
+}  // namespace pose6d::registration

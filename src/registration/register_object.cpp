@@ -1,0 +1,173 @@
+// Registration of one known object: point-pair-feature hypotheses refined by point-to-plane ICP and
+// scored (register_object.hpp).
+#include "pose6d/registration/register_object.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <string>
+
+#include "pose6d/core/error.hpp"
+#include "pose6d/core/param_check.hpp"
+#include "pose6d/core/stopwatch.hpp"
+#include "pose6d/geometry/decimation.hpp"
+#include "pose6d/geometry/depth_projection.hpp"
+#include "pose6d/model/surface_sampling.hpp"
+
+namespace pose6d::registration {
+
+void RegistrationModelParams::validate() const {
+  ppf.validate();
+  require_param(mesh_samples >= 100, "RegistrationModelParams.mesh_samples", ">= 100", mesh_samples);
+}
+
+void SceneParams::validate() const {
+  require_param(normal_decimation >= 1 && normal_decimation <= 8, "SceneParams.normal_decimation", "in [1, 8]",
+                normal_decimation);
+  organised_normals.validate();
+  cloud_normals.validate();
+}
+
+void RegisterParams::validate() const {
+  match.validate();
+  require_param(refine_hypotheses >= 1, "RegisterParams.refine_hypotheses", ">= 1", refine_hypotheses);
+  icp.validate();
+  require_param(instances >= 1, "RegisterParams.instances", ">= 1", instances);
+  require_param(std::isfinite(min_score) && min_score >= 0.0 && min_score <= 1.0, "RegisterParams.min_score",
+                "in [0, 1]", min_score);
+}
+
+namespace {
+std::string model_name(const model::ObjectModel& m) {
+  return "model " + std::to_string(m.obj_id) + (m.name.empty() ? "" : " (" + m.name + ")");
+}
+}  // namespace
+
+RegistrationModel make_registration_model(const model::ObjectModel& model, const RegistrationModelParams& params) {
+  params.validate();
+  if (model.mesh.faces.empty()) {
+    throw InvalidArgument(model_name(model) + ": has no faces, so no surface normals to register with; give its points "
+                          "with estimated normals (make_registration_model with a point cloud)");
+  }
+  if (model.surface.empty() || !model.surface.has_normals()) {
+    throw InvalidArgument(model_name(model) + ": has no surface samples with normals (ModelParams.surface_points is 0)");
+  }
+  const PointCloud dense = model::sample_surface(model.mesh, static_cast<std::size_t>(params.mesh_samples), params.seed);
+  RegistrationModel out;
+  out.obj_id = model.obj_id;
+  out.diameter_m = model.diameter_m;
+  out.icp_points = model.surface;
+  out.ppf = std::make_shared<const PpfModel>(dense, model.diameter_m, params.ppf);
+  return out;
+}
+
+RegistrationModel make_registration_model(int obj_id, const PointCloud& points_with_normals, double diameter_m,
+                                          const RegistrationModelParams& params) {
+  params.validate();
+  RegistrationModel out;
+  out.obj_id = obj_id;
+  out.diameter_m = diameter_m;
+  out.ppf = std::make_shared<const PpfModel>(points_with_normals, diameter_m, params.ppf);
+  out.icp_points = points_with_normals;
+  return out;
+}
+
+RegistrationScene make_registration_scene(const DepthImage& depth, const CameraIntrinsics& camera,
+                                          const LabelImage* region_mask, const SceneParams& params) {
+  params.validate();
+  if (depth.empty()) throw InvalidArgument("make_registration_scene: the depth image is empty");
+  camera.validate();
+  if (camera.width != depth.width || camera.height != depth.height) {
+    throw InvalidArgument("make_registration_scene: the camera is " + std::to_string(camera.width) + "x" +
+                          std::to_string(camera.height) + " but the depth image " + std::to_string(depth.width) + "x" +
+                          std::to_string(depth.height));
+  }
+  if (region_mask && (region_mask->width != depth.width || region_mask->height != depth.height)) {
+    throw InvalidArgument("make_registration_scene: the region mask is " + std::to_string(region_mask->width) + "x" +
+                          std::to_string(region_mask->height) + ", not the depth image's size");
+  }
+  RegistrationScene scene;
+  scene.camera = camera;
+  geometry::depth_to_cloud(depth, camera, {}, scene.cloud);
+  const int step = params.normal_decimation;
+  if (step == 1) {
+    scene.normals_cloud = scene.cloud;
+  } else {
+    DepthImage small;
+    CameraIntrinsics small_camera;
+    geometry::decimate_depth(depth, camera, step, small, small_camera);
+    geometry::depth_to_cloud(small, small_camera, {}, scene.normals_cloud);
+  }
+  geometry::estimate_normals_organised(scene.normals_cloud, params.organised_normals);
+  if (region_mask) {
+    const PointCloud& c = scene.normals_cloud;
+    scene.keep.assign(c.size(), 0);
+    for (std::uint32_t v = 0; v < c.height; ++v)
+      for (std::uint32_t u = 0; u < c.width; ++u)
+        scene.keep[v * c.width + u] = region_mask->at(static_cast<int>(u) * step, static_cast<int>(v) * step) != 0;
+  }
+  return scene;
+}
+
+RegistrationScene make_registration_scene(const PointCloud& cloud, const SceneParams& params) {
+  params.validate();
+  if (cloud.count_valid() == 0) throw InvalidArgument("make_registration_scene: the cloud has no valid point");
+  RegistrationScene scene;
+  scene.cloud = cloud;
+  scene.tree = std::make_unique<geometry::KdTree>(scene.cloud);
+  scene.normals_cloud = cloud;
+  scene.normals_cloud.nx.clear();
+  geometry::estimate_normals(scene.normals_cloud, *scene.tree, params.cloud_normals);
+  return scene;
+}
+
+double hypothesis_score(const refine::IcpResult& refined) {
+  if (!refined.ok()) return 0.0;
+  return std::clamp(refined.inlier_fraction, 0.0, 1.0);
+}
+
+std::vector<ObjectPose> register_object(const RegistrationModel& model, const RegistrationScene& scene,
+                                        const RegisterParams& params, RegisterStats* stats) {
+  params.validate();
+  if (!model.ppf) throw InvalidArgument("register_object: model " + std::to_string(model.obj_id) + " has no PPF table");
+  RegisterStats local;
+  Stopwatch watch;
+  const PpfScene ppf_scene = make_ppf_scene(scene.normals_cloud, model.ppf->params().sampling_rel * model.diameter_m,
+                                            scene.keep.empty() ? nullptr : &scene.keep);
+  local.scene_ms = watch.ms();
+  watch.restart();
+  const std::vector<PoseHypothesis> hypotheses = match_ppf(*model.ppf, ppf_scene, params.match, &local.match);
+  local.match_ms = watch.ms();
+  watch.restart();
+
+  std::vector<ObjectPose> refined;
+  const std::size_t count = std::min(hypotheses.size(), static_cast<std::size_t>(params.refine_hypotheses));
+  for (std::size_t h = 0; h < count; ++h) {
+    ObjectPose pose;
+    pose.votes = hypotheses[h].votes;
+    pose.icp = scene.camera ? refine::icp_projective(model.icp_points, scene.cloud, *scene.camera, hypotheses[h].T_cam_obj,
+                                                     params.icp)
+                            : refine::icp_kdtree(model.icp_points, scene.cloud, *scene.tree, hypotheses[h].T_cam_obj,
+                                                 params.icp);
+    if (!pose.icp.ok()) continue;
+    pose.T_cam_obj = pose.icp.T;
+    pose.score = hypothesis_score(pose.icp);
+    if (pose.score < params.min_score) continue;
+    refined.push_back(std::move(pose));
+  }
+  local.hypotheses = count;
+  // Best score first; equal scores keep the PPF order (stable).
+  std::stable_sort(refined.begin(), refined.end(), [](const ObjectPose& a, const ObjectPose& b) { return a.score > b.score; });
+  std::vector<ObjectPose> out;
+  for (ObjectPose& p : refined) {
+    if (out.size() >= static_cast<std::size_t>(params.instances)) break;
+    const bool same = std::any_of(out.begin(), out.end(), [&](const ObjectPose& kept) {
+      return (kept.T_cam_obj.translation() - p.T_cam_obj.translation()).norm() < 0.1 * model.diameter_m;
+    });
+    if (!same) out.push_back(std::move(p));
+  }
+  local.refine_ms = watch.ms();
+  if (stats) *stats = local;
+  return out;
+}
+
+}  // namespace pose6d::registration
