@@ -81,7 +81,7 @@ pose6d_add_stage(segment DEPENDS core PRIVATE Threads::Threads)
 # call its RANSAC and ICP (estimate then adds refine to its DEPENDS).
 pose6d_add_stage(refine DEPENDS core geometry PRIVATE Threads::Threads)
 pose6d_add_stage(registration DEPENDS core io geometry model synth refine PRIVATE Threads::Threads)
-pose6d_add_stage(estimate DEPENDS core io geometry segment)
+pose6d_add_stage(estimate DEPENDS core io geometry segment model refine registration)
 # evaluate writes its PNG curves with OpenCV's drawing and codecs (src/evaluate/plot.cpp).
 pose6d_add_stage(evaluate DEPENDS core io synth ${model_stages} PRIVATE ${OpenCV_LIBS})
 target_include_directories(pose6d_evaluate SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})

@@ -16,6 +16,7 @@
 #include "pose6d/estimate/estimator.hpp"
 #include "pose6d/io/bop.hpp"
 #include "pose6d/io/bop_frames.hpp"
+#include "pose6d/model/model_database.hpp"
 
 namespace pose6d::cli {
 
@@ -52,6 +53,10 @@ void run_estimate(const EstimateOptions& o) {
   run.targets = o.targets;
   run.obj_id = o.obj_id;
   if (!o.shard.empty()) run.shard = io::parse_shard(o.shard, "--shard");
+  // A method that registers models (register) takes the dataset's own (models/, models_info.json).
+  if (estimate::find_method(o.method).needs_models) {
+    run.models = std::make_shared<const model::ModelDatabase>(model::load_bop_models(o.dataset));
+  }
   estimate::DatasetRunPlan plan = estimate::plan_dataset_run(dataset, run);
   if (!plan.skipped.empty()) {
     std::fprintf(stderr, "pose6d estimate: warning: %zu selected image(s) have no depth image and are skipped (first: %s)\n",

@@ -7,6 +7,7 @@
 
 #include "pose6d/core/error.hpp"
 #include "pose6d/estimate/locate_method.hpp"
+#include "pose6d/estimate/register_method.hpp"
 
 namespace pose6d::estimate {
 
@@ -18,7 +19,7 @@ double Timings::stage_ms(const std::string& stage) const {
 
 const std::vector<MethodInfo>& methods() {
   // Adding a method: one line here (docs/architecture.md, "Adding an estimator").
-  static const std::vector<MethodInfo> all = {locate_method()};
+  static const std::vector<MethodInfo> all = {locate_method(), register_method()};
   return all;
 }
 

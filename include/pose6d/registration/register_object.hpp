@@ -82,7 +82,9 @@ RegistrationScene make_registration_scene(const PointCloud& cloud, const ScenePa
 
 struct RegisterParams {
   PpfMatchParams match;
-  int refine_hypotheses = 6;  // the best PPF hypotheses refined by ICP; >= 1
+  // The best PPF hypotheses refined by ICP; >= 1. 10: on the real LM-O frame the duck's right
+  // hypothesis was 7th to 10th by votes (6 lost it); an ICP costs 3-5 ms.
+  int refine_hypotheses = 10;
   // ICP: the refine stage's defaults (three levels, 4 cm to 1 cm) for both associations.
   refine::IcpParams icp;
   int instances = 1;  // poses kept, best first; >= 1 (a pose within a tenth of the diameter of a kept one is the same instance)

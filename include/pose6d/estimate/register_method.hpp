@@ -1,0 +1,51 @@
+#pragma once
+// Registration as an Estimator: method "register" (known objects by their models, whatever way they
+// lie): point-pair-feature hypotheses refined by point-to-plane ICP for every model of the database
+// (registration/register_object.hpp).
+#include <memory>
+#include <set>
+#include <string>
+#include <vector>
+
+#include "pose6d/estimate/estimator.hpp"
+#include "pose6d/registration/register_object.hpp"
+
+namespace pose6d::estimate {
+
+struct RegisterMethodParams {
+  registration::RegistrationModelParams model;  // the point-pair table's sampling and quantisation
+  registration::SceneParams scene;              // the frame's normals
+  registration::RegisterParams search;          // voting, clustering, ICP, instances
+  std::set<int> objects;                        // the object ids searched; empty = every model
+  // Throws InvalidArgument naming the struct and field (the parts' own validate()).
+  void validate() const;
+};
+
+// The method's name, summary and parameters (sampling, distance_step, angle_step, reference_step,
+// neighbour_margin, refine_hypotheses, instances, min_score, objects, threads).
+MethodInfo register_method();
+
+// RegisterMethodParams from named values (defaults for the others). Throws InvalidArgument naming
+// the parameter for a bad value.
+RegisterMethodParams register_params(const ParamValues& values);
+
+class RegisterEstimator : public Estimator {
+ public:
+  // Builds every searched model's point-pair table once. Throws InvalidArgument for a null or empty
+  // database, an object id of `objects` it does not hold, a model without faces (registration's
+  // message names it) or bad params.
+  RegisterEstimator(std::shared_ptr<const model::ModelDatabase> models, const RegisterMethodParams& params = {});
+  const std::string& name() const override;
+  // Every searched object's best pose (or RegisterParams::instances of them) with its score, box
+  // (the model's), ICP pairs and covariance; the search region (roi, mask) restricts the
+  // hypotheses' scene points. Timings: "scene" (cloud and normals) and "obj_<id>" per object.
+  EstimateResult estimate(const Frame& frame) override;
+  const RegisterMethodParams& params() const { return params_; }
+
+ private:
+  std::shared_ptr<const model::ModelDatabase> models_;
+  RegisterMethodParams params_;
+  std::vector<registration::RegistrationModel> registration_models_;
+};
+
+}  // namespace pose6d::estimate

@@ -1,0 +1,89 @@
+#include <gtest/gtest.h>
+
+#include <random>
+
+#include "pose6d/core/error.hpp"
+#include "pose6d/evaluate/pose_error.hpp"
+#include "pose6d/io/bop.hpp"
+#include "pose6d/io/image_io.hpp"
+#include "pose6d/registration/register_object.hpp"
+#include "registration_fixtures.hpp"
+
+namespace {
+
+using namespace pose6d;
+using namespace pose6d::registration;
+using test::expect_error;
+
+// LM-O models rendered at random views (any orientation) in front of a wall with Kinect noise: the
+// best pose of the whole-frame search is within 0.1 d (ADD(-S), the evaluate stage's) of the truth.
+TEST(RegisterObject, RenderedLmoModelsAreFoundWithinATenthOfTheDiameter) {
+  POSE6D_REQUIRE_DATA();
+  std::mt19937_64 rng(2026);
+  for (int obj_id : {5, 8, 9}) {
+    const model::ObjectModel& m = test::lmo_models().at(obj_id);
+    const RegistrationModel rm = make_registration_model(m);
+    for (int view = 0; view < 2; ++view) {
+      const Eigen::Isometry3d T = test::random_view(rng);
+      const RegistrationScene scene =
+          make_registration_scene(test::rendered_kinect(m, T, 100 + static_cast<std::uint64_t>(view)), test::lmo_camera());
+      const std::vector<ObjectPose> poses = register_object(rm, scene);
+      ASSERT_FALSE(poses.empty()) << "obj " << obj_id << " view " << view;
+      const double error = evaluate::add_s_error(poses[0].T_cam_obj, T, m) / m.diameter_m;
+      EXPECT_LT(error, 0.1) << "obj " << obj_id << " view " << view;
+      EXPECT_GE(poses[0].score, 0.0);
+      EXPECT_LE(poses[0].score, 1.0);
+      EXPECT_TRUE(poses[0].icp.has_covariance);
+    }
+  }
+}
+
+TEST(RegisterObject, BadInputIsAClearError) {
+  // A model without faces has no normals to register with.
+  model::ObjectModel points_only;
+  points_only.obj_id = 3;
+  points_only.name = "scan";
+  points_only.diameter_m = 0.1;
+  expect_error<InvalidArgument>([&] { make_registration_model(points_only); }, {"model 3 (scan)", "no faces"});
+  // An empty depth image, a camera of another size.
+  expect_error<InvalidArgument>([&] { make_registration_scene(DepthImage{}, CameraIntrinsics{}); }, {"depth image is empty"});
+  CameraIntrinsics camera;  // 640 x 480
+  expect_error<InvalidArgument>([&] { make_registration_scene(DepthImage(320, 240), camera); }, {"640x480", "320x240"});
+  PointCloud no_points;
+  expect_error<InvalidArgument>([&] { make_registration_scene(no_points); }, {"no valid point"});
+  RegisterParams bad;
+  bad.refine_hypotheses = 0;
+  expect_error<InvalidArgument>([&] { bad.validate(); }, {"RegisterParams.refine_hypotheses", ">= 1", "0"});
+}
+
+// A depth frame with no measurement: no hypothesis, an empty result (not an exception).
+TEST(RegisterObject, FrameWithoutDepthFindsNothing) {
+  POSE6D_REQUIRE_DATA();
+  const RegistrationModel rm = make_registration_model(test::lmo_models().at(8));
+  const RegistrationScene scene = make_registration_scene(DepthImage(640, 480), test::lmo_camera());
+  EXPECT_TRUE(register_object(rm, scene).empty());
+}
+
+// The real LM-O frame (scene 2, image 3, depth only), the whole frame searched for each object with
+// the default parameters. Measured (docs/benchmarks.md): ADD(-S) 0.029 d (can), 0.036 (cat), 0.014
+// (driller), 0.043 (duck), 0.038 (holepuncher); asserted with a 0.02 d margin. The eggbox (10) and the
+// glue (11) are not found with these parameters (docs/benchmarks.md), and so not asserted.
+TEST(RegistrationSlow, RealLmoFrameObjectsWithinATenthOfTheDiameter) {
+  POSE6D_REQUIRE_DATA();
+  const std::string root = test::shared_data("lmo");
+  const auto gt = io::read_scene_gt(root + "/test/000002/scene_gt.json").at(3);
+  const RegistrationScene scene =
+      make_registration_scene(io::read_depth(root + "/test/000002/depth/000003.png"), test::lmo_camera());
+  const std::map<int, double> measured = {{5, 0.029}, {6, 0.036}, {8, 0.014}, {9, 0.043}, {12, 0.038}};
+  for (const io::GtPose& g : gt) {
+    const auto it = measured.find(g.obj_id);
+    if (it == measured.end()) continue;
+    const model::ObjectModel& m = test::lmo_models().at(g.obj_id);
+    const std::vector<ObjectPose> poses = register_object(make_registration_model(m), scene);
+    ASSERT_FALSE(poses.empty()) << "obj " << g.obj_id;
+    EXPECT_LT(evaluate::add_s_error(poses[0].T_cam_obj, g.T_cam_obj, m) / m.diameter_m, it->second + 0.02)
+        << "obj " << g.obj_id;
+  }
+}
+
+}  // namespace
