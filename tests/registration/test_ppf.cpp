@@ -84,10 +84,6 @@ TEST(PpfMatch, EmptySceneGivesNoHypothesis) {
   const PpfModel model(cube_points(0.1, 10), std::sqrt(3.0) * 0.1);
   PointCloud empty;
   empty.nx.clear();
-  PointCloud with_normals;
-  with_normals.nx = {};
-  with_normals.ny = {};
-  with_normals.nz = {};
   // No points at all: has_normals() is false for an empty cloud, which make_ppf_scene refuses.
   expect_error<InvalidArgument>([&] { make_ppf_scene(empty, 0.01); }, {"no normals"});
   PpfScene scene;  // no points, no tree

@@ -17,7 +17,8 @@ using test::expect_error;
 
 // LM-O models rendered at random views (any orientation) in front of a wall with Kinect noise: the
 // best pose of the whole-frame search is within 0.1 d (ADD(-S), the evaluate stage's) of the truth.
-TEST(RegisterObject, RenderedLmoModelsAreFoundWithinATenthOfTheDiameter) {
+// (Slow: six full frames, about 18 s; the sanitizer stage leaves it out.)
+TEST(RegisterObjectSlow, RenderedLmoModelsAreFoundWithinATenthOfTheDiameter) {
   POSE6D_REQUIRE_DATA();
   std::mt19937_64 rng(2026);
   for (int obj_id : {5, 8, 9}) {
