@@ -1,7 +1,9 @@
 // Registration on the real LM-O frame (scene 2, image 3, depth only; ../shared/data/lmo): every
 // annotated object searched in the whole frame with one parameter set, its ADD(-S) against the
 // ground truth as a fraction of the diameter, and the time per object (this thread's CPU time).
-//   build/bench/eval_register_lmo [threads]
+//   build/bench/eval_register_lmo [threads [sampling distance_step reference_step margin refine_hypotheses]]
+// POSE6D_OBJECTS=,5,8, searches only those ids; POSE6D_ALL=1 also lists every refined hypothesis
+// with its ADD(-S) (where the right pose ranks). docs/benchmarks.md has the figures.
 #include <cstdio>
 #include <cstdlib>
 #include <string>
