@@ -29,7 +29,8 @@ double cpu_ms() {
 int main(int argc, char** argv) {
   using namespace pose6d;
   const int threads = argc > 1 ? std::atoi(argv[1]) : 1;
-  // Optional overrides for exploring: sampling, distance step, reference step, margin, refine count.
+  // Optional overrides for exploring: sampling, distance step, reference step, margin, refine count,
+  // verify (1/0), verification's tolerance as a fraction of the diameter, its minimum visible share.
   registration::RegistrationModelParams model_params;
   registration::RegisterParams params;
   params.match.threads = threads;
@@ -38,6 +39,9 @@ int main(int argc, char** argv) {
   if (argc > 4) params.match.reference_step = std::atoi(argv[4]);
   if (argc > 5) params.match.neighbour_margin = std::atof(argv[5]);
   if (argc > 6) params.refine_hypotheses = std::atoi(argv[6]);
+  if (argc > 7) params.verify = std::atoi(argv[7]) != 0;
+  if (argc > 8) params.verification.tolerance_diameter_fraction = std::atof(argv[8]);
+  if (argc > 9) params.verification.min_visible_fraction = std::atof(argv[9]);
   const char* only = std::getenv("POSE6D_OBJECTS");
   const std::string root = bench::shared_data("lmo");
   const model::ModelDatabase models = model::load_bop_models(root);
@@ -69,8 +73,12 @@ int main(int argc, char** argv) {
     if (std::getenv("POSE6D_ALL")) {
       params.instances = 100;
       for (const auto& p : registration::register_object(rm, scene, params))
-        std::printf("      add/d %.3f score %.3f votes %.0f pairs %zu cand %zu\n",
-                    evaluate::add_s_error(p.T_cam_obj, gt[k].T_cam_obj, m) / m.diameter_m, p.score, p.votes, p.icp.pairs, p.icp.candidates);
+        std::printf("      add/d %.3f score %.3f votes %.0f pairs %zu cand %zu icp_inliers %.3f drawn %d agree %d violate %d "
+                    "occluded %d fit %.3f support %.3f\n",
+                    evaluate::add_s_error(p.T_cam_obj, gt[k].T_cam_obj, m) / m.diameter_m, p.score, p.votes, p.icp.pairs,
+                    p.icp.candidates, p.icp.inlier_fraction, p.verification.drawn_pixels, p.verification.agree_pixels,
+                    p.verification.violation_pixels, p.verification.occluded_pixels, p.verification.fit,
+                    p.verification.support);
       params.instances = 1;
     }
   }

@@ -37,6 +37,8 @@ MethodInfo register_method() {
       {"refine_hypotheses", "best point-pair hypotheses refined by ICP per object", std::to_string(ds.refine_hypotheses), {}},
       {"instances", "poses reported per object at most", std::to_string(ds.instances), {}},
       {"min_score", "poses scoring below this (0-1) are not reported", std::to_string(ds.min_score), {}},
+      {"verify", "score each pose by rendering the model against the depth (off: the ICP inlier fraction)",
+       ds.verify ? "on" : "off", {"on", "off"}},
       {"objects", "comma-separated object ids to search (default: every model)", "", {}},
       {"threads", "threads for the voting (the answer is the same for any count)", "1", {}},
   };
@@ -66,6 +68,7 @@ RegisterMethodParams register_params(const ParamValues& values) {
   integer("refine_hypotheses", p.search.refine_hypotheses);
   integer("instances", p.search.instances);
   real("min_score", p.search.min_score);
+  if (const std::string* v = get("verify")) p.search.verify = parse_bool_param(kName, "verify", *v);
   integer("threads", p.search.match.threads);
   if (const std::string* v = get("objects")) {
     for (double id : parse_numbers_param(kName, "objects", *v, 0)) {

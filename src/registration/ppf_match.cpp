@@ -188,7 +188,7 @@ struct Cluster {
 
 }  // namespace
 
-std::vector<PoseHypothesis> match_ppf(const PpfModel& model, const PpfScene& scene, const PpfMatchParams& params,
+std::vector<PpfHypothesis> match_ppf(const PpfModel& model, const PpfScene& scene, const PpfMatchParams& params,
                                       PpfMatchStats* stats) {
   params.validate();
   const std::size_t n = scene.points.size();
@@ -279,10 +279,10 @@ std::vector<PoseHypothesis> match_ppf(const PpfModel& model, const PpfScene& sce
     home->translation_sum += c.votes * c.T.translation();
   }
   std::stable_sort(clusters.begin(), clusters.end(), [](const Cluster& a, const Cluster& b) { return a.votes > b.votes; });
-  std::vector<PoseHypothesis> out;
+  std::vector<PpfHypothesis> out;
   for (const Cluster& cl : clusters) {
     if (out.size() >= static_cast<std::size_t>(params.max_hypotheses)) break;
-    PoseHypothesis h;
+    PpfHypothesis h;
     Eigen::Quaterniond q;
     q.coeffs() = cl.quaternion_sum.normalized();
     h.T_cam_obj = Eigen::Isometry3d::Identity();

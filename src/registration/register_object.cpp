@@ -34,6 +34,7 @@ void RegisterParams::validate() const {
   require_param(instances >= 1, "RegisterParams.instances", ">= 1", instances);
   require_param(std::isfinite(min_score) && min_score >= 0.0 && min_score <= 1.0, "RegisterParams.min_score",
                 "in [0, 1]", min_score);
+  verification.validate();
 }
 
 namespace {
@@ -57,6 +58,7 @@ RegistrationModel make_registration_model(const model::ObjectModel& model, const
   out.diameter_m = model.diameter_m;
   out.icp_points = model.surface;
   out.ppf = std::make_shared<const PpfModel>(dense, model.diameter_m, params.ppf);
+  out.object = &model;
   return out;
 }
 
@@ -87,6 +89,7 @@ RegistrationScene make_registration_scene(const DepthImage& depth, const CameraI
   }
   RegistrationScene scene;
   scene.camera = camera;
+  scene.depth = depth;
   geometry::depth_to_cloud(depth, camera, {}, scene.cloud);
   const int step = params.normal_decimation;
   if (step == 1) {
@@ -120,9 +123,20 @@ RegistrationScene make_registration_scene(const PointCloud& cloud, const ScenePa
   return scene;
 }
 
-double hypothesis_score(const refine::IcpResult& refined) {
-  if (!refined.ok()) return 0.0;
-  return std::clamp(refined.inlier_fraction, 0.0, 1.0);
+void score_hypothesis(const RegistrationModel& model, const RegistrationScene& scene, const RegisterParams& params,
+                      PoseVerifier& verifier, ObjectPose& pose) {
+  pose.verified = false;
+  if (!pose.icp.ok()) {
+    pose.score = 0.0;
+    return;
+  }
+  if (params.verify && model.object && scene.camera && !scene.depth.empty()) {
+    pose.verification = verifier.verify(*scene.camera, scene.depth, *model.object, pose.T_cam_obj);
+    pose.verified = true;
+    pose.score = pose.verification.score;
+    return;
+  }
+  pose.score = std::clamp(pose.icp.inlier_fraction, 0.0, 1.0);
 }
 
 std::vector<ObjectPose> register_object(const RegistrationModel& model, const RegistrationScene& scene,
@@ -135,11 +149,13 @@ std::vector<ObjectPose> register_object(const RegistrationModel& model, const Re
                                             scene.keep.empty() ? nullptr : &scene.keep);
   local.scene_ms = watch.ms();
   watch.restart();
-  const std::vector<PoseHypothesis> hypotheses = match_ppf(*model.ppf, ppf_scene, params.match, &local.match);
+  const std::vector<PpfHypothesis> hypotheses = match_ppf(*model.ppf, ppf_scene, params.match, &local.match);
   local.match_ms = watch.ms();
   watch.restart();
 
   std::vector<ObjectPose> refined;
+  PoseVerifier verifier(params.verification);
+  double verify_ms = 0.0;
   const std::size_t count = std::min(hypotheses.size(), static_cast<std::size_t>(params.refine_hypotheses));
   for (std::size_t h = 0; h < count; ++h) {
     ObjectPose pose;
@@ -150,7 +166,9 @@ std::vector<ObjectPose> register_object(const RegistrationModel& model, const Re
                                                  params.icp);
     if (!pose.icp.ok()) continue;
     pose.T_cam_obj = pose.icp.T;
-    pose.score = hypothesis_score(pose.icp);
+    Stopwatch verify_watch;
+    score_hypothesis(model, scene, params, verifier, pose);
+    verify_ms += verify_watch.ms();
     if (pose.score < params.min_score) continue;
     refined.push_back(std::move(pose));
   }
@@ -165,7 +183,8 @@ std::vector<ObjectPose> register_object(const RegistrationModel& model, const Re
     });
     if (!same) out.push_back(std::move(p));
   }
-  local.refine_ms = watch.ms();
+  local.verify_ms = verify_ms;
+  local.refine_ms = watch.ms() - verify_ms;
   if (stats) *stats = local;
   return out;
 }

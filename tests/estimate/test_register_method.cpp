@@ -29,6 +29,9 @@ TEST(RegisterMethod, ParametersByNameAndBadValuesNameTheParameter) {
   EXPECT_EQ(p.search.match.reference_step, 4);
   EXPECT_EQ(p.search.instances, 2);
   EXPECT_EQ(p.objects, (std::set<int>{5, 8}));
+  EXPECT_FALSE(p.search.verify);  // the ICP inlier fraction by default
+  EXPECT_TRUE(register_params({{"verify", "on"}}).search.verify);
+  expect_error<InvalidArgument>([] { register_params({{"verify", "maybe"}}); }, {"register", "verify", "'maybe'"});
   expect_error<InvalidArgument>([] { register_params({{"sampling", "x"}}); }, {"register", "sampling", "'x'"});
   expect_error<InvalidArgument>([] { register_params({{"neighbour_margin", "0.7"}}); },
                                 {"register", "PpfMatchParams.neighbour_margin", "[0, 0.5]"});

@@ -39,6 +39,42 @@ TEST(RegisterObjectSlow, RenderedLmoModelsAreFoundWithinATenthOfTheDiameter) {
   }
 }
 
+// The score: by default the ICP's inlier fraction; with RegisterParams::verify, verification's score
+// of the same refined pose, exactly what verify_pose gives there (rendered driller, Kinect noise).
+// Which pose verification puts first is not asserted: on this frame it ranks a pose hidden behind
+// the wall first (its few visible pixels agree; docs/benchmarks.md, "Registration"), which is why
+// verify is off by default.
+TEST(RegisterObject, VerifyScoresTheRefinedPoseByRendering) {
+  POSE6D_REQUIRE_DATA();
+  std::mt19937_64 rng(77);
+  const model::ObjectModel& m = test::lmo_models().at(8);
+  const RegistrationModel rm = make_registration_model(m);
+  const Eigen::Isometry3d T = test::random_view(rng);
+  const DepthImage depth = test::rendered_kinect(m, T, 5);
+  const RegistrationScene scene = make_registration_scene(depth, test::lmo_camera());
+  const std::vector<ObjectPose> by_icp = register_object(rm, scene);
+  ASSERT_FALSE(by_icp.empty());
+  EXPECT_FALSE(by_icp[0].verified);
+  EXPECT_DOUBLE_EQ(by_icp[0].score, by_icp[0].icp.inlier_fraction);
+  RegisterParams params;
+  params.verify = true;
+  const std::vector<ObjectPose> verified = register_object(rm, scene, params);
+  ASSERT_FALSE(verified.empty());
+  for (const ObjectPose& pose : verified) {
+    EXPECT_TRUE(pose.verified);
+    const VerifyResult independent = verify_pose(test::lmo_camera(), depth, m, pose.T_cam_obj, params.verification);
+    EXPECT_DOUBLE_EQ(pose.score, independent.score);
+  }
+  // A cloud scene (no depth image) and a point model fall back to the ICP fraction.
+  const RegistrationModel points = make_registration_model(8, rm.icp_points, m.diameter_m);
+  const std::vector<ObjectPose> fallback = register_object(points, scene, params);
+  ASSERT_FALSE(fallback.empty());
+  EXPECT_FALSE(fallback[0].verified);
+  RegisterParams bad = params;
+  bad.verification.tolerance_sigmas = 0.0;
+  expect_error<InvalidArgument>([&] { bad.validate(); }, {"VerifyParams.tolerance_sigmas"});
+}
+
 TEST(RegisterObject, BadInputIsAClearError) {
   // A model without faces has no normals to register with.
   model::ObjectModel points_only;

@@ -144,7 +144,7 @@ struct PpfMatchParams {
   void validate() const;
 };
 
-struct PoseHypothesis {
+struct PpfHypothesis {
   Eigen::Isometry3d T_cam_obj = Eigen::Isometry3d::Identity();
   double votes = 0.0;    // the cluster's summed votes
   int poses = 0;         // reference poses in the cluster
@@ -159,7 +159,7 @@ struct PpfMatchStats {
 
 // The pose hypotheses of `model` in `scene`, best first (empty when the scene has fewer than 2 points
 // or no pair matched). Throws InvalidArgument for bad params.
-std::vector<PoseHypothesis> match_ppf(const PpfModel& model, const PpfScene& scene, const PpfMatchParams& params = {},
+std::vector<PpfHypothesis> match_ppf(const PpfModel& model, const PpfScene& scene, const PpfMatchParams& params = {},
                                       PpfMatchStats* stats = nullptr);
 
 }  // namespace pose6d::registration

@@ -17,6 +17,7 @@
 #include "pose6d/model/object_model.hpp"
 #include "pose6d/refine/icp.hpp"
 #include "pose6d/registration/ppf.hpp"
+#include "pose6d/registration/verify.hpp"
 
 namespace pose6d::registration {
 
@@ -26,6 +27,10 @@ struct RegistrationModel {
   double diameter_m = 0.0;
   PointCloud icp_points;  // surface points with unit normals (model frame) that ICP fits
   std::shared_ptr<const PpfModel> ppf;
+  // The mesh model it was made from, which verification draws at each refined pose (not owned: it
+  // must outlive this struct, as the model database does for the estimator). Null for a model made
+  // from points: its hypotheses are scored by the ICP's inlier fraction.
+  const model::ObjectModel* object = nullptr;
 };
 
 struct RegistrationModelParams {
@@ -68,6 +73,7 @@ struct RegistrationScene {
   std::unique_ptr<geometry::KdTree> tree;  // unorganised clouds: ICP's nearest-neighbour search
   PointCloud normals_cloud;                 // the points with normals that the PPF scene samples
   std::vector<std::uint8_t> keep;           // normals_cloud's points inside the search region ("" = all)
+  DepthImage depth;                         // a depth frame's depth (raw units), which verification compares; empty for a cloud
 };
 
 // A depth frame (raw units, camera.depth_scale). `region_mask` (optional, the frame's size): only
@@ -90,15 +96,26 @@ struct RegisterParams {
   int instances = 1;  // poses kept, best first; >= 1 (a pose within a tenth of the diameter of a kept one is the same instance)
   // A refined pose scoring below this is not reported; [0, 1].
   double min_score = 0.0;
+  // Score each refined pose by rendering the model there and comparing it with the depth
+  // (verify.hpp) when the scene is a depth frame and the model a mesh; off (the default), or for
+  // clouds and point models: the ICP's inlier fraction. Off because on the real LM-O frame the ICP
+  // fraction ranks the refined hypotheses better: the right pose came first for 5 of the 5 objects
+  // whose right pose was among them, against 2 of 5 by verification, whose wrong poses hide behind
+  // measured surfaces (occluded pixels count neither way) while the right ones lose pixels at
+  // their outlines (docs/benchmarks.md, "Registration").
+  bool verify = false;
+  VerifyParams verification;
   // Throws InvalidArgument naming RegisterParams, the field and its allowed range.
   void validate() const;
 };
 
 struct ObjectPose {
   Eigen::Isometry3d T_cam_obj = Eigen::Isometry3d::Identity();
-  double score = 0.0;      // hypothesis_score of the refined pose, in [0, 1]
+  double score = 0.0;      // score_hypothesis of the refined pose, in [0, 1]
   double votes = 0.0;      // the PPF cluster's votes
   refine::IcpResult icp;   // the refinement's report (covariance included)
+  bool verified = false;   // the score is verification's (verification holds its counts), not the ICP's
+  VerifyResult verification;
 };
 
 struct RegisterStats {
@@ -106,14 +123,20 @@ struct RegisterStats {
   std::size_t hypotheses = 0;  // PPF hypotheses refined
   double scene_ms = 0.0;       // the PPF scene sampling for this object
   double match_ms = 0.0;
-  double refine_ms = 0.0;      // ICP and scoring of every hypothesis
+  double refine_ms = 0.0;      // ICP of every hypothesis
+  double verify_ms = 0.0;      // scoring every refined hypothesis
 };
 
-// The one place that turns a refined hypothesis into its score in [0, 1]: the ICP's inlier fraction
-// of the visible model points (pairs within the last level's distance / model points facing the
-// camera inside the image). A wrong pose leaves most of its visible points unmatched.
-// (Verification by rendering the model at the pose replaces this function.)
-double hypothesis_score(const refine::IcpResult& refined);
+// The one place that turns a refined hypothesis into its score in [0, 1] (ObjectPose::score):
+// - verification by rendering (verify.hpp: the model drawn at the pose against the measured depth,
+//   free-space violations counting against it) when params.verify, the scene has its depth and the
+//   model its mesh; `pose.verification` and `pose.verified` are then set;
+// - otherwise the ICP's inlier fraction of the visible model points (pairs within the last level's
+//   distance / model points facing the camera inside the image): a wrong pose leaves most of its
+//   visible points unmatched, but a small object sliding over a larger surface matches too.
+// A failed ICP scores 0.
+void score_hypothesis(const RegistrationModel& model, const RegistrationScene& scene, const RegisterParams& params,
+                      PoseVerifier& verifier, ObjectPose& pose);
 
 // The object's poses in the scene, best first (empty when no hypothesis refined: ICP found too few
 // pairs for each). Throws InvalidArgument for bad params.
