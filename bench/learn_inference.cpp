@@ -1,6 +1,8 @@
 // Inference time per object of the learn stage's networks on one thread: the classifier and the three
 // pose networks of [PointNetGrasp] sections 3.4-3.5, one object at a time (what a frame's clusters
-// cost), at the default shape (256 points, global feature width 256). The weights are fresh ones:
+// cost), at the default shape (256 points, global feature width 256), and all four at narrower shapes
+// and in batches (BM_AllFour's args). They run the folded inference form (src/learn/folded_net.hpp).
+// The weights are fresh ones:
 // the time does not depend on their values. Built only with the learn stage (POSE6D_TORCH).
 #include <benchmark/benchmark.h>
 #include <torch/torch.h>
@@ -49,21 +51,44 @@ void BM_PoseNetwork(benchmark::State& state) {
 }
 BENCHMARK(BM_PoseNetwork)->Arg(0)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond);
 
-// All four for one object: classify, then the three pose networks with its label.
+// All four for `objects` objects at once (one frame's clusters in one batch): classify, then the
+// three pose networks with the labels; args (points N, global feature width g, objects). The time
+// per object is the label's "per object" figure.
 void BM_AllFour(benchmark::State& state) {
   torch::set_num_threads(1);
-  const PointNetClassifier classifier(ClassifierConfig{});
-  const PointNetRegressor translation(regressor(PoseTask::translation)), rotation(regressor(PoseTask::rotation)),
-      sign(regressor(PoseTask::sign));
-  const std::vector<ObjectPoints> in{object(256)};
+  const int points = static_cast<int>(state.range(0)), width = static_cast<int>(state.range(1));
+  const auto count = static_cast<std::size_t>(state.range(2));
+  ClassifierConfig cc;
+  cc.points = points;
+  cc.global_features = width;
+  const PointNetClassifier classifier(cc);
+  const auto pose = [&](PoseTask task) {
+    RegressorConfig c = regressor(task);
+    c.points = points;
+    c.global_features = width;
+    return PointNetRegressor(c);
+  };
+  const PointNetRegressor translation = pose(PoseTask::translation), rotation = pose(PoseTask::rotation),
+                          sign = pose(PoseTask::sign);
+  const std::vector<ObjectPoints> in(count, object(points));
   for (auto _ : state) {
-    const std::vector<int> label{classifier.classify(in).front().label};
-    benchmark::DoNotOptimize(translation.predict(in, label));
-    benchmark::DoNotOptimize(rotation.predict(in, label));
-    benchmark::DoNotOptimize(sign.predict(in, label));
+    std::vector<int> labels;
+    for (const ClassPrediction& c : classifier.classify(in)) labels.push_back(c.label);
+    benchmark::DoNotOptimize(translation.predict(in, labels));
+    benchmark::DoNotOptimize(rotation.predict(in, labels));
+    benchmark::DoNotOptimize(sign.predict(in, labels));
   }
+  state.counters["per_object"] = benchmark::Counter(static_cast<double>(state.iterations() * count),
+                                                    benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
 }
-BENCHMARK(BM_AllFour)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_AllFour)
+    ->Args({256, 256, 1})
+    ->Args({256, 256, 8})
+    ->Args({128, 256, 1})
+    ->Args({256, 128, 1})
+    ->Args({128, 128, 1})
+    ->Args({128, 128, 8})
+    ->Unit(benchmark::kMillisecond);
 
 }  // namespace
 

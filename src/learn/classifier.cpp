@@ -36,11 +36,14 @@ const ClassifierConfig& PointNetClassifier::config() const { return impl_->confi
 std::vector<ClassPrediction> PointNetClassifier::classify(const std::vector<ObjectPoints>& objects) const {
   std::vector<ClassPrediction> out;
   if (objects.empty()) return out;
-  const torch::Tensor input = detail::points_tensor(objects, impl_->config.points);
+  const torch::Tensor input = detail::point_rows(objects, impl_->config.points);
   const torch::Tensor radius = detail::radius_tensor(objects);
+  // The folded network (folded_net.hpp): the modules' evaluation-mode function at a fraction of
+  // their per-operator cost.
+  const std::lock_guard<std::mutex> lock(impl_->fold_mutex);
   c10::InferenceMode inference;
-  impl_->net->eval();
-  const torch::Tensor probabilities = impl_->net->forward(input, radius).log_probabilities.exp().contiguous();
+  const torch::Tensor probabilities =
+      detail::log_probabilities(impl_->inference_net(), input, radius).exp().contiguous();
   const float* p = probabilities.data_ptr<float>();
   const auto k = static_cast<std::size_t>(impl_->config.classes);
   for (std::size_t b = 0; b < objects.size(); ++b) {

@@ -82,7 +82,7 @@ torch::Tensor orthogonality_penalty(const torch::Tensor& transforms) {
   return residual.pow(2).sum({1, 2}).mean();
 }
 
-torch::Tensor points_tensor(const std::vector<ObjectPoints>& objects, int points) {
+torch::Tensor point_rows(const std::vector<ObjectPoints>& objects, int points) {
   const auto n = static_cast<std::size_t>(points);
   torch::Tensor batch = torch::empty({static_cast<long>(objects.size()), points, 3}, torch::kFloat32);
   float* data = batch.data_ptr<float>();
@@ -94,7 +94,11 @@ torch::Tensor points_tensor(const std::vector<ObjectPoints>& objects, int points
     }
     std::copy(objects[b].xyz.begin(), objects[b].xyz.end(), data + b * 3 * n);
   }
-  return batch.transpose(1, 2).contiguous();  // [B, 3, N]
+  return batch;
+}
+
+torch::Tensor points_tensor(const std::vector<ObjectPoints>& objects, int points) {
+  return point_rows(objects, points).transpose(1, 2).contiguous();  // [B, 3, N]
 }
 
 torch::Tensor radius_tensor(const std::vector<ObjectPoints>& objects) {

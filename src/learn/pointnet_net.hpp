@@ -59,8 +59,10 @@ TORCH_MODULE(PointNetClassifierNet);
 // orthogonal, which keeps the feature transform from losing information.
 torch::Tensor orthogonality_penalty(const torch::Tensor& transforms);
 
-// Objects (N x 3 each, in order) as the network's input [B, 3, N]. Throws InvalidArgument naming the
-// object whose point count is not `points`.
+// Objects (N x 3 each, in order) as rows [B, N, 3] (the inference form, folded_net.hpp). Throws
+// InvalidArgument naming the object whose point count is not `points`.
+torch::Tensor point_rows(const std::vector<ObjectPoints>& objects, int points);
+// The same as the modules' input [B, 3, N].
 torch::Tensor points_tensor(const std::vector<ObjectPoints>& objects, int points);
 
 // The size feature [B, 1]: each object's radius r of eq. 3.8 in units of kRadiusUnit_m, which puts the

@@ -54,10 +54,12 @@ std::vector<PoseOutput> PointNetRegressor::predict(const std::vector<ObjectPoint
   std::vector<PoseOutput> out;
   if (objects.empty() && labels.empty()) return out;
   const RegressorConfig& c = impl_->config;
-  const torch::Tensor input = detail::with_one_hot(detail::points_tensor(objects, c.points), labels, c.classes);
+  const torch::Tensor input = detail::point_rows(objects, c.points);
+  // The folded network (folded_net.hpp), which takes the class as a per-object bias.
+  const std::lock_guard<std::mutex> lock(impl_->fold_mutex);
   c10::InferenceMode inference;
-  impl_->net->eval();
-  const torch::Tensor values = impl_->net->forward(input).values.to(torch::kFloat64).contiguous();
+  const torch::Tensor values =
+      detail::pose_values(impl_->inference_net(), input, labels).to(torch::kFloat64).contiguous();
   const double* v = values.data_ptr<double>();
   const auto width = static_cast<std::size_t>(values.size(1));
   for (std::size_t b = 0; b < objects.size(); ++b) {
