@@ -108,7 +108,11 @@ if(POSE6D_TORCH)
   if(NOT Torch_FOUND)
     message(FATAL_ERROR "POSE6D_TORCH=ON but libtorch was not found: install libtorch-dev (scripts/setup.sh)")
   endif()
-  pose6d_add_stage(learn DEPENDS core io geometry model segment synth evaluate PRIVATE torch)  # evaluate: the learning-curve PNG
+  # evaluate: the learning-curve PNG; estimate: the "pointnet" method runs the plane locator's objects
+  # through the networks and joins estimate's registry at start-up (learn/pointnet_method.hpp).
+  pose6d_add_stage(learn DEPENDS core io geometry model segment synth estimate evaluate PRIVATE torch)
+  # --model's default: the shipped model in the source tree (docs/learn.md "The shipped model").
+  target_compile_definitions(pose6d_learn PRIVATE POSE6D_DEFAULT_MODEL_DIR="${CMAKE_SOURCE_DIR}/models/pointnet")
 else()
   message(STATUS "pose6d: the learn stage is skipped (POSE6D_TORCH=OFF; it needs libtorch-dev and no "
                  "sanitizer: Torch found: ${Torch_FOUND}, POSE6D_SANITIZE: '${POSE6D_SANITIZE}')")
@@ -132,17 +136,19 @@ set_target_properties(pose6d_cli PROPERTIES OUTPUT_NAME pose6d RUNTIME_OUTPUT_DI
 target_link_libraries(pose6d_cli PRIVATE pose6d::pose6d CLI11::CLI11 nlohmann_json::nlohmann_json)
 target_compile_options(pose6d_cli PRIVATE ${POSE6D_WARNINGS})
 target_compile_definitions(pose6d_cli PRIVATE POSE6D_VERSION="${PROJECT_VERSION}")
-# pose6d-train: the program `pose6d train` runs (apps/pose6d_train), the only program linking the
-# learn stage: libtorch takes seconds to load (its operator registry), and the other commands
-# start without it.
+# pose6d-learn: the program that `pose6d train`, `pose6d estimate --method pointnet` and `pose6d locate
+# --classify` run (apps/pose6d_learn), the only program linking the learn stage: libtorch takes
+# seconds to load (its operator registry), and the other commands start without it. It compiles
+# pose6d's estimate and locate commands too, with the pointnet method registered.
 if(TARGET pose6d_learn)
-  file(GLOB TRAIN_CLI_SOURCES CONFIGURE_DEPENDS "${CMAKE_SOURCE_DIR}/apps/pose6d_train/*.cpp")
-  add_executable(pose6d_train_cli ${TRAIN_CLI_SOURCES})
-  set_target_properties(pose6d_train_cli PROPERTIES OUTPUT_NAME pose6d-train RUNTIME_OUTPUT_DIRECTORY "${CMAKE_BINARY_DIR}")
-  target_include_directories(pose6d_train_cli PRIVATE "${CMAKE_SOURCE_DIR}/apps/pose6d")  # progress.hpp, run_cli.hpp
-  target_link_libraries(pose6d_train_cli PRIVATE pose6d::learn CLI11::CLI11)
-  target_compile_options(pose6d_train_cli PRIVATE ${POSE6D_WARNINGS})
-  add_dependencies(pose6d_cli pose6d_train_cli)  # whatever builds the CLI builds its train program
+  file(GLOB LEARN_CLI_SOURCES CONFIGURE_DEPENDS "${CMAKE_SOURCE_DIR}/apps/pose6d_learn/*.cpp")
+  add_executable(pose6d_learn_cli ${LEARN_CLI_SOURCES} "${CMAKE_SOURCE_DIR}/apps/pose6d/cmd_estimate.cpp"
+                                  "${CMAKE_SOURCE_DIR}/apps/pose6d/cmd_locate.cpp")
+  set_target_properties(pose6d_learn_cli PROPERTIES OUTPUT_NAME pose6d-learn RUNTIME_OUTPUT_DIRECTORY "${CMAKE_BINARY_DIR}")
+  target_include_directories(pose6d_learn_cli PRIVATE "${CMAKE_SOURCE_DIR}/apps/pose6d")  # commands.hpp, progress.hpp, run_cli.hpp
+  target_link_libraries(pose6d_learn_cli PRIVATE pose6d::learn pose6d::pose6d torch CLI11::CLI11 nlohmann_json::nlohmann_json)
+  target_compile_options(pose6d_learn_cli PRIVATE ${POSE6D_WARNINGS})
+  add_dependencies(pose6d_cli pose6d_learn_cli)  # whatever builds the CLI builds its learn program
 endif()
 
 # Installed (docs/architecture.md, "Package"): the stage libraries and the umbrella (export set
@@ -155,8 +161,8 @@ install(TARGETS ${POSE6D_STAGE_TARGETS} pose6d EXPORT pose6dTargets
   ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
   INCLUDES DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
 install(TARGETS pose6d_cli RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
-if(TARGET pose6d_train_cli)
-  install(TARGETS pose6d_train_cli RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+if(TARGET pose6d_learn_cli)
+  install(TARGETS pose6d_learn_cli RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 endif()
 install(DIRECTORY include/pose6d DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
 install(EXPORT pose6dTargets NAMESPACE pose6d:: DESTINATION ${POSE6D_CMAKE_DIR})

@@ -102,7 +102,13 @@ void add_estimate_command(CLI::App& app) {
       ->required()
       ->check(CLI::ExistingDirectory);
   std::string listing;
-  for (const estimate::MethodInfo& m : estimate::methods()) listing += "\n  " + m.name + ": " + m.summary;
+  bool has_pointnet = false;
+  for (const estimate::MethodInfo& m : estimate::methods()) {
+    listing += "\n  " + m.name + ": " + m.summary;
+    has_pointnet = has_pointnet || m.name == "pointnet";
+  }
+  // pose6d hands --method pointnet to pose6d-learn, which registers it (learn_program.cpp).
+  if (!has_pointnet) listing += "\n  pointnet: the learn stage's PointNet networks on the locator's objects (--model MODEL_DIR; runs in pose6d-learn)";
   cmd->add_option("--method", o->method, "the pose method:" + listing)->capture_default_str();
   cmd->add_option("--out", o->out, "the results CSV to write")->required();
   cmd->add_option("--obj-id", o->obj_id, "report the located objects as this object id (default: the targets' ids)")

@@ -89,7 +89,14 @@ struct LocateOptions {
   int im_id = -1;
   int filter_window = 15;
   bool json = false, quiet = false;
+  bool classify = false;   // --classify given
+  std::string model_dir;   // its value; empty: the shipped model
 };
+
+ClassifyObjects& classify_objects() {
+  static ClassifyObjects f;
+  return f;
+}
 
 nlohmann::json matrix_json(const Eigen::Isometry3d& T) {
   nlohmann::json rows = nlohmann::json::array();
@@ -126,6 +133,8 @@ void print_human(const estimate::EstimateResult& r) {
     std::printf("object %zu: %zu points, %.1f x %.1f x %.1f mm%s%s%s\n", k + 1, o.point_count, o.extents_m.x() * 1e3,
                 o.extents_m.y() * 1e3, o.extents_m.z() * 1e3, o.truncated ? ", truncated" : "",
                 o.occluded ? ", occluded" : "", held.c_str());
+    if (!o.class_name.empty()) std::printf("  class: %s (probability %.3f)\n", o.class_name.c_str(), o.class_probability);
+    if (!o.class_note.empty()) std::printf("  %s\n", o.class_note.c_str());
     std::printf("  camera: %s\n", describe_pose(o.T_cam_obj).c_str());
     if (o.T_world_obj) std::printf("  world:  %s\n", describe_pose(*o.T_world_obj).c_str());
   }
@@ -149,6 +158,11 @@ nlohmann::json to_json(const estimate::EstimateResult& r) {
                         {"held_by", o.held_by ? nlohmann::json(*o.held_by) : nlohmann::json(nullptr)},
                         {"T_cam_obj", matrix_json(o.T_cam_obj)}};
     if (o.T_world_obj) j["T_world_obj"] = matrix_json(*o.T_world_obj);
+    if (!o.class_name.empty()) {
+      j["class"] = o.class_name;
+      j["class_probability"] = o.class_probability;
+    }
+    if (!o.class_note.empty()) j["class_note"] = o.class_note;
     objects.push_back(j);
   }
   nlohmann::json timings = nlohmann::json::object();
@@ -224,7 +238,13 @@ void write_overlay(const std::string& path, const estimate::Frame& f, const esti
                           std::to_string(image.height) + " but the camera is " + std::to_string(cam.width) + "x" +
                           std::to_string(cam.height) + " (give the camera with --camera)");
   }
-  io::draw_boxes(image, cam, boxes_of(r));
+  io::OverlayStyle style;
+  for (const estimate::Detection& o : r.detections) {  // --classify: the class and its probability
+    char caption[96] = "";
+    if (!o.class_name.empty()) std::snprintf(caption, sizeof caption, "%s %.2f", o.class_name.c_str(), o.class_probability);
+    style.captions.emplace_back(caption);
+  }
+  io::draw_boxes(image, cam, boxes_of(r), style);
   io::write_color(path, image);
 }
 
@@ -320,7 +340,12 @@ void locate_one(const LocateOptions& o) {
     if (!o.overlay.empty()) require_organised(f, "--overlay");  // before the work
   }
   f.color = read_rgb(o.rgb, f);
-  const estimate::EstimateResult result = estimator.estimate(f);
+  estimate::EstimateResult result = estimator.estimate(f);
+  if (o.classify && result.ok()) {
+    // pose6d hands a --classify command line to pose6d-learn, which sets the hook (learn_program.cpp).
+    if (!classify_objects()) throw InvalidArgument("locate --classify: this program has no learn stage (run pose6d-learn)");
+    classify_objects()(o.model_dir, f, params.depth, params.threads, params.segment.seed, result);
+  }
   write_outputs({o.labels, o.overlay, o.views}, f, params.depth, result);
   if (o.json) {
     std::printf("%s\n", to_json(result).dump(2).c_str());
@@ -351,6 +376,7 @@ void make_folder(const std::string& dir, const char* option) {
 }
 
 void locate_sequence(const LocateOptions& o) {
+  if (o.classify) throw InvalidArgument("--classify: one frame at a time (--depth " + o.depth + " is a folder)");
   const std::vector<std::string> files = io::list_depth_images(o.depth);
   if (!o.rgb.empty() && !fs::is_directory(o.rgb)) {
     throw InvalidArgument("--rgb " + o.rgb + ": with a folder as --depth, --rgb must be a folder of colour images too");
@@ -449,6 +475,8 @@ void run_locate(const LocateOptions& o) {
 
 }  // namespace
 
+void set_classify_objects(ClassifyObjects f) { classify_objects() = std::move(f); }
+
 void add_locate_command(CLI::App& app) {
   auto o = std::make_shared<LocateOptions>();
   CLI::App* cmd = app.add_subcommand(
@@ -517,8 +545,18 @@ void add_locate_command(CLI::App& app) {
                 "truncated, occluded, contents / held_by (indices of the objects, from 0), and without\n"
                 "--world-from-camera camera_on_plane {height_m, pitch_deg, roll_deg, T_world_cam};\n"
                 "a sequence: a JSON array, per frame also its raw and filtered pose (null without an object)");
+  CLI::Option* classify =
+      cmd->add_option("--classify", o->model_dir,
+                      "[MODEL_DIR] run each object's points through the learn stage's PointNet classifier ([PointNetGrasp]\n"
+                      "section 3.4): its class and probability are printed, in --json ('class', 'class_probability';\n"
+                      "'class_note' for an object with too few points) and beside the box's number in --overlay.\n"
+                      "MODEL_DIR: a 'pose6d train --task all' folder (default: the shipped models/pointnet). One frame")
+          ->expected(0, 1);
   cmd->add_flag("-q,--quiet", o->quiet, "a sequence: no progress bar, and with --json no summary, on stderr");
-  cmd->callback([o] { run_locate(*o); });
+  cmd->callback([o, classify] {
+    o->classify = classify->count() > 0;
+    run_locate(*o);
+  });
 }
 
 }  // namespace pose6d::cli

@@ -3,11 +3,13 @@
 // the library and print; they hold no algorithm.
 #include <CLI/CLI.hpp>
 #include <cstdint>
+#include <functional>
 #include <optional>
 #include <string>
 #include <vector>
 
 #include "pose6d/estimate/estimator.hpp"
+#include "pose6d/geometry/depth_projection.hpp"
 
 namespace pose6d::cli {
 
@@ -21,6 +23,21 @@ void add_locate_command(CLI::App& app);
 void add_estimate_command(CLI::App& app);
 void add_merge_command(CLI::App& app);
 void add_train_command(CLI::App& app);  // the learn stage; says so when the build has none
+
+// The commands that need the learn stage (train, estimate --method pointnet, locate --classify) run
+// in pose6d-learn, which links it (libtorch takes seconds to load, so pose6d does not):
+// whether this command line is one of them, and running pose6d-learn from this program's folder
+// with the same arguments (learn_program.cpp). Throws InvalidArgument when the build has no learn stage.
+bool needs_learn_program(int argc, char** argv);
+[[noreturn]] void run_learn_program(const std::vector<std::string>& args);
+
+// locate --classify: labels the located objects with the model folder's classifier (an empty folder:
+// the shipped model), with the locate parameters' deprojection, threads and seed. pose6d-learn sets it
+// (learn::classify_detections); unset in pose6d, which hands such a command line to pose6d-learn.
+using ClassifyObjects = std::function<void(const std::string& model_dir, const estimate::Frame& frame,
+                                           const geometry::DeprojectParams& depth, int threads, std::uint64_t seed,
+                                           estimate::EstimateResult& result)>;
+void set_classify_objects(ClassifyObjects f);
 
 // "a,b,c" -> numbers; n > 0 requires exactly n of them. Throws InvalidArgument naming the option.
 std::vector<double> parse_numbers(const std::string& text, std::size_t n, const char* option);

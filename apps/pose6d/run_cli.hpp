@@ -1,5 +1,5 @@
 #pragma once
-// How both programs of the command line (pose6d and pose6d-train) parse, run and exit: exit 0 on
+// How both programs of the command line (pose6d and pose6d-learn) parse, run and exit: exit 0 on
 // success, CLI11's own code for a bad command line, 1 for an error the library names (bad input),
 // 2 for anything else (a bug), each with one line on stderr.
 #include <CLI/CLI.hpp>

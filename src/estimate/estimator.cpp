@@ -16,10 +16,22 @@ double Timings::stage_ms(const std::string& stage) const {
   return 0.0;
 }
 
-const std::vector<MethodInfo>& methods() {
-  // Adding a method: one line here (docs/architecture.md, "Adding an estimator").
-  static const std::vector<MethodInfo> all = {locate_method()};
+namespace {
+std::vector<MethodInfo>& registry() {
+  // Adding a method of this stage: one line here (docs/architecture.md, "Adding an estimator").
+  static std::vector<MethodInfo> all = {locate_method()};
   return all;
+}
+}  // namespace
+
+const std::vector<MethodInfo>& methods() { return registry(); }
+
+void register_method(MethodInfo method) {
+  if (!method.make) throw InvalidArgument("register_method: method '" + method.name + "' has no make function");
+  for (const MethodInfo& m : registry()) {
+    if (m.name == method.name) throw InvalidArgument("register_method: a method '" + method.name + "' is registered already");
+  }
+  registry().push_back(std::move(method));
 }
 
 const MethodInfo& find_method(const std::string& name) {

@@ -200,7 +200,8 @@ void draw_boxes(ColorImage& image, const CameraIntrinsics& camera, const std::ve
       if (!top || p.y() < top->y()) top = p;
     }
     if (top && top->allFinite() && std::abs(top->x()) < 1e6 && std::abs(top->y()) < 1e6) {
-      numbers.write(m, std::to_string(k + 1), pixel(*top + Eigen::Vector2d(-4.0, -6.0 - style.thickness_px)),
+      const std::string caption = k < style.captions.size() ? style.captions[k] : "";
+      numbers.write(m, std::to_string(k + 1) + (caption.empty() ? "" : " " + caption), pixel(*top + Eigen::Vector2d(-4.0, -6.0 - style.thickness_px)),
                     scalar(object_colour(k)));
     }
   }

@@ -46,6 +46,35 @@ TEST(Estimator, MethodsAreFoundByNameAndListTheirParameters) {
   EXPECT_EQ(make_estimator("locate")->name(), "locate");
 }
 
+// A later stage's method joins the registry at start-up (the learn stage's pointnet does so).
+TEST(Estimator, ALaterStagesMethodIsRegisteredOnceAndMadeByName) {
+  class Constant : public Estimator {
+   public:
+    const std::string& name() const override { return name_; }
+    EstimateResult estimate(const Frame&) override {
+      EstimateResult r;
+      r.detections.emplace_back().obj_id = 7;
+      return r;
+    }
+   private:
+    std::string name_ = "constant_test";
+  };
+  MethodInfo m;
+  m.name = "constant_test";
+  m.summary = "one detection of obj 7";
+  m.params = {{"unused", "a parameter", "", {}}};
+  m.make = [](const ParamValues&, std::shared_ptr<const model::ModelDatabase>) { return std::make_unique<Constant>(); };
+  const std::size_t before = methods().size();
+  register_method(m);
+  EXPECT_EQ(methods().size(), before + 1);
+  EXPECT_EQ(methods().front().name, "locate");  // the stage's own stay first
+  EXPECT_EQ(make_estimator("constant_test", {{"unused", "1"}})->estimate(box_frame()).detections.at(0).obj_id, 7);
+  expect_error<InvalidArgument>([&] { register_method(m); }, {"'constant_test' is registered already"});
+  MethodInfo no_make;
+  no_make.name = "no_make_test";
+  expect_error<InvalidArgument>([&] { register_method(no_make); }, {"'no_make_test' has no make function"});
+}
+
 TEST(Estimator, NamedValuesSetTheFieldsTheyName) {
   const LocateParams p = locate_params({{"preset", "fast"}, {"eps", "0.015"}, {"min_object_points", "80"},
                                         {"max_iterations", "300"}, {"plane_threshold", "0.008"}, {"size", "0.2,0.12"},

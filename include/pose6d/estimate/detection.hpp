@@ -23,6 +23,12 @@ struct Detection {
   // The object's box along its own x, y, z axes, metres (for the plane locator: length, width,
   // height; for a model: its bounding box).
   Eigen::Vector3d extents_m = Eigen::Vector3d::Zero();
+  // Methods that classify (the learn stage's "pointnet", `locate --classify`): the class's name and
+  // its probability in [0, 1]; an empty name when the object was not classified, with the reason
+  // (e.g. fewer points than the network takes) in `class_note`.
+  std::string class_name;
+  double class_probability = 0;
+  std::string class_note;
   std::size_t point_count = 0;           // the measured points the pose rests on
   std::vector<std::uint32_t> pixels;     // their indices (pixels v * width + u for organised frames)
   std::optional<Eigen::Matrix<double, 6, 6>> covariance;  // of (rotation vector, translation), when known

@@ -56,8 +56,13 @@ struct MethodInfo {
   std::function<std::unique_ptr<Estimator>(const ParamValues&, std::shared_ptr<const model::ModelDatabase>)> make;
 };
 
-// Every method, in a fixed order.
+// Every method, in a fixed order: the estimate stage's own, then those added by register_method.
 const std::vector<MethodInfo>& methods();
+// Adds a method from a later stage, which the estimate stage cannot depend on (the learn stage's
+// "pointnet" links libtorch: learn::register_pointnet_method). Call it at start-up, before any
+// methods() is read by another thread; a program that does not call it does not have the method.
+// Throws InvalidArgument when a method of that name is there already or the method has no make.
+void register_method(MethodInfo method);
 // The method called `name`; throws InvalidArgument listing the methods when there is none.
 const MethodInfo& find_method(const std::string& name);
 // find_method(name).make(values, models), after checking that every given name is one of the

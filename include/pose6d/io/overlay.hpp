@@ -13,6 +13,7 @@
 #include <Eigen/Geometry>
 #include <array>
 #include <cstdint>
+#include <string>
 #include <vector>
 
 #include "pose6d/core/camera.hpp"
@@ -43,6 +44,8 @@ struct OverlayStyle {
   int thickness_px = 2;        // box edges and axes
   double axis_length_m = 0.0;  // <= 0: 0.75 x the box's largest extent (at least 2 cm)
   bool number_boxes = true;    // write k + 1 above box k
+  // Written after box k's number when there is a k-th entry (e.g. its class and probability); "" for none.
+  std::vector<std::string> captions;
 };
 
 // Draws every box (12 edges in object_colour(k), dashed for OverlayBox::dashed), then its axes from the box centre, onto an RGB

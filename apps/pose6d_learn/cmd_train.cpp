@@ -1,5 +1,5 @@
 // pose6d train: trains a network of the learn stage and writes its model folder. Compiled into
-// pose6d-train (main.cpp here), which `pose6d train` runs.
+// pose6d-learn (main.cpp here), which `pose6d train` runs.
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
