@@ -239,6 +239,19 @@ void run_tabletop_demo(const std::string& out_dir, std::uint64_t seed) {
   std::printf("wrote %s/{rgb.png, depth.png, camera.json, T_world_cam.json, ground_truth.json, cloud.ply,\n"
               "  overlay.png, side.png, top.png} and the same frame as a BOP dataset in %s/bop\n",
               out_dir.c_str(), out_dir.c_str());
+  // The learn stage, when the build has it: the located boxes through the shipped PointNet
+  // classifier ([PointNetGrasp]; pose6d locate --classify runs in pose6d-learn).
+  std::printf("the learn stage's classifier on the located objects (pose6d locate --classify, the shipped model):\n");
+  const int classified = run_learn_program_and_wait(
+      {"locate", "--depth", out_dir + "/depth.png", "--camera", out_dir + "/camera.json", "--world-from-camera",
+       out_dir + "/T_world_cam.json", "--classify", "--overlay", out_dir + "/overlay_classes.png"});
+  if (classified < 0) {
+    std::printf("  (not built: this build has no learn stage)\n");
+  } else if (classified != 0) {
+    std::printf("  (no result: pose6d-learn exited %d, the message above)\n", classified);
+  } else {
+    std::printf("  wrote %s/overlay_classes.png (each box's number, class and probability)\n", out_dir.c_str());
+  }
   std::printf("next: pose6d locate --depth %s/depth.png --camera %s/camera.json --world-from-camera %s/T_world_cam.json --json\n",
               out_dir.c_str(), out_dir.c_str(), out_dir.c_str());
   std::printf("      pose6d synth --out my_scenes --scenes 10 --images 20 --sensor d435   (a dataset of your own)\n");
@@ -258,7 +271,8 @@ void add_demo_command(CLI::App& app) {
       "Runs pose6d on an embedded synthetic scene (no files needed). Default: three boxes on a table seen by a\n"
       "RealSense D435 with its noise model; prints the ground truth, locates the boxes (the plane locator, [PlaneIso])\n"
       "and prints each estimate's error; writes the frame (rgb, depth, camera, T_world_cam, ground truth, cloud),\n"
-      "pictures of the estimates (overlay.png, side.png, top.png) and the frame as a BOP dataset (bop/).\n"
+      "pictures of the estimates (overlay.png, side.png, top.png) and the frame as a BOP dataset (bop/); with the\n"
+      "learn stage, the located boxes through the shipped PointNet classifier (overlay_classes.png: class, probability).\n"
       "Example: pose6d demo --out demo --seed 3");
   cmd->add_option("--out", o->out, "folder for the demo's files")->capture_default_str();
   cmd->add_option("--scene", o->scene, "tabletop: synthetic boxes on a table with D435 noise; box: one noise-free box on a floor")

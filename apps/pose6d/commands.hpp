@@ -30,6 +30,8 @@ void add_train_command(CLI::App& app);  // the learn stage; says so when the bui
 // with the same arguments (learn_program.cpp). Throws InvalidArgument when the build has no learn stage.
 bool needs_learn_program(int argc, char** argv);
 [[noreturn]] void run_learn_program(const std::vector<std::string>& args);
+// Runs pose6d-learn with `args` as a child and waits: its exit code, or -1 when the build has none.
+int run_learn_program_and_wait(const std::vector<std::string>& args);
 
 // locate --classify: labels the located objects with the model folder's classifier (an empty folder:
 // the shipped model), with the locate parameters' deprojection, threads and seed. pose6d-learn sets it

@@ -3,9 +3,11 @@
 // estimate --method pointnet ...`, `pose6d locate --classify ...`. libtorch takes seconds to load;
 // kept out of this program, the other commands start without it.
 #include <cerrno>
+#include <cstdio>
 #include <cstring>
 #include <filesystem>
 #include <string>
+#include <sys/wait.h>
 #include <unistd.h>
 #include <vector>
 
@@ -28,11 +30,46 @@ bool needs_learn_program(int argc, char** argv) {
   return false;
 }
 
-void run_learn_program(const std::vector<std::string>& args) {
+namespace {
+
+std::filesystem::path learn_program() {
   namespace fs = std::filesystem;
   std::error_code ec;
   const fs::path self = fs::read_symlink("/proc/self/exe", ec);
-  const fs::path program = (ec ? fs::path(".") : self.parent_path()) / "pose6d-learn";
+  return (ec ? fs::path(".") : self.parent_path()) / "pose6d-learn";
+}
+
+// argv for execv: "pose6d-learn", then args (the strings must outlive the call).
+std::vector<char*> learn_argv(std::string& name, std::vector<std::string>& args) {
+  std::vector<char*> argv{name.data()};
+  for (std::string& a : args) argv.push_back(a.data());
+  argv.push_back(nullptr);
+  return argv;
+}
+
+}  // namespace
+
+int run_learn_program_and_wait(const std::vector<std::string>& args) {
+  const std::filesystem::path program = learn_program();
+  if (!std::filesystem::is_regular_file(program)) return -1;
+  std::fflush(stdout);  // the child writes to the same stdout
+  const pid_t child = ::fork();
+  if (child < 0) throw IoError(program.string(), std::string("cannot run it (") + std::strerror(errno) + ")");
+  if (child == 0) {
+    std::vector<std::string> copies = args;
+    std::string name = "pose6d-learn";
+    std::vector<char*> argv = learn_argv(name, copies);
+    ::execv(program.c_str(), argv.data());
+    ::_exit(127);
+  }
+  int status = 0;
+  if (::waitpid(child, &status, 0) < 0) throw IoError(program.string(), std::string("lost it (") + std::strerror(errno) + ")");
+  return WIFEXITED(status) ? WEXITSTATUS(status) : 128;
+}
+
+void run_learn_program(const std::vector<std::string>& args) {
+  namespace fs = std::filesystem;
+  const fs::path program = learn_program();
   if (!fs::is_regular_file(program)) {
     throw InvalidArgument((args.empty() ? std::string("this command") : args.front()) +
                           ": this build has no learn stage (" + program.string() +
@@ -41,9 +78,7 @@ void run_learn_program(const std::vector<std::string>& args) {
   }
   std::vector<std::string> copies = args;
   std::string name = "pose6d-learn";
-  std::vector<char*> argv{name.data()};
-  for (std::string& a : copies) argv.push_back(a.data());
-  argv.push_back(nullptr);
+  std::vector<char*> argv = learn_argv(name, copies);
   ::execv(program.c_str(), argv.data());
   throw IoError(program.string(), std::string("cannot run it (") + std::strerror(errno) + ")");
 }
