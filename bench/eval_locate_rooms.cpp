@@ -21,16 +21,22 @@
 //   time           LocateResult::timings.total_ms, wall clock, second and later frames (warm buffers):
 //                  run it on an idle core (taskset -c 1)
 //
-// Usage: build/bench/eval_locate_rooms [--frames 200] [--seed 1]
-// Prints a Markdown table, then one JSON line with every figure.
+// Usage: build/bench/eval_locate_rooms [--frames 200] [--seed 1] [--verbose] [--no-noise]
+//        [--param name=value ...]
+// --param: a `pose6d locate` parameter by name (estimate::locate_params, e.g. ray_smoothing=0);
+// --no-noise: no sensor model (what the geometry alone costs); --verbose: each frame's planes, the
+// false positives, the large yaw errors, and the boxes' edges against the true objects' along the
+// view, per primitive kind. Prints a Markdown table, then one JSON line with every figure.
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <map>
 #include <string>
 #include <vector>
 
 #include "bench_stats.hpp"
+#include "pose6d/estimate/locate_method.hpp"
 #include "pose6d/estimate/plane_locator.hpp"
 #include "pose6d/estimate/world_frame.hpp"
 #include "pose6d/evaluate/box_error.hpp"
@@ -52,6 +58,50 @@ struct CameraErrors {
     height_mm.push_back(std::abs(c.height_m - T_world_cam.translation().z()) * 1e3);
     pitch_deg.push_back(std::abs(c.pitch_rad - std::asin(-R(2, 2))) * kDeg);
     roll_deg.push_back(std::abs(c.roll_rad - std::atan2(-R(2, 0), -R(2, 1))) * kDeg);
+  }
+};
+
+// The located box's edges against the true object's (its mesh in the camera frame), along the
+// camera's forward direction on the top (near, far), across it (left, right) and up (top), and the
+// centres' difference along the same axes; "tilt": the true model-box centre against the centre of
+// the true object's vertical box (what a box on the plane can at best report).
+struct EdgeErrors {
+  std::vector<double> e[12];
+  void add(const estimate::LocatedObject& o, const TriangleMesh& mesh, const Eigen::Isometry3d& T, const Eigen::Vector3d& up,
+           double d) {
+    Eigen::Vector3d fwd = Eigen::Vector3d::UnitZ() - up.z() * up;
+    fwd.normalize();
+    const Eigen::Vector3d lat = up.cross(fwd);
+    double lo[3] = {1e9, 1e9, 1e9}, hi[3] = {-1e9, -1e9, -1e9};
+    for (const Eigen::Vector3f& v : mesh.vertices) {
+      const Eigen::Vector3d p = T * v.cast<double>();
+      const double c[3] = {p.dot(fwd), p.dot(lat), p.dot(up) + d};
+      for (int i = 0; i < 3; ++i) lo[i] = std::min(lo[i], c[i]), hi[i] = std::max(hi[i], c[i]);
+    }
+    const Eigen::Matrix3d R = o.T_cam_obj.linear();
+    const Eigen::Vector3d c = o.T_cam_obj.translation();
+    double half[2];
+    for (int i = 0; i < 2; ++i) {
+      const Eigen::Vector3d a = i == 0 ? fwd : lat;
+      half[i] = 0.5 * (o.length * std::abs(R.col(0).dot(a)) + o.width * std::abs(R.col(1).dot(a)));
+    }
+    const double cf = c.dot(fwd), cl = c.dot(lat), cu = c.dot(up) + d;
+    e[0].push_back((cf - half[0] - lo[0]) * 1e3);
+    e[1].push_back((cf + half[0] - hi[0]) * 1e3);
+    e[2].push_back((cl - half[1] - lo[1]) * 1e3);
+    e[3].push_back((cl + half[1] - hi[1]) * 1e3);
+    e[4].push_back((cu + 0.5 * o.height - hi[2]) * 1e3);
+    const Eigen::Vector3d t = T.translation();
+    e[5].push_back((cf - t.dot(fwd)) * 1e3);
+    e[6].push_back((cl - t.dot(lat)) * 1e3);
+    e[7].push_back((cu - t.dot(up) - d) * 1e3);
+    e[8].push_back((t.dot(fwd) - 0.5 * (lo[0] + hi[0])) * 1e3);
+    e[9].push_back((t.dot(up) + d - 0.5 * (lo[2] + hi[2])) * 1e3);
+  }
+  void print(const char* name) const {
+    std::fprintf(stderr, "  %-16s n %4zu:", name, e[0].size());
+    for (int i = 0; i < 10; ++i) std::fprintf(stderr, " %6.1f", median_or_nan(e[i]));
+    std::fprintf(stderr, "\n");
   }
 };
 
@@ -80,12 +130,23 @@ constexpr const char* kFalsePositiveNames[kFalsePositiveKinds] = {"below the top
 int main(int argc, char** argv) {
   int frames = 200;
   std::uint64_t seed = 1;
-  bool verbose = false;
+  bool verbose = false, no_noise = false;
+  std::map<std::string, std::string> values;  // --param name=value: the locate method's parameters by name
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     if (a == "--frames" && i + 1 < argc) frames = std::atoi(argv[++i]);
     else if (a == "--seed" && i + 1 < argc) seed = std::strtoull(argv[++i], nullptr, 10);
     else if (a == "--verbose") verbose = true;
+    else if (a == "--no-noise") no_noise = true;
+    else if (a == "--param" && i + 1 < argc) {
+      const std::string nv = argv[++i];
+      const std::size_t eq = nv.find('=');
+      if (eq == std::string::npos) {
+        std::fprintf(stderr, "eval_locate_rooms: --param wants name=value, got %s\n", nv.c_str());
+        return 2;
+      }
+      values[nv.substr(0, eq)] = nv.substr(eq + 1);
+    }
     else {
       std::fprintf(stderr, "usage: %s [--frames N] [--seed S] [--verbose]\n", argv[0]);
       return 2;
@@ -98,13 +159,13 @@ int main(int argc, char** argv) {
 
   synth::SynthParams sp;
   sp.layout = synth::LayoutKind::room;
-  sp.sensor.kind = synth::SensorKind::d435;
+  sp.sensor.kind = no_noise ? synth::SensorKind::none : synth::SensorKind::d435;
   sp.render.shade = false;
   sp.write_masks = false;
   sp.seed = seed;
   const std::vector<synth::SynthObject> models = synth::make_primitive_objects(seed);
   synth::FrameGenerator generator(models, sp);
-  estimate::PlaneLocator locator(estimate::LocateParams::standard());
+  estimate::PlaneLocator locator(estimate::locate_params(values));
   estimate::LocateResult r;
   synth::SynthFrame frame;
 
@@ -112,6 +173,7 @@ int main(int argc, char** argv) {
   int false_positives[kFalsePositiveKinds] = {}, missed_on_top = 0, missed_off_top = 0, round_matched = 0;
   std::vector<double> centre_mm, yaw_deg, time_ms, normal_deg, offset_mm;
   CameraErrors camera_all, camera_top;
+  EdgeErrors edges[8];
   for (int f = 0; f < frames; ++f) {
     generator.make(f, 0, frame, true);  // with gt_info: which objects are targets
     locator.locate(frame.depth, sp.camera, std::nullopt, {}, r);
@@ -157,6 +219,19 @@ int main(int argc, char** argv) {
     }
     std::vector<Eigen::Isometry3d> located;
     for (const estimate::LocatedObject& o : r.objects) located.push_back(o.T_cam_obj);
+    if (on_top && !located.empty() && !truth.empty()) {  // the box's edges against the true object's, along the view
+      const std::vector<evaluate::BoxMatch> near = evaluate::match_boxes(located, truth, up);
+      for (std::size_t j = 0; j < near.size(); ++j) {
+        if (near[j].centre_error_m >= 0.06) continue;
+        const synth::SynthObject* m = nullptr;
+        for (const synth::SynthObject& s : models) {
+          if (s.obj_id() == frame.gt[near[j].truth].obj_id) m = &s;
+        }
+        const int kind = (m->obj_id() - 1) % 7;
+        edges[kind].add(r.objects[j], m->model->mesh, truth[near[j].truth].T_cam_obj, up, d_true);
+        edges[7].add(r.objects[j], m->model->mesh, truth[near[j].truth].T_cam_obj, up, d_true);
+      }
+    }
     reported += static_cast<int>(located.size());
     std::vector<bool> taken(truth.size(), false);
     if (!located.empty() && !truth.empty()) {
@@ -204,6 +279,10 @@ int main(int argc, char** argv) {
   }
   std::fprintf(stderr, "\n");
 
+  if (verbose) {
+    std::fprintf(stderr, "edge errors (mm, located - true, median), along the view on the top: near far left right top | centre fwd lat up | tilt offset fwd up\n");
+    for (int k = 0; k < 8; ++k) edges[k].print(k < 7 ? synth::primitive_name(synth::kPrimitiveKinds[static_cast<std::size_t>(k)]) : "all");
+  }
   const double top_fraction = static_cast<double>(top_found) / frames;
   const double precision = reported > 0 ? static_cast<double>(true_positive) / reported : std::nan("");
   const double recall = targets > 0 ? static_cast<double>(found) / targets : std::nan("");

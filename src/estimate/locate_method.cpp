@@ -41,6 +41,8 @@ MethodInfo locate_method() {
       {"max_height", "highest point of an object, metres above the plane [preset: 0.6]", "", {}},
       {"max_footprint", "longest footprint side reported, metres [preset: 0.6]", "", {}},
       {"workspace_margin", "how far an object may stand past the plane's visible extent, metres [preset: 0.03]", "", {}},
+      {"ray_smoothing", "average each object point's depth over the object's own pixels within this many pixels, "
+                        "along its ray, before its box is measured (0-16, 0 = off) [preset: 2]", "", {}},
       {"threads", "threads for the segment stages (the answer is the same for any count)", "1", {}},
       {"seed", "RANSAC seed (same seed and input, same answer)", "0", {}},
   };
@@ -113,6 +115,9 @@ LocateParams locate_params(const ParamValues& values) {
   }
   if (const std::string* v = get("workspace_margin")) {
     w.margin_m = non_negative("workspace_margin", parse_double_param(kName, "workspace_margin", *v));
+  }
+  if (const std::string* v = get("ray_smoothing")) {
+    p.ray_smoothing_px = static_cast<int>(count("ray_smoothing", parse_integer_param(kName, "ray_smoothing", *v), 0, 16));
   }
   if (const std::string* v = get("threads")) {
     p.threads = static_cast<int>(count("threads", parse_integer_param(kName, "threads", *v), 1, 256));

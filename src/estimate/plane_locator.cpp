@@ -9,6 +9,7 @@
 #include "pose6d/core/rotation.hpp"
 #include "pose6d/geometry/ray_table.hpp"
 #include "pose6d/geometry/decimation.hpp"
+#include "pose6d/estimate/ray_smoothing.hpp"
 #include "pose6d/segment/pipeline.hpp"
 
 namespace pose6d::estimate {
@@ -205,8 +206,9 @@ void full_resolution_plane_points(const Pixels& full, const segment::Plane& plan
 // camera-frame point of pixel (or point) i; world: T_world_cam when there is one (a grown
 // container's T_world_obj is world * its new T_cam_obj).
 template <class PointOf>
-void group_containers(std::vector<LocatedObject>& objects, const PointOf& point, const segment::Plane& plane,
-                      const LocateParams& locate, const std::optional<Eigen::Isometry3d>& world) {
+void group_containers(std::vector<LocatedObject>& objects, const PointOf& point, std::uint32_t grid_width,
+                      const segment::Plane& plane, const LocateParams& locate,
+                      const std::optional<Eigen::Isometry3d>& world) {
   const auto points_of = [&](std::size_t k) {
     std::vector<Eigen::Vector3d> points;
     points.reserve(objects[k].indices.size());
@@ -238,10 +240,13 @@ void group_containers(std::vector<LocatedObject>& objects, const PointOf& point,
         continue;
       }
       std::vector<Eigen::Vector3f> points;
+      std::vector<std::uint32_t> pixels;
       Eigen::Vector3f p;
       for (std::uint32_t i : objects[k].indices) {
-        if (point(i, p)) points.push_back(p);
+        if (point(i, p)) points.push_back(p), pixels.push_back(i);
       }
+      // Measured as its parts were: their depth smoothed along the rays on the pixel grid.
+      if (grid_width > 0) smooth_along_rays(pixels, grid_width, locate.ray_smoothing_px, points);
       LocatedObject joined = box_on_plane(points, plane, locate);
       joined.indices = std::move(objects[k].indices);
       joined.point_count = objects[k].point_count;
@@ -336,11 +341,17 @@ void LocateParams::validate() const {
     fail("height_quantile must be in (0, 1], got " + std::to_string(height_quantile));
   }
   if (!(top_window_m > 0.0f)) fail("top_window_m must be > 0 metres, got " + std::to_string(top_window_m));
+  if (!(top_depth_m > top_window_m)) {
+    fail("top_depth_m must be > top_window_m (" + std::to_string(top_window_m) + ") metres, got " + std::to_string(top_depth_m));
+  }
   if (!(size_match_tolerance_m >= 0)) fail("size_match_tolerance_m must be >= 0 metres, got " + std::to_string(size_match_tolerance_m));
   if (!(extent_trim_fraction >= 0 && extent_trim_fraction < 0.5f)) {
     fail("extent_trim_fraction must be in [0, 0.5), got " + std::to_string(extent_trim_fraction));
   }
   if (!(refine_yaw_range_rad >= 0)) fail("refine_yaw_range_rad must be >= 0, got " + std::to_string(refine_yaw_range_rad));
+  if (ray_smoothing_px < 0 || ray_smoothing_px > 16) {
+    fail("ray_smoothing_px must be in [0, 16] pixels, got " + std::to_string(ray_smoothing_px));
+  }
   if (threads < 1) fail("threads must be >= 1, got " + std::to_string(threads));
   if (size_m && !(size_m->x() > 0 && size_m->y() > 0)) fail("size_m (length, width) must be > 0 metres");
   flags.validate("LocateParams.flags");
@@ -364,6 +375,7 @@ LocatedObject box_on_plane(const PointCloud& cloud, const segment::Indices& indi
     }
     points.emplace_back(cloud.x[i], cloud.y[i], cloud.z[i]);
   }
+  if (cloud.is_organised()) smooth_along_rays(indices, cloud.width, params.ray_smoothing_px, points);
   LocatedObject object = box_on_plane(points, plane, params);
   object.indices = indices;
   return object;
@@ -400,9 +412,13 @@ float top_height(std::vector<float>& heights, const LocateParams& params) {
   std::nth_element(heights.begin(), heights.begin() + static_cast<std::ptrdiff_t>(q), heights.end());
   const float high = heights[q];
   if (!(high > 0.0f)) return 0.0f;
+  // The top is the highest surface: only points within top_depth_m below the quantile compete, so
+  // that the wider shoulder of a composite (a small cylinder on a larger one, whose annulus holds
+  // more points than the small top) is not taken for the top.
+  const float floor_h = std::max(0.5f * high, high - params.top_depth_m);
   std::vector<float> upper;
   for (float h : heights)
-    if (h >= 0.5f * high) upper.push_back(h);
+    if (h >= floor_h) upper.push_back(h);
   const Segment slab = find_segment(upper, params.top_window_m);  // sorts `upper`
   const auto first = std::lower_bound(upper.begin(), upper.end(), slab.begin);
   const auto mid = first + static_cast<std::ptrdiff_t>(slab.count / 2);
@@ -677,6 +693,7 @@ void PlaneLocator::run(const PointCloud& coarse, std::uint32_t step, const Pixel
     gather_labels(*full, result.plane, params_, region, support, indices, points);
     for (std::size_t k = 0; k < indices.size(); ++k) {
       if (points[k].size() < params_.min_object_points) continue;
+      smooth_along_rays(indices[k], full->width(), params_.ray_smoothing_px, points[k]);
       LocatedObject object = box_on_plane(points[k], result.plane, params_);
       if (workspace && !workspace_sized(object, chain.workspace)) continue;
       object.indices = std::move(indices[k]);
@@ -703,6 +720,7 @@ void PlaneLocator::run(const PointCloud& coarse, std::uint32_t step, const Pixel
         for (std::uint32_t i : indices) points.emplace_back(coarse.x[i], coarse.y[i], coarse.z[i]);
       }
       if (points.size() < params_.min_object_points) continue;
+      if (full != nullptr) smooth_along_rays(indices, full->width(), params_.ray_smoothing_px, points);
       LocatedObject object = box_on_plane(points, result.plane, params_);
       if (workspace && !workspace_sized(object, chain.workspace)) continue;
       object.indices = indices;
@@ -722,7 +740,7 @@ void PlaneLocator::run(const PointCloud& coarse, std::uint32_t step, const Pixel
       }
       return full->point(i % full->width(), i / full->width(), p);
     };
-    group_containers(result.objects, point, result.plane, params_, world);
+    group_containers(result.objects, point, full == nullptr ? 0u : full->width(), result.plane, params_, world);
   }
   // 5. Whether each object is seen whole: on the full-resolution grid, all objects at once (a
   // neighbour's owner is one lookup).

@@ -83,6 +83,9 @@ struct LocateParams {
   // quantile alone sits about two noise sigmas above a noisy flat top (+2.6 mm median on D435 boxes).
   float height_quantile = 0.98f;
   float top_window_m = 0.01f;
+  // ... and of those only the points at most top_depth_m below that quantile (metres): a lower
+  // surface, such as the shoulder of a small cylinder standing on a larger one, is not the top.
+  float top_depth_m = 0.03f;
   // The footprint and the height use at most this many of an object's points: beyond it an evenly
   // strided subset (deterministic, every k-th in pixel order, so it spans the whole object). The
   // hull, the trimmed extents, the yaw sweep and the height quantile cost O(n) to O(n log n) in the
@@ -90,6 +93,11 @@ struct LocateParams {
   // 40 points a side and the sweep's 2000-point subset unchanged. point_count is still every
   // point. 0 = all points (the accurate preset).
   std::size_t max_pose_points = 8000;
+  // Organised inputs: before its box is measured, each object point's depth is the mean of the
+  // object's own pixels within this many pixels of it, the point kept on its ray
+  // (ray_smoothing.hpp: the depth noise along the rays pushed the footprints' near edges 15-17 mm
+  // towards the camera on the D435 rooms). 0 = off.
+  int ray_smoothing_px = 2;
   // Fill LocateResult::plane_indices with every full-resolution pixel within the removal distance of
   // the plane (a pass over the whole frame; turn off in a loop that does not need them).
   bool report_plane_points = true;
@@ -221,7 +229,9 @@ class PlaneLocator {
 };
 
 // One cluster's box on a plane: what locate() does per cluster, exposed for callers that segment
-// themselves. Invalid (non-finite) points are skipped; an index outside the cloud or a plane whose
+// themselves. On an organised cloud the indices are pixels, and the points are smoothed along their
+// rays first (LocateParams::ray_smoothing_px), as locate() does; the overload on points takes them
+// as they are. Invalid (non-finite) points are skipped; an index outside the cloud or a plane whose
 // normal is not a finite unit vector is an InvalidArgument.
 LocatedObject box_on_plane(const PointCloud& cloud, const segment::Indices& indices, const segment::Plane& plane,
                            const LocateParams& params);
