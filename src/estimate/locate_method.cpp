@@ -41,8 +41,8 @@ MethodInfo locate_method() {
       {"max_height", "highest point of an object, metres above the plane [preset: 0.6]", "", {}},
       {"max_footprint", "longest footprint side reported, metres [preset: 0.6]", "", {}},
       {"workspace_margin", "how far an object may stand past the plane's visible extent, metres [preset: 0.03]", "", {}},
-      {"ray_smoothing", "average each object point's depth over the object's own pixels within this many pixels, "
-                        "along its ray, before its box is measured (0-16, 0 = off) [preset: 2]", "", {}},
+      {"ray_smoothing", "measure each object's extents, centre and height on its points moved along their rays to a "
+                        "plane fitted to its own pixels within this many pixels (0-16, 0 = off) [preset: 2]", "", {}},
       {"threads", "threads for the segment stages (the answer is the same for any count)", "1", {}},
       {"seed", "RANSAC seed (same seed and input, same answer)", "0", {}},
   };

@@ -15,6 +15,11 @@
 namespace pose6d::estimate {
 
 namespace {
+LocatedObject box_from_points(const std::vector<Eigen::Vector3f>& points, const std::vector<Eigen::Vector3f>& smoothed,
+                              const segment::Plane& plane, const LocateParams& params);
+}  // namespace
+
+namespace {
 
 // An orthonormal basis of the plane: e1 along the camera's x axis projected onto the plane (so a
 // yaw of 0 is "along the image rows"), falling back to the camera's z when x is nearly normal.
@@ -246,8 +251,9 @@ void group_containers(std::vector<LocatedObject>& objects, const PointOf& point,
         if (point(i, p)) points.push_back(p), pixels.push_back(i);
       }
       // Measured as its parts were: their depth smoothed along the rays on the pixel grid.
-      if (grid_width > 0) smooth_along_rays(pixels, grid_width, locate.ray_smoothing_px, points);
-      LocatedObject joined = box_on_plane(points, plane, locate);
+      std::vector<Eigen::Vector3f> smoothed = points;
+      if (grid_width > 0) smooth_along_rays(pixels, grid_width, locate.ray_smoothing_px, smoothed);
+      LocatedObject joined = box_from_points(points, smoothed, plane, locate);
       joined.indices = std::move(objects[k].indices);
       joined.point_count = objects[k].point_count;
       if (world) joined.T_world_obj = *world * joined.T_cam_obj;
@@ -375,8 +381,9 @@ LocatedObject box_on_plane(const PointCloud& cloud, const segment::Indices& indi
     }
     points.emplace_back(cloud.x[i], cloud.y[i], cloud.z[i]);
   }
-  if (cloud.is_organised()) smooth_along_rays(indices, cloud.width, params.ray_smoothing_px, points);
-  LocatedObject object = box_on_plane(points, plane, params);
+  std::vector<Eigen::Vector3f> smoothed = points;
+  if (cloud.is_organised()) smooth_along_rays(indices, cloud.width, params.ray_smoothing_px, smoothed);
+  LocatedObject object = box_from_points(points, smoothed, plane, params);
   object.indices = indices;
   return object;
 }
@@ -426,16 +433,27 @@ float top_height(std::vector<float>& heights, const LocateParams& params) {
 }
 }  // namespace
 
-LocatedObject box_on_plane(const std::vector<Eigen::Vector3f>& points, const segment::Plane& plane,
-                           const LocateParams& params) {
+namespace {
+// The box of box_on_plane, its yaw from `points` as measured and its extents, centre and height
+// from `smoothed` (the same points smoothed along their rays, ray_smoothing.hpp, in the same
+// order). The yaw stays on the measured points: the smoothing rounds an object's convex vertical
+// edges (the fit spans both faces there), which turned the yaw of the CLI demo's boxes by up to
+// 0.5 degree, while the extents it sharpens are what the noise along the rays had spread.
+LocatedObject box_from_points(const std::vector<Eigen::Vector3f>& points, const std::vector<Eigen::Vector3f>& smoothed,
+                              const segment::Plane& plane, const LocateParams& params) {
+  if (smoothed.size() != points.size()) {
+    throw InvalidArgument("box_on_plane: " + std::to_string(smoothed.size()) + " smoothed points for " +
+                          std::to_string(points.size()) + " points");
+  }
   const Eigen::Vector3f n = plane.normal;
   Eigen::Vector3f e1, e2;
   plane_basis(n, e1, e2);
   const Eigen::Vector3f origin = -plane.d * n;  // the plane's point nearest the camera centre
 
-  std::vector<Eigen::Vector2f> footprint_points;
+  std::vector<Eigen::Vector2f> footprint_points, smoothed_footprint;
   std::vector<float> heights;
   footprint_points.reserve(std::min(points.size(), params.max_pose_points == 0 ? points.size() : params.max_pose_points));
+  smoothed_footprint.reserve(footprint_points.capacity());
   heights.reserve(footprint_points.capacity());
   if (!plane.normal.allFinite() || !std::isfinite(plane.d) || std::abs(plane.normal.norm() - 1.0f) > 1e-3f) {
     throw InvalidArgument("box_on_plane: the plane's normal must be a finite unit vector and d finite");
@@ -446,12 +464,14 @@ LocatedObject box_on_plane(const std::vector<Eigen::Vector3f>& points, const seg
   const std::size_t cap = params.max_pose_points;
   const std::size_t stride = cap == 0 || valid <= cap ? 1 : (valid + cap - 1) / cap;
   std::size_t k = 0;
-  for (const Eigen::Vector3f& q : points) {
-    if (!q.allFinite()) continue;
+  for (std::size_t i = 0; i < points.size(); ++i) {
+    if (!points[i].allFinite()) continue;
     if (k++ % stride != 0) continue;
-    const Eigen::Vector3f p = q - origin;
+    const Eigen::Vector3f p = points[i] - origin;
     footprint_points.emplace_back(p.dot(e1), p.dot(e2));
-    heights.push_back(p.dot(n));
+    const Eigen::Vector3f q = (smoothed[i].allFinite() ? smoothed[i] : points[i]) - origin;
+    smoothed_footprint.emplace_back(q.dot(e1), q.dot(e2));
+    heights.push_back(q.dot(n));
   }
 
   LocatedObject object;
@@ -467,7 +487,7 @@ LocatedObject box_on_plane(const std::vector<Eigen::Vector3f>& points, const seg
     // that yaw matches the given size the whole footprint is in view, and its middle is the better
     // centre (2.0 / 4.6 mm); a partly hidden object keeps the segments' centre.
     Footprint measured = f;
-    trim_extents(footprint_points, params.extent_trim_fraction, measured);
+    trim_extents(smoothed_footprint, params.extent_trim_fraction, measured);
     const float tol = params.size_match_tolerance_m;
     if (std::abs(measured.length - length) <= tol && std::abs(measured.width - width) <= tol) f.centre = measured.centre;
   } else {
@@ -489,8 +509,8 @@ LocatedObject box_on_plane(const std::vector<Eigen::Vector3f>& points, const seg
       sweep.fine_step_rad = std::max(sweep.fine_step_rad, 0.0017453f);
       sweep.max_sweep_points = std::min<std::size_t>(sweep.max_sweep_points, 2000);
       f.yaw = fit_footprint_with_size(footprint_points, f.length, f.width, sweep).yaw;
-      trim_extents(footprint_points, params.extent_trim_fraction, f);
     }
+    trim_extents(smoothed_footprint, params.extent_trim_fraction, f);  // at that yaw
   }
   object.height = top_height(heights, params);
   object.length = f.length;
@@ -505,6 +525,12 @@ LocatedObject box_on_plane(const std::vector<Eigen::Vector3f>& points, const seg
   object.T_cam_obj.linear() = R;
   object.T_cam_obj.translation() = centre.cast<double>();
   return object;
+}
+}  // namespace
+
+LocatedObject box_on_plane(const std::vector<Eigen::Vector3f>& points, const segment::Plane& plane,
+                           const LocateParams& params) {
+  return box_from_points(points, points, plane, params);
 }
 
 namespace {
@@ -693,8 +719,9 @@ void PlaneLocator::run(const PointCloud& coarse, std::uint32_t step, const Pixel
     gather_labels(*full, result.plane, params_, region, support, indices, points);
     for (std::size_t k = 0; k < indices.size(); ++k) {
       if (points[k].size() < params_.min_object_points) continue;
-      smooth_along_rays(indices[k], full->width(), params_.ray_smoothing_px, points[k]);
-      LocatedObject object = box_on_plane(points[k], result.plane, params_);
+      std::vector<Eigen::Vector3f> smoothed = points[k];
+      smooth_along_rays(indices[k], full->width(), params_.ray_smoothing_px, smoothed);
+      LocatedObject object = box_from_points(points[k], smoothed, result.plane, params_);
       if (workspace && !workspace_sized(object, chain.workspace)) continue;
       object.indices = std::move(indices[k]);
       if (world) object.T_world_obj = *world * object.T_cam_obj;
@@ -710,7 +737,7 @@ void PlaneLocator::run(const PointCloud& coarse, std::uint32_t step, const Pixel
       return;
     }
     segment::Indices indices;
-    std::vector<Eigen::Vector3f> points;
+    std::vector<Eigen::Vector3f> points, smoothed;
     for (const segment::Indices& c : chain_.objects.clusters) {
       if (full != nullptr) {
         gather_full_resolution(coarse, c, step, *full, result.plane, params_, region, indices, points);
@@ -720,8 +747,9 @@ void PlaneLocator::run(const PointCloud& coarse, std::uint32_t step, const Pixel
         for (std::uint32_t i : indices) points.emplace_back(coarse.x[i], coarse.y[i], coarse.z[i]);
       }
       if (points.size() < params_.min_object_points) continue;
-      if (full != nullptr) smooth_along_rays(indices, full->width(), params_.ray_smoothing_px, points);
-      LocatedObject object = box_on_plane(points, result.plane, params_);
+      smoothed = points;
+      if (full != nullptr) smooth_along_rays(indices, full->width(), params_.ray_smoothing_px, smoothed);
+      LocatedObject object = box_from_points(points, smoothed, result.plane, params_);
       if (workspace && !workspace_sized(object, chain.workspace)) continue;
       object.indices = indices;
       if (world) object.T_world_obj = *world * object.T_cam_obj;

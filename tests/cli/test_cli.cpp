@@ -114,10 +114,12 @@ TEST(Cli, DemoLocatesTheSyntheticTabletopBoxesAndDrawsThem) {
   const Eigen::Vector3d n_world = R_world_cam * n_cam;  // atan2, not acos: exact for angles near 0
   const double normal_deg = std::atan2(n_world.head<2>().norm(), std::abs(n_world.z())) * 180.0 / M_PI;
   // Measured on the demo's seed 0 (standard preset), boxes in the order located (largest first):
-  // centre errors 1.633, 2.392, 1.447 mm, yaw errors 0.254, 0.619, 0.173 deg, plane normal
-  // 0.0112 deg. The frame and the locator are seeded, so these are exact for this code; each guard
-  // is about 10 % above its figure (room for floating-point order, not for a worse locator).
-  const double centre_guard_mm[] = {1.8, 2.65, 1.6}, yaw_guard_deg[] = {0.28, 0.68, 0.19};
+  // centre errors 1.239, 1.867, 0.779 mm (1.633, 2.392, 1.447 before the extents were measured on
+  // the points smoothed along their rays, LocateParams::ray_smoothing_px), yaw errors 0.254, 0.619,
+  // 0.172 deg, plane normal 0.0079 deg. The frame and the locator are seeded, so these are exact for
+  // this code; each guard is about 10 % above its figure (room for floating-point order, not for a
+  // worse locator).
+  const double centre_guard_mm[] = {1.37, 2.06, 0.86}, yaw_guard_deg[] = {0.28, 0.68, 0.19};
   for (std::size_t k = 0; k < 3; ++k) {
     std::printf("[ demo     ] box %zu: centre error %.3f mm, yaw error %.3f deg\n", k, centre_mm[k], yaw_deg[k]);
     EXPECT_LT(centre_mm[k], centre_guard_mm[k]) << located.output;

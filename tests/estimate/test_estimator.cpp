@@ -37,7 +37,7 @@ TEST(Estimator, MethodsAreFoundByNameAndListTheirParameters) {
   EXPECT_EQ(locate.name, "locate");
   EXPECT_FALSE(locate.needs_models);
   for (const char* p : {"preset", "size", "plane_threshold", "max_iterations", "eps", "min_object_points", "decimation",
-                        "radius_filter", "surface_breaks", "occlusion_merge", "containers", "threads", "seed"}) {
+                        "radius_filter", "surface_breaks", "occlusion_merge", "containers", "ray_smoothing", "threads", "seed"}) {
     EXPECT_TRUE(std::any_of(locate.params.begin(), locate.params.end(), [&](const ParamSpec& s) { return s.name == p; })) << p;
   }
   expect_error<InvalidArgument>([] { find_method("icp"); }, {"unknown method 'icp'", "locate"});

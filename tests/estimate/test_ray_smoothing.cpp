@@ -11,6 +11,9 @@
 #include "pose6d/estimate/locate_method.hpp"
 #include "pose6d/estimate/plane_locator.hpp"
 #include "pose6d/estimate/ray_smoothing.hpp"
+#include "pose6d/synth/dataset.hpp"
+#include "pose6d/synth/primitives.hpp"
+#include "pose6d/synth/synth_object.hpp"
 #include "test_support.hpp"
 
 using namespace pose6d;
@@ -88,7 +91,8 @@ TEST(RaySmoothing, UsesOnlyTheObjectsOwnPixels) {
   for (std::uint32_t v = 200; v < 220; ++v) {
     for (std::uint32_t u = 120; u < 140; ++u) {
       both.pixels.push_back(v * kWidth + u);
-      both.exact.push_back(Eigen::Vector3f(static_cast<float>((u - kCx) / kF), static_cast<float>((v - kCy) / kF), 1.0f) * 0.5f);
+      const Eigen::Vector3f ray(static_cast<float>((u - kCx) / kF), static_cast<float>((v - kCy) / kF), 1.0f);
+      both.exact.push_back(ray * 0.5f);  // z = 0.5 m
     }
   }
   std::vector<Eigen::Vector3f> joint = both.exact;
@@ -136,7 +140,9 @@ TEST(RaySmoothing, TheTopOfAStackedShapeIsItsHighestSurface) {
     }
   }
   for (double h = 0.081; h < 0.15; h += 0.004) {  // the small cylinder's side, seen from one side
-    for (double a = 0; a < M_PI; a += 0.1) points.emplace_back(static_cast<float>(0.02 * std::cos(a)), static_cast<float>(0.02 * std::sin(a)), static_cast<float>(h));
+    for (double a = 0; a < M_PI; a += 0.1) {
+      points.emplace_back(static_cast<float>(0.02 * std::cos(a)), static_cast<float>(0.02 * std::sin(a)), static_cast<float>(h));
+    }
   }
   segment::Plane plane;
   plane.normal = Eigen::Vector3f::UnitZ();
@@ -145,4 +151,35 @@ TEST(RaySmoothing, TheTopOfAStackedShapeIsItsHighestSurface) {
   EXPECT_NEAR(estimate::box_on_plane(points, plane, params).height, 0.15f, 0.002f);
   params.top_depth_m = 1.0f;  // every point above half the quantile competes, as before
   EXPECT_NEAR(estimate::box_on_plane(points, plane, params).height, 0.08f, 0.002f);
+}
+
+// On D435 frames of one box the locator measures its extents on the smoothed points and its yaw on
+// the points as measured: the rotation is bit for bit the one without smoothing, the extents are
+// not (the fit spans both faces at a convex vertical edge and would round it for the yaw).
+TEST(RaySmoothing, TheYawIsMeasuredOnThePointsAsTheyAre) {
+  synth::SynthParams sp;
+  sp.tabletop.objects = 1;
+  sp.sensor.kind = synth::SensorKind::d435;
+  sp.render.shade = false;
+  sp.seed = 11;
+  const synth::PrimitiveShape shape = synth::sample_primitive(synth::PrimitiveKind::cuboid, 501);
+  std::vector<synth::SynthObject> models;
+  models.push_back(synth::make_synth_object(
+      model::make_object_model(1, "box", synth::primitive_mesh(shape), synth::primitive_symmetries(shape))));
+  synth::FrameGenerator generator(models, sp);
+  estimate::LocateParams off = estimate::LocateParams::standard();
+  off.ray_smoothing_px = 0;
+  estimate::PlaneLocator smoothed(estimate::LocateParams::standard()), raw(off);
+  int extents_differ = 0;
+  for (int f = 0; f < 4; ++f) {
+    synth::SynthFrame frame;
+    generator.make(f, 0, frame, false);
+    const estimate::LocateResult a = smoothed.locate(frame.depth, sp.camera, frame.T_world_cam);
+    const estimate::LocateResult b = raw.locate(frame.depth, sp.camera, frame.T_world_cam);
+    ASSERT_TRUE(a.ok() && b.ok()) << a.message << b.message;
+    ASSERT_EQ(a.objects.size(), b.objects.size());
+    EXPECT_TRUE(a.objects[0].T_cam_obj.linear() == b.objects[0].T_cam_obj.linear()) << "frame " << f;
+    extents_differ += a.objects[0].length != b.objects[0].length || a.objects[0].width != b.objects[0].width;
+  }
+  EXPECT_EQ(extents_differ, 4);
 }

@@ -122,11 +122,13 @@ TEST(Rooms, AWallFacingTheCameraIsNotTheSupport) {
   EXPECT_LT(chosen.offset_m, 0.01);
 }
 
-// 30 frames of seed 2 (the defaults were set on seed 1), about 2 s. Measured: the top in 25 of 30
-// frames, precision 0.505 (102 / 202), recall 0.680 (102 / 150), centre median 8.74 mm; the guard
-// sits one frame, about 1.5 points and 0.8 mm below that. Before the refit on the top's own piece
+// 30 frames of seed 2 (the defaults were set on seed 1), about 2 s. Measured: the top in 26 of 30
+// frames, precision 0.574 (109 / 190), recall 0.727 (109 / 150), centre median 7.14 mm; the guard
+// sits one frame, about 1.3 points and 0.55 mm below that. Before the points were smoothed along
+// their rays (LocateParams::ray_smoothing_px) and the top taken as the highest surface
+// (top_depth_m): 25, 0.505, 0.680, 8.74 mm. Before the refit on the top's own piece
 // (refit_support_plane) and the image's up the top was found in 18, at the same precision and
-// recall: the 2 cm centre criterion, not the plane, holds them back now (docs/benchmarks.md).
+// recall: the 2 cm centre criterion, not the plane, holds them back (docs/benchmarks.md).
 TEST(Rooms, TheTableTopAndItsObjectsAreFound) {
   const RoomFigures fig = run_rooms(30, 2);
   ASSERT_GT(fig.reported, 0);
@@ -136,8 +138,8 @@ TEST(Rooms, TheTableTopAndItsObjectsAreFound) {
   std::printf("top %d / %d, precision %.3f (%d / %d), recall %.3f (%d / %d), centre median %.2f mm\n", fig.top_found,
               fig.frames, precision, fig.true_positives, fig.reported, recall, fig.targets_found, fig.targets,
               median(fig.centre_mm));
-  EXPECT_GE(fig.top_found, 24);
-  EXPECT_GE(precision, 0.49);
-  EXPECT_GE(recall, 0.665);
-  EXPECT_LE(median(fig.centre_mm), 9.5);
+  EXPECT_GE(fig.top_found, 25);
+  EXPECT_GE(precision, 0.56);
+  EXPECT_GE(recall, 0.715);
+  EXPECT_LE(median(fig.centre_mm), 7.7);
 }

@@ -93,10 +93,11 @@ struct LocateParams {
   // 40 points a side and the sweep's 2000-point subset unchanged. point_count is still every
   // point. 0 = all points (the accurate preset).
   std::size_t max_pose_points = 8000;
-  // Organised inputs: before its box is measured, each object point's depth is the mean of the
-  // object's own pixels within this many pixels of it, the point kept on its ray
+  // Organised inputs: an object's extents, centre and height are measured on its points moved
+  // along their rays to a plane in inverse depth over its own pixels within this many pixels
   // (ray_smoothing.hpp: the depth noise along the rays pushed the footprints' near edges 15-17 mm
-  // towards the camera on the D435 rooms). 0 = off.
+  // towards the camera on the D435 rooms); its yaw on the points as measured (the fit rounds the
+  // convex vertical edges). 0 = off.
   int ray_smoothing_px = 2;
   // Fill LocateResult::plane_indices with every full-resolution pixel within the removal distance of
   // the plane (a pass over the whole frame; turn off in a loop that does not need them).
@@ -229,9 +230,9 @@ class PlaneLocator {
 };
 
 // One cluster's box on a plane: what locate() does per cluster, exposed for callers that segment
-// themselves. On an organised cloud the indices are pixels, and the points are smoothed along their
-// rays first (LocateParams::ray_smoothing_px), as locate() does; the overload on points takes them
-// as they are. Invalid (non-finite) points are skipped; an index outside the cloud or a plane whose
+// themselves. On an organised cloud the indices are pixels, and the extents, centre and height are
+// measured on the points smoothed along their rays (LocateParams::ray_smoothing_px; the yaw on the
+// points as they are), as locate() does; the overload on points takes them as they are. Invalid (non-finite) points are skipped; an index outside the cloud or a plane whose
 // normal is not a finite unit vector is an InvalidArgument.
 LocatedObject box_on_plane(const PointCloud& cloud, const segment::Indices& indices, const segment::Plane& plane,
                            const LocateParams& params);
