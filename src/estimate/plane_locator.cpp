@@ -9,9 +9,15 @@
 #include "pose6d/core/rotation.hpp"
 #include "pose6d/geometry/ray_table.hpp"
 #include "pose6d/geometry/decimation.hpp"
+#include "pose6d/estimate/ray_smoothing.hpp"
 #include "pose6d/segment/pipeline.hpp"
 
 namespace pose6d::estimate {
+
+namespace {
+LocatedObject box_from_points(const std::vector<Eigen::Vector3f>& points, const std::vector<Eigen::Vector3f>& smoothed,
+                              const segment::Plane& plane, const LocateParams& params);
+}  // namespace
 
 namespace {
 
@@ -205,8 +211,9 @@ void full_resolution_plane_points(const Pixels& full, const segment::Plane& plan
 // camera-frame point of pixel (or point) i; world: T_world_cam when there is one (a grown
 // container's T_world_obj is world * its new T_cam_obj).
 template <class PointOf>
-void group_containers(std::vector<LocatedObject>& objects, const PointOf& point, const segment::Plane& plane,
-                      const LocateParams& locate, const std::optional<Eigen::Isometry3d>& world) {
+void group_containers(std::vector<LocatedObject>& objects, const PointOf& point, std::uint32_t grid_width,
+                      const segment::Plane& plane, const LocateParams& locate,
+                      const std::optional<Eigen::Isometry3d>& world) {
   const auto points_of = [&](std::size_t k) {
     std::vector<Eigen::Vector3d> points;
     points.reserve(objects[k].indices.size());
@@ -238,11 +245,15 @@ void group_containers(std::vector<LocatedObject>& objects, const PointOf& point,
         continue;
       }
       std::vector<Eigen::Vector3f> points;
+      std::vector<std::uint32_t> pixels;
       Eigen::Vector3f p;
       for (std::uint32_t i : objects[k].indices) {
-        if (point(i, p)) points.push_back(p);
+        if (point(i, p)) points.push_back(p), pixels.push_back(i);
       }
-      LocatedObject joined = box_on_plane(points, plane, locate);
+      // Measured as its parts were: their depth smoothed along the rays on the pixel grid.
+      std::vector<Eigen::Vector3f> smoothed = points;
+      if (grid_width > 0) smooth_along_rays(pixels, grid_width, locate.ray_smoothing_px, smoothed);
+      LocatedObject joined = box_from_points(points, smoothed, plane, locate);
       joined.indices = std::move(objects[k].indices);
       joined.point_count = objects[k].point_count;
       if (world) joined.T_world_obj = *world * joined.T_cam_obj;
@@ -336,11 +347,17 @@ void LocateParams::validate() const {
     fail("height_quantile must be in (0, 1], got " + std::to_string(height_quantile));
   }
   if (!(top_window_m > 0.0f)) fail("top_window_m must be > 0 metres, got " + std::to_string(top_window_m));
+  if (!(top_depth_m > top_window_m)) {
+    fail("top_depth_m must be > top_window_m (" + std::to_string(top_window_m) + ") metres, got " + std::to_string(top_depth_m));
+  }
   if (!(size_match_tolerance_m >= 0)) fail("size_match_tolerance_m must be >= 0 metres, got " + std::to_string(size_match_tolerance_m));
   if (!(extent_trim_fraction >= 0 && extent_trim_fraction < 0.5f)) {
     fail("extent_trim_fraction must be in [0, 0.5), got " + std::to_string(extent_trim_fraction));
   }
   if (!(refine_yaw_range_rad >= 0)) fail("refine_yaw_range_rad must be >= 0, got " + std::to_string(refine_yaw_range_rad));
+  if (ray_smoothing_px < 0 || ray_smoothing_px > 16) {
+    fail("ray_smoothing_px must be in [0, 16] pixels, got " + std::to_string(ray_smoothing_px));
+  }
   if (threads < 1) fail("threads must be >= 1, got " + std::to_string(threads));
   if (size_m && !(size_m->x() > 0 && size_m->y() > 0)) fail("size_m (length, width) must be > 0 metres");
   flags.validate("LocateParams.flags");
@@ -364,7 +381,9 @@ LocatedObject box_on_plane(const PointCloud& cloud, const segment::Indices& indi
     }
     points.emplace_back(cloud.x[i], cloud.y[i], cloud.z[i]);
   }
-  LocatedObject object = box_on_plane(points, plane, params);
+  std::vector<Eigen::Vector3f> smoothed = points;
+  if (cloud.is_organised()) smooth_along_rays(indices, cloud.width, params.ray_smoothing_px, smoothed);
+  LocatedObject object = box_from_points(points, smoothed, plane, params);
   object.indices = indices;
   return object;
 }
@@ -400,9 +419,13 @@ float top_height(std::vector<float>& heights, const LocateParams& params) {
   std::nth_element(heights.begin(), heights.begin() + static_cast<std::ptrdiff_t>(q), heights.end());
   const float high = heights[q];
   if (!(high > 0.0f)) return 0.0f;
+  // The top is the highest surface: only points within top_depth_m below the quantile compete, so
+  // that the wider shoulder of a composite (a small cylinder on a larger one, whose annulus holds
+  // more points than the small top) is not taken for the top.
+  const float floor_h = std::max(0.5f * high, high - params.top_depth_m);
   std::vector<float> upper;
   for (float h : heights)
-    if (h >= 0.5f * high) upper.push_back(h);
+    if (h >= floor_h) upper.push_back(h);
   const Segment slab = find_segment(upper, params.top_window_m);  // sorts `upper`
   const auto first = std::lower_bound(upper.begin(), upper.end(), slab.begin);
   const auto mid = first + static_cast<std::ptrdiff_t>(slab.count / 2);
@@ -410,16 +433,27 @@ float top_height(std::vector<float>& heights, const LocateParams& params) {
 }
 }  // namespace
 
-LocatedObject box_on_plane(const std::vector<Eigen::Vector3f>& points, const segment::Plane& plane,
-                           const LocateParams& params) {
+namespace {
+// The box of box_on_plane, its yaw from `points` as measured and its extents, centre and height
+// from `smoothed` (the same points smoothed along their rays, ray_smoothing.hpp, in the same
+// order). The yaw stays on the measured points: the smoothing rounds an object's convex vertical
+// edges (the fit spans both faces there), which turned the yaw of the CLI demo's boxes by up to
+// 0.5 degree, while the extents it sharpens are what the noise along the rays had spread.
+LocatedObject box_from_points(const std::vector<Eigen::Vector3f>& points, const std::vector<Eigen::Vector3f>& smoothed,
+                              const segment::Plane& plane, const LocateParams& params) {
+  if (smoothed.size() != points.size()) {
+    throw InvalidArgument("box_on_plane: " + std::to_string(smoothed.size()) + " smoothed points for " +
+                          std::to_string(points.size()) + " points");
+  }
   const Eigen::Vector3f n = plane.normal;
   Eigen::Vector3f e1, e2;
   plane_basis(n, e1, e2);
   const Eigen::Vector3f origin = -plane.d * n;  // the plane's point nearest the camera centre
 
-  std::vector<Eigen::Vector2f> footprint_points;
+  std::vector<Eigen::Vector2f> footprint_points, smoothed_footprint;
   std::vector<float> heights;
   footprint_points.reserve(std::min(points.size(), params.max_pose_points == 0 ? points.size() : params.max_pose_points));
+  smoothed_footprint.reserve(footprint_points.capacity());
   heights.reserve(footprint_points.capacity());
   if (!plane.normal.allFinite() || !std::isfinite(plane.d) || std::abs(plane.normal.norm() - 1.0f) > 1e-3f) {
     throw InvalidArgument("box_on_plane: the plane's normal must be a finite unit vector and d finite");
@@ -430,12 +464,14 @@ LocatedObject box_on_plane(const std::vector<Eigen::Vector3f>& points, const seg
   const std::size_t cap = params.max_pose_points;
   const std::size_t stride = cap == 0 || valid <= cap ? 1 : (valid + cap - 1) / cap;
   std::size_t k = 0;
-  for (const Eigen::Vector3f& q : points) {
-    if (!q.allFinite()) continue;
+  for (std::size_t i = 0; i < points.size(); ++i) {
+    if (!points[i].allFinite()) continue;
     if (k++ % stride != 0) continue;
-    const Eigen::Vector3f p = q - origin;
+    const Eigen::Vector3f p = points[i] - origin;
     footprint_points.emplace_back(p.dot(e1), p.dot(e2));
-    heights.push_back(p.dot(n));
+    const Eigen::Vector3f q = (smoothed[i].allFinite() ? smoothed[i] : points[i]) - origin;
+    smoothed_footprint.emplace_back(q.dot(e1), q.dot(e2));
+    heights.push_back(q.dot(n));
   }
 
   LocatedObject object;
@@ -451,7 +487,7 @@ LocatedObject box_on_plane(const std::vector<Eigen::Vector3f>& points, const seg
     // that yaw matches the given size the whole footprint is in view, and its middle is the better
     // centre (2.0 / 4.6 mm); a partly hidden object keeps the segments' centre.
     Footprint measured = f;
-    trim_extents(footprint_points, params.extent_trim_fraction, measured);
+    trim_extents(smoothed_footprint, params.extent_trim_fraction, measured);
     const float tol = params.size_match_tolerance_m;
     if (std::abs(measured.length - length) <= tol && std::abs(measured.width - width) <= tol) f.centre = measured.centre;
   } else {
@@ -473,8 +509,8 @@ LocatedObject box_on_plane(const std::vector<Eigen::Vector3f>& points, const seg
       sweep.fine_step_rad = std::max(sweep.fine_step_rad, 0.0017453f);
       sweep.max_sweep_points = std::min<std::size_t>(sweep.max_sweep_points, 2000);
       f.yaw = fit_footprint_with_size(footprint_points, f.length, f.width, sweep).yaw;
-      trim_extents(footprint_points, params.extent_trim_fraction, f);
     }
+    trim_extents(smoothed_footprint, params.extent_trim_fraction, f);  // at that yaw
   }
   object.height = top_height(heights, params);
   object.length = f.length;
@@ -489,6 +525,12 @@ LocatedObject box_on_plane(const std::vector<Eigen::Vector3f>& points, const seg
   object.T_cam_obj.linear() = R;
   object.T_cam_obj.translation() = centre.cast<double>();
   return object;
+}
+}  // namespace
+
+LocatedObject box_on_plane(const std::vector<Eigen::Vector3f>& points, const segment::Plane& plane,
+                           const LocateParams& params) {
+  return box_from_points(points, points, plane, params);
 }
 
 namespace {
@@ -677,7 +719,9 @@ void PlaneLocator::run(const PointCloud& coarse, std::uint32_t step, const Pixel
     gather_labels(*full, result.plane, params_, region, support, indices, points);
     for (std::size_t k = 0; k < indices.size(); ++k) {
       if (points[k].size() < params_.min_object_points) continue;
-      LocatedObject object = box_on_plane(points[k], result.plane, params_);
+      std::vector<Eigen::Vector3f> smoothed = points[k];
+      smooth_along_rays(indices[k], full->width(), params_.ray_smoothing_px, smoothed);
+      LocatedObject object = box_from_points(points[k], smoothed, result.plane, params_);
       if (workspace && !workspace_sized(object, chain.workspace)) continue;
       object.indices = std::move(indices[k]);
       if (world) object.T_world_obj = *world * object.T_cam_obj;
@@ -693,7 +737,7 @@ void PlaneLocator::run(const PointCloud& coarse, std::uint32_t step, const Pixel
       return;
     }
     segment::Indices indices;
-    std::vector<Eigen::Vector3f> points;
+    std::vector<Eigen::Vector3f> points, smoothed;
     for (const segment::Indices& c : chain_.objects.clusters) {
       if (full != nullptr) {
         gather_full_resolution(coarse, c, step, *full, result.plane, params_, region, indices, points);
@@ -703,7 +747,9 @@ void PlaneLocator::run(const PointCloud& coarse, std::uint32_t step, const Pixel
         for (std::uint32_t i : indices) points.emplace_back(coarse.x[i], coarse.y[i], coarse.z[i]);
       }
       if (points.size() < params_.min_object_points) continue;
-      LocatedObject object = box_on_plane(points, result.plane, params_);
+      smoothed = points;
+      if (full != nullptr) smooth_along_rays(indices, full->width(), params_.ray_smoothing_px, smoothed);
+      LocatedObject object = box_from_points(points, smoothed, result.plane, params_);
       if (workspace && !workspace_sized(object, chain.workspace)) continue;
       object.indices = indices;
       if (world) object.T_world_obj = *world * object.T_cam_obj;
@@ -722,7 +768,7 @@ void PlaneLocator::run(const PointCloud& coarse, std::uint32_t step, const Pixel
       }
       return full->point(i % full->width(), i / full->width(), p);
     };
-    group_containers(result.objects, point, result.plane, params_, world);
+    group_containers(result.objects, point, full == nullptr ? 0u : full->width(), result.plane, params_, world);
   }
   // 5. Whether each object is seen whole: on the full-resolution grid, all objects at once (a
   // neighbour's owner is one lookup).
