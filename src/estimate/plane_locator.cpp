@@ -15,7 +15,14 @@
 namespace pose6d::estimate {
 
 namespace {
-LocatedObject box_from_points(const std::vector<Eigen::Vector3f>& points, const std::vector<Eigen::Vector3f>& smoothed,
+// Where an object's points lie on the full-resolution pixel grid (pixels[i] holds points[i]), so
+// that box_from_points can smooth them along their rays (ray_smoothing.hpp); no pixels (a coarse
+// or unorganised cloud): nothing is smoothed.
+struct PixelGrid {
+  const std::vector<std::uint32_t>* pixels = nullptr;
+  std::uint32_t width = 0;
+};
+LocatedObject box_from_points(const std::vector<Eigen::Vector3f>& points, const PixelGrid& grid,
                               const segment::Plane& plane, const LocateParams& params);
 }  // namespace
 
@@ -251,9 +258,8 @@ void group_containers(std::vector<LocatedObject>& objects, const PointOf& point,
         if (point(i, p)) points.push_back(p), pixels.push_back(i);
       }
       // Measured as its parts were: their depth smoothed along the rays on the pixel grid.
-      std::vector<Eigen::Vector3f> smoothed = points;
-      if (grid_width > 0) smooth_along_rays(pixels, grid_width, locate.ray_smoothing_px, smoothed);
-      LocatedObject joined = box_from_points(points, smoothed, plane, locate);
+      const PixelGrid grid = grid_width > 0 ? PixelGrid{&pixels, grid_width} : PixelGrid{};
+      LocatedObject joined = box_from_points(points, grid, plane, locate);
       joined.indices = std::move(objects[k].indices);
       joined.point_count = objects[k].point_count;
       if (world) joined.T_world_obj = *world * joined.T_cam_obj;
@@ -381,9 +387,8 @@ LocatedObject box_on_plane(const PointCloud& cloud, const segment::Indices& indi
     }
     points.emplace_back(cloud.x[i], cloud.y[i], cloud.z[i]);
   }
-  std::vector<Eigen::Vector3f> smoothed = points;
-  if (cloud.is_organised()) smooth_along_rays(indices, cloud.width, params.ray_smoothing_px, smoothed);
-  LocatedObject object = box_from_points(points, smoothed, plane, params);
+  const PixelGrid grid = cloud.is_organised() ? PixelGrid{&indices, cloud.width} : PixelGrid{};
+  LocatedObject object = box_from_points(points, grid, plane, params);
   object.indices = indices;
   return object;
 }
@@ -435,16 +440,13 @@ float top_height(std::vector<float>& heights, const LocateParams& params) {
 
 namespace {
 // The box of box_on_plane, its yaw from `points` as measured and its extents, centre and height
-// from `smoothed` (the same points smoothed along their rays, ray_smoothing.hpp, in the same
-// order). The yaw stays on the measured points: the smoothing rounds an object's convex vertical
+// from the same points smoothed along their rays on `grid` (ray_smoothing.hpp; as measured without
+// a grid). The yaw stays on the measured points: the smoothing rounds an object's convex vertical
 // edges (the fit spans both faces there), which turned the yaw of the CLI demo's boxes by up to
-// 0.5 degree, while the extents it sharpens are what the noise along the rays had spread.
-LocatedObject box_from_points(const std::vector<Eigen::Vector3f>& points, const std::vector<Eigen::Vector3f>& smoothed,
+// 0.5 degree, while the extents it sharpens are what the noise along the rays had spread. Only
+// the points the box uses (at most max_pose_points) are smoothed, each over all of the object's.
+LocatedObject box_from_points(const std::vector<Eigen::Vector3f>& points, const PixelGrid& grid,
                               const segment::Plane& plane, const LocateParams& params) {
-  if (smoothed.size() != points.size()) {
-    throw InvalidArgument("box_on_plane: " + std::to_string(smoothed.size()) + " smoothed points for " +
-                          std::to_string(points.size()) + " points");
-  }
   const Eigen::Vector3f n = plane.normal;
   Eigen::Vector3f e1, e2;
   plane_basis(n, e1, e2);
@@ -463,13 +465,23 @@ LocatedObject box_from_points(const std::vector<Eigen::Vector3f>& points, const 
   // LocateParams::max_pose_points: every stride-th valid point, in their order.
   const std::size_t cap = params.max_pose_points;
   const std::size_t stride = cap == 0 || valid <= cap ? 1 : (valid + cap - 1) / cap;
+  std::vector<std::size_t> used;
+  used.reserve(footprint_points.capacity());
   std::size_t k = 0;
   for (std::size_t i = 0; i < points.size(); ++i) {
     if (!points[i].allFinite()) continue;
-    if (k++ % stride != 0) continue;
-    const Eigen::Vector3f p = points[i] - origin;
+    if (k++ % stride == 0) used.push_back(i);
+  }
+  std::vector<Eigen::Vector3f> smoothed;
+  if (grid.pixels != nullptr) {
+    smoothed = smoothed_along_rays(*grid.pixels, grid.width, params.ray_smoothing_px, points, used);
+  } else {
+    for (std::size_t i : used) smoothed.push_back(points[i]);
+  }
+  for (std::size_t j = 0; j < used.size(); ++j) {
+    const Eigen::Vector3f p = points[used[j]] - origin;
     footprint_points.emplace_back(p.dot(e1), p.dot(e2));
-    const Eigen::Vector3f q = (smoothed[i].allFinite() ? smoothed[i] : points[i]) - origin;
+    const Eigen::Vector3f q = (smoothed[j].allFinite() ? smoothed[j] : points[used[j]]) - origin;
     smoothed_footprint.emplace_back(q.dot(e1), q.dot(e2));
     heights.push_back(q.dot(n));
   }
@@ -530,7 +542,7 @@ LocatedObject box_from_points(const std::vector<Eigen::Vector3f>& points, const 
 
 LocatedObject box_on_plane(const std::vector<Eigen::Vector3f>& points, const segment::Plane& plane,
                            const LocateParams& params) {
-  return box_from_points(points, points, plane, params);
+  return box_from_points(points, PixelGrid{}, plane, params);
 }
 
 namespace {
@@ -719,9 +731,7 @@ void PlaneLocator::run(const PointCloud& coarse, std::uint32_t step, const Pixel
     gather_labels(*full, result.plane, params_, region, support, indices, points);
     for (std::size_t k = 0; k < indices.size(); ++k) {
       if (points[k].size() < params_.min_object_points) continue;
-      std::vector<Eigen::Vector3f> smoothed = points[k];
-      smooth_along_rays(indices[k], full->width(), params_.ray_smoothing_px, smoothed);
-      LocatedObject object = box_from_points(points[k], smoothed, result.plane, params_);
+      LocatedObject object = box_from_points(points[k], PixelGrid{&indices[k], full->width()}, result.plane, params_);
       if (workspace && !workspace_sized(object, chain.workspace)) continue;
       object.indices = std::move(indices[k]);
       if (world) object.T_world_obj = *world * object.T_cam_obj;
@@ -737,7 +747,7 @@ void PlaneLocator::run(const PointCloud& coarse, std::uint32_t step, const Pixel
       return;
     }
     segment::Indices indices;
-    std::vector<Eigen::Vector3f> points, smoothed;
+    std::vector<Eigen::Vector3f> points;
     for (const segment::Indices& c : chain_.objects.clusters) {
       if (full != nullptr) {
         gather_full_resolution(coarse, c, step, *full, result.plane, params_, region, indices, points);
@@ -747,9 +757,8 @@ void PlaneLocator::run(const PointCloud& coarse, std::uint32_t step, const Pixel
         for (std::uint32_t i : indices) points.emplace_back(coarse.x[i], coarse.y[i], coarse.z[i]);
       }
       if (points.size() < params_.min_object_points) continue;
-      smoothed = points;
-      if (full != nullptr) smooth_along_rays(indices, full->width(), params_.ray_smoothing_px, smoothed);
-      LocatedObject object = box_from_points(points, smoothed, result.plane, params_);
+      const PixelGrid grid = full != nullptr ? PixelGrid{&indices, full->width()} : PixelGrid{};
+      LocatedObject object = box_from_points(points, grid, result.plane, params_);
       if (workspace && !workspace_sized(object, chain.workspace)) continue;
       object.indices = indices;
       if (world) object.T_world_obj = *world * object.T_cam_obj;

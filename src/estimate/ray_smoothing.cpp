@@ -1,84 +1,123 @@
 #include "pose6d/estimate/ray_smoothing.hpp"
 
 #include <algorithm>
-#include <array>
 #include <cmath>
-#include <Eigen/Dense>
 #include <string>
 
 #include "pose6d/core/error.hpp"
 
 namespace pose6d::estimate {
 
-void smooth_along_rays(const std::vector<std::uint32_t>& pixels, std::uint32_t width, int radius_px,
-                       std::vector<Eigen::Vector3f>& points) {
+namespace {
+
+void check_inputs(const std::vector<std::uint32_t>& pixels, std::uint32_t width, int radius_px,
+                  const std::vector<Eigen::Vector3f>& points) {
   if (pixels.size() != points.size()) {
     throw InvalidArgument("smooth_along_rays: " + std::to_string(pixels.size()) + " pixels for " +
                           std::to_string(points.size()) + " points (one pixel per point)");
   }
   if (width == 0) throw InvalidArgument("smooth_along_rays: the image width is 0");
   if (radius_px < 0) throw InvalidArgument("smooth_along_rays: radius_px must be >= 0, got " + std::to_string(radius_px));
-  if (radius_px == 0 || points.empty()) return;
-  // The object's bounding rectangle on the grid, and summed-area tables over it of the moments a
-  // least-squares plane w = a + b x + c y needs (w = 1/z, x, y the pixel's column and row in the
-  // rectangle): each window's fit is then a few lookups and a 3 x 3 solve, whatever the radius.
-  // Inverse depth, not depth, because it is exactly linear in the pixel coordinates on a flat face
-  // (and a stereo camera's noise is Gaussian in disparity, which is proportional to it); a plane,
-  // not the window's mean, because at the object's edges the window is one-sided (the table under
-  // a front face is not the object's), and a mean there moved the bottom rows of every front face
-  // towards the camera (3 mm on noise-free rendered cubes).
+}
+
+bool counts(const Eigen::Vector3f& p) { return p.allFinite() && p.z() > 0.0f; }
+
+// The object's inverse depths on a grid over its bounding rectangle: per pixel, how many of its
+// points lie there (one, unless a caller repeats a pixel) and the sum of their 1/z. Floats: 1/z of a
+// float z is no more precise than a float, and the window sums are taken in doubles.
+struct InverseDepthGrid {
+  std::uint32_t u0 = 0, v0 = 0;
+  std::size_t w = 0, h = 0;
+  std::vector<float> count, inverse_z;
+};
+
+InverseDepthGrid make_grid(const std::vector<std::uint32_t>& pixels, std::uint32_t width,
+                           const std::vector<Eigen::Vector3f>& points) {
+  InverseDepthGrid g;
   std::uint32_t u0 = width, v0 = UINT32_MAX, u1 = 0, v1 = 0;
   for (std::uint32_t i : pixels) {
     const std::uint32_t u = i % width, v = i / width;
     u0 = std::min(u0, u), u1 = std::max(u1, u);
     v0 = std::min(v0, v), v1 = std::max(v1, v);
   }
-  const std::size_t w = u1 - u0 + 1, h = v1 - v0 + 1, stride = w + 1;
-  enum Moment { kN, kX, kY, kXX, kYY, kXY, kW, kXW, kYW, kMoments };
-  std::vector<std::array<double, kMoments>> table((w + 1) * (h + 1), std::array<double, kMoments>{});
+  g.u0 = u0, g.v0 = v0, g.w = u1 - u0 + 1, g.h = v1 - v0 + 1;
+  g.count.assign(g.w * g.h, 0.0f);
+  g.inverse_z.assign(g.w * g.h, 0.0f);
   for (std::size_t k = 0; k < pixels.size(); ++k) {
-    if (!points[k].allFinite() || !(points[k].z() > 0.0f)) continue;
-    const double x = pixels[k] % width - u0, y = pixels[k] / width - v0, iw = 1.0 / points[k].z();
-    std::array<double, kMoments>& t = table[(static_cast<std::size_t>(y) + 1) * stride + static_cast<std::size_t>(x) + 1];
-    t[kN] += 1, t[kX] += x, t[kY] += y, t[kXX] += x * x, t[kYY] += y * y, t[kXY] += x * y;
-    t[kW] += iw, t[kXW] += x * iw, t[kYW] += y * iw;
+    if (!counts(points[k])) continue;
+    const std::size_t cell = (pixels[k] / width - v0) * g.w + (pixels[k] % width - u0);
+    g.count[cell] += 1.0f;
+    g.inverse_z[cell] += 1.0f / points[k].z();
   }
-  for (std::size_t y = 1; y <= h; ++y) {
-    for (std::size_t x = 1; x <= w; ++x) {
-      std::array<double, kMoments>& t = table[y * stride + x];
-      const std::array<double, kMoments>&l = table[y * stride + x - 1], &a = table[(y - 1) * stride + x],
-                                        &la = table[(y - 1) * stride + x - 1];
-      for (int m = 0; m < kMoments; ++m) t[m] += l[m] + a[m] - la[m];
+  return g;
+}
+
+// The point on pixel `pixel` scaled along its ray to the window's plane fit (as the header says).
+// The moments are summed directly about the point's own pixel, so that the fit's constant term is
+// the value there, and only that term of the 3 x 3 normal equations is solved (Cramer's rule).
+Eigen::Vector3f smoothed_point(const InverseDepthGrid& g, std::uint32_t pixel, std::uint32_t width, int radius_px,
+                               const Eigen::Vector3f& p) {
+  if (!counts(p)) return p;
+  const auto x = static_cast<std::ptrdiff_t>(pixel % width - g.u0), y = static_cast<std::ptrdiff_t>(pixel / width - g.v0);
+  const std::ptrdiff_t r = radius_px;
+  const std::ptrdiff_t xa = std::max<std::ptrdiff_t>(0, x - r), xb = std::min<std::ptrdiff_t>(static_cast<std::ptrdiff_t>(g.w) - 1, x + r);
+  const std::ptrdiff_t ya = std::max<std::ptrdiff_t>(0, y - r), yb = std::min<std::ptrdiff_t>(static_cast<std::ptrdiff_t>(g.h) - 1, y + r);
+  double n = 0, sx = 0, sy = 0, sxx = 0, syy = 0, sxy = 0, sw = 0, sxw = 0, syw = 0;
+  for (std::ptrdiff_t yy = ya; yy <= yb; ++yy) {
+    const std::size_t row = static_cast<std::size_t>(yy) * g.w;
+    const auto dy = static_cast<double>(yy - y);
+    for (std::ptrdiff_t xx = xa; xx <= xb; ++xx) {
+      const float c = g.count[row + static_cast<std::size_t>(xx)];
+      if (c == 0.0f) continue;
+      const double iw = g.inverse_z[row + static_cast<std::size_t>(xx)], dx = static_cast<double>(xx - x);
+      n += c, sx += c * dx, sy += c * dy, sxx += c * dx * dx, syy += c * dy * dy, sxy += c * dx * dy;
+      sw += iw, sxw += dx * iw, syw += dy * iw;
     }
   }
-  const auto r = static_cast<std::ptrdiff_t>(radius_px);
-  for (std::size_t k = 0; k < pixels.size(); ++k) {
-    Eigen::Vector3f& p = points[k];
-    if (!p.allFinite() || !(p.z() > 0.0f)) continue;
-    const auto x = static_cast<std::ptrdiff_t>(pixels[k] % width - u0), y = static_cast<std::ptrdiff_t>(pixels[k] / width - v0);
-    const auto xa = static_cast<std::size_t>(std::max<std::ptrdiff_t>(0, x - r));
-    const auto ya = static_cast<std::size_t>(std::max<std::ptrdiff_t>(0, y - r));
-    const auto xb = static_cast<std::size_t>(std::min<std::ptrdiff_t>(static_cast<std::ptrdiff_t>(w) - 1, x + r)) + 1;
-    const auto yb = static_cast<std::size_t>(std::min<std::ptrdiff_t>(static_cast<std::ptrdiff_t>(h) - 1, y + r)) + 1;
-    double m[kMoments];
-    for (int i = 0; i < kMoments; ++i) {
-      m[i] = table[yb * stride + xb][i] - table[ya * stride + xb][i] - table[yb * stride + xa][i] + table[ya * stride + xa][i];
+  // The cofactors of the first column of [n sx sy; sx sxx sxy; sy sxy syy].
+  const double c0 = sxx * syy - sxy * sxy, c1 = sy * sxy - sx * syy, c2 = sx * sxy - sy * sxx;
+  const double det = n * c0 + sx * c1 + sy * c2;
+  double iw = sw / n;  // too few or collinear pixels (a one-pixel line): the mean
+  if (n >= 4 && std::abs(det) > 1e-6 * n * n * n) iw = (sw * c0 + sxw * c1 + syw * c2) / det;
+  if (!(iw > 0)) return p;
+  return p * (static_cast<float>(1.0 / iw) / p.z());
+}
+
+}  // namespace
+
+// Inverse depth, not depth, because it is exactly linear in the pixel coordinates on a flat face
+// (and a stereo camera's noise is Gaussian in disparity, which is proportional to it); a plane, not
+// the window's mean, because at the object's edges the window is one-sided (the table under a front
+// face is not the object's), and a mean there moved the bottom rows of every front face towards the
+// camera (3 mm on noise-free rendered cubes).
+void smooth_along_rays(const std::vector<std::uint32_t>& pixels, std::uint32_t width, int radius_px,
+                       std::vector<Eigen::Vector3f>& points) {
+  check_inputs(pixels, width, radius_px, points);
+  if (radius_px == 0 || points.empty()) return;
+  const InverseDepthGrid g = make_grid(pixels, width, points);
+  // The grid holds the points as given, so every fit sees them unmoved.
+  for (std::size_t k = 0; k < points.size(); ++k) points[k] = smoothed_point(g, pixels[k], width, radius_px, points[k]);
+}
+
+std::vector<Eigen::Vector3f> smoothed_along_rays(const std::vector<std::uint32_t>& pixels, std::uint32_t width,
+                                                 int radius_px, const std::vector<Eigen::Vector3f>& points,
+                                                 const std::vector<std::size_t>& selected) {
+  check_inputs(pixels, width, radius_px, points);
+  for (std::size_t k : selected) {
+    if (k >= points.size()) {
+      throw InvalidArgument("smoothed_along_rays: selected index " + std::to_string(k) + " is not below the " +
+                            std::to_string(points.size()) + " points");
     }
-    const double n = m[kN];
-    if (n < 1) continue;
-    // The moments about the point's own pixel, so that the fit's constant term is its value there.
-    const double cx = static_cast<double>(x), cy = static_cast<double>(y);
-    const double sx = m[kX] - n * cx, sy = m[kY] - n * cy;
-    const double sxx = m[kXX] - 2 * cx * m[kX] + n * cx * cx, syy = m[kYY] - 2 * cy * m[kY] + n * cy * cy;
-    const double sxy = m[kXY] - cx * m[kY] - cy * m[kX] + n * cx * cy;
-    const double sw = m[kW], sxw = m[kXW] - cx * m[kW], syw = m[kYW] - cy * m[kW];
-    Eigen::Matrix3d A;
-    A << n, sx, sy, sx, sxx, sxy, sy, sxy, syy;
-    double iw = sw / n;  // too few or collinear pixels (a one-pixel line): the mean
-    if (n >= 4 && std::abs(A.determinant()) > 1e-6 * n * n * n) iw = A.ldlt().solve(Eigen::Vector3d(sw, sxw, syw))(0);
-    if (!(iw > 0)) continue;
-    p *= static_cast<float>(1.0 / iw) / p.z();
   }
+  std::vector<Eigen::Vector3f> out;
+  out.reserve(selected.size());
+  if (radius_px == 0 || selected.empty()) {
+    for (std::size_t k : selected) out.push_back(points[k]);
+    return out;
+  }
+  const InverseDepthGrid g = make_grid(pixels, width, points);
+  for (std::size_t k : selected) out.push_back(smoothed_point(g, pixels[k], width, radius_px, points[k]));
+  return out;
 }
 
 }  // namespace pose6d::estimate

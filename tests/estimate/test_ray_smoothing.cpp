@@ -3,7 +3,9 @@
 // with the rendered plane, computed in the test, not by the code under test.
 #include <gtest/gtest.h>
 
+#include <Eigen/Dense>
 #include <cmath>
+#include <limits>
 #include <random>
 #include <vector>
 
@@ -18,6 +20,7 @@
 
 using namespace pose6d;
 using estimate::smooth_along_rays;
+using estimate::smoothed_along_rays;
 
 namespace {
 
@@ -110,6 +113,68 @@ TEST(RaySmoothing, UsesOnlyTheObjectsOwnPixels) {
   EXPECT_EQ(same, a.noisy);
 }
 
+// The locator smooths only the points its box uses, each over all of the object's points. Checked
+// against a least-squares plane fit written out here (a QR solve over the window's listed pixels),
+// on a noisy patch with holes and a point that is not finite: at its corners, edges, next to the
+// holes and inside, and for a point selected twice.
+TEST(RaySmoothing, SmoothsTheSelectedPointsOverAllOfTheObjects) {
+  Patch full = tilted_patch(100, 200, 30, 20, 0.004);
+  Patch p;
+  for (std::size_t k = 0; k < full.pixels.size(); ++k) {
+    if (k % 7 == 3 || k % 11 == 5) continue;  // holes: pixels the object does not have
+    p.pixels.push_back(full.pixels[k]);
+    p.noisy.push_back(full.noisy[k]);
+  }
+  p.noisy[10] = Eigen::Vector3f::Constant(std::numeric_limits<float>::quiet_NaN());
+  const int radius = 2;
+  std::vector<std::size_t> selected;
+  for (std::size_t k = 0; k < p.pixels.size(); k += 5) selected.push_back(k);
+  selected.push_back(0);  // twice
+  selected.push_back(p.pixels.size() - 1);
+  const std::vector<Eigen::Vector3f> out = smoothed_along_rays(p.pixels, kWidth, radius, p.noisy, selected);
+  ASSERT_EQ(out.size(), selected.size());
+  int fitted = 0;
+  for (std::size_t j = 0; j < selected.size(); ++j) {
+    const std::size_t k = selected[j];
+    if (!p.noisy[k].allFinite()) {
+      EXPECT_FALSE(out[j].allFinite()) << "a NaN point stays as it is";
+      continue;
+    }
+    const int u = static_cast<int>(p.pixels[k] % kWidth), v = static_cast<int>(p.pixels[k] / kWidth);
+    std::vector<Eigen::Vector3d> rows;  // (1, du, dv) -> 1/z
+    std::vector<double> rhs;
+    for (std::size_t m = 0; m < p.pixels.size(); ++m) {
+      const int du = static_cast<int>(p.pixels[m] % kWidth) - u, dv = static_cast<int>(p.pixels[m] / kWidth) - v;
+      if (std::abs(du) > radius || std::abs(dv) > radius || !p.noisy[m].allFinite()) continue;
+      rows.emplace_back(1.0, du, dv);
+      rhs.push_back(1.0 / static_cast<double>(p.noisy[m].z()));
+    }
+    ASSERT_GE(rows.size(), 4u);
+    Eigen::MatrixXd A(rows.size(), 3);
+    Eigen::VectorXd b(rows.size());
+    for (std::size_t r = 0; r < rows.size(); ++r) A.row(static_cast<Eigen::Index>(r)) = rows[r].transpose(), b(static_cast<Eigen::Index>(r)) = rhs[r];
+    const double z = 1.0 / A.colPivHouseholderQr().solve(b)(0);
+    const Eigen::Vector3d expected = p.noisy[k].cast<double>() * (z / p.noisy[k].z());
+    EXPECT_LT((out[j].cast<double>() - expected).norm(), 1e-5) << "point " << k;  // float rounding at ~1.4 m
+    ++fitted;
+  }
+  EXPECT_EQ(fitted, static_cast<int>(selected.size()) - 1);  // all but the NaN point, which is selected
+  EXPECT_EQ(out[selected.size() - 2], out[0]);
+  // The same as smoothing every point in place.
+  std::vector<Eigen::Vector3f> all = p.noisy;
+  smooth_along_rays(p.pixels, kWidth, radius, all);
+  for (std::size_t j = 0; j < selected.size(); ++j) {
+    if (all[selected[j]].allFinite()) {
+      EXPECT_EQ(out[j], all[selected[j]]) << j;
+    }
+  }
+  // radius 0 selects the points as they are.
+  const std::vector<Eigen::Vector3f> same = smoothed_along_rays(p.pixels, kWidth, 0, p.noisy, {1, 2});
+  ASSERT_EQ(same.size(), 2u);
+  EXPECT_EQ(same[0], p.noisy[1]);
+  EXPECT_EQ(same[1], p.noisy[2]);
+}
+
 TEST(RaySmoothing, BadInputIsNamed) {
   std::vector<Eigen::Vector3f> points(3, Eigen::Vector3f(0, 0, 1));
   const std::vector<std::uint32_t> two{0, 1};
@@ -117,6 +182,9 @@ TEST(RaySmoothing, BadInputIsNamed) {
   const std::vector<std::uint32_t> three{0, 1, 2};
   test::expect_error<InvalidArgument>([&] { smooth_along_rays(three, kWidth, -1, points); }, {"radius_px", ">= 0", "-1"});
   test::expect_error<InvalidArgument>([&] { smooth_along_rays(three, 0, 2, points); }, {"width is 0"});
+  test::expect_error<InvalidArgument>([&] { smoothed_along_rays(three, kWidth, 2, points, {0, 3}); },
+                                      {"smoothed_along_rays", "selected index 3", "3 points"});
+  test::expect_error<InvalidArgument>([&] { smoothed_along_rays(two, kWidth, 2, points, {0}); }, {"2 pixels", "3 points"});
   estimate::LocateParams p;
   p.ray_smoothing_px = 17;
   test::expect_error<InvalidArgument>([&] { p.validate(); }, {"LocateParams.ray_smoothing_px", "[0, 16]", "17"});
