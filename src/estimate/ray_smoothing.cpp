@@ -62,6 +62,26 @@ Eigen::Vector3f smoothed_point(const InverseDepthGrid& g, std::uint32_t pixel, s
   const std::ptrdiff_t r = radius_px;
   const std::ptrdiff_t xa = std::max<std::ptrdiff_t>(0, x - r), xb = std::min<std::ptrdiff_t>(static_cast<std::ptrdiff_t>(g.w) - 1, x + r);
   const std::ptrdiff_t ya = std::max<std::ptrdiff_t>(0, y - r), yb = std::min<std::ptrdiff_t>(static_cast<std::ptrdiff_t>(g.h) - 1, y + r);
+  // Inside a face every pixel of the window holds one point: the moments of the pixel offsets are
+  // then symmetric (sx = sy = sxy = 0), and the plane's value at the centre is the window's mean.
+  // Most points are such, and this sum is all they need.
+  if (xb - xa == 2 * r && yb - ya == 2 * r) {
+    double ones = 0, sum = 0;
+    bool single = true;
+    for (std::ptrdiff_t yy = ya; yy <= yb; ++yy) {
+      const std::size_t row = static_cast<std::size_t>(yy) * g.w;
+      for (std::ptrdiff_t xx = xa; xx <= xb; ++xx) {
+        const float c = g.count[row + static_cast<std::size_t>(xx)];
+        single = single && c == 1.0f;
+        ones += c;
+        sum += g.inverse_z[row + static_cast<std::size_t>(xx)];
+      }
+    }
+    if (single) {
+      const double iw = sum / ones;
+      return iw > 0 ? Eigen::Vector3f(p * (static_cast<float>(1.0 / iw) / p.z())) : p;
+    }
+  }
   double n = 0, sx = 0, sy = 0, sxx = 0, syy = 0, sxy = 0, sw = 0, sxw = 0, syw = 0;
   for (std::ptrdiff_t yy = ya; yy <= yb; ++yy) {
     const std::size_t row = static_cast<std::size_t>(yy) * g.w;

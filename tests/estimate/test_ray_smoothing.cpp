@@ -115,22 +115,29 @@ TEST(RaySmoothing, UsesOnlyTheObjectsOwnPixels) {
 
 // The locator smooths only the points its box uses, each over all of the object's points. Checked
 // against a least-squares plane fit written out here (a QR solve over the window's listed pixels),
-// on a noisy patch with holes and a point that is not finite: at its corners, edges, next to the
-// holes and inside, and for a point selected twice.
+// on a noisy patch with holes in its top half and a point that is not finite: at its corners,
+// edges, next to the holes, inside windows without holes, beside a pixel given two points, and for
+// a point selected twice.
 TEST(RaySmoothing, SmoothsTheSelectedPointsOverAllOfTheObjects) {
   Patch full = tilted_patch(100, 200, 30, 20, 0.004);
   Patch p;
   for (std::size_t k = 0; k < full.pixels.size(); ++k) {
-    if (k % 7 == 3 || k % 11 == 5) continue;  // holes: pixels the object does not have
+    if (k < 300 && (k % 7 == 3 || k % 11 == 5)) continue;  // holes in the top 10 rows, none below
     p.pixels.push_back(full.pixels[k]);
     p.noisy.push_back(full.noisy[k]);
   }
   p.noisy[10] = Eigen::Vector3f::Constant(std::numeric_limits<float>::quiet_NaN());
+  const std::size_t twice = p.pixels.size() - 3 * 30 - 15;  // a pixel with two points, in the full rows
+  p.pixels.push_back(p.pixels[twice]);
+  p.noisy.push_back(p.noisy[twice] * 1.01f);
   const int radius = 2;
   std::vector<std::size_t> selected;
   for (std::size_t k = 0; k < p.pixels.size(); k += 5) selected.push_back(k);
+  const std::size_t again = selected.size();
   selected.push_back(0);  // twice
   selected.push_back(p.pixels.size() - 1);
+  selected.push_back(twice);
+  selected.push_back(twice + 1);  // beside it
   const std::vector<Eigen::Vector3f> out = smoothed_along_rays(p.pixels, kWidth, radius, p.noisy, selected);
   ASSERT_EQ(out.size(), selected.size());
   int fitted = 0;
@@ -159,7 +166,7 @@ TEST(RaySmoothing, SmoothsTheSelectedPointsOverAllOfTheObjects) {
     ++fitted;
   }
   EXPECT_EQ(fitted, static_cast<int>(selected.size()) - 1);  // all but the NaN point, which is selected
-  EXPECT_EQ(out[selected.size() - 2], out[0]);
+  EXPECT_EQ(out[again], out[0]);
   // The same as smoothing every point in place.
   std::vector<Eigen::Vector3f> all = p.noisy;
   smooth_along_rays(p.pixels, kWidth, radius, all);
