@@ -7,24 +7,9 @@
 #include <cstdint>
 #include <random>
 
-#include "pose6d/model/model_database.hpp"
-#include "test_support.hpp"
+#include "lmo_scenes.hpp"  // lmo_models, lmo_camera, random_rotation, random_view, rendered_depth
 
 namespace pose6d::test {
-
-// The LM-O models of ../shared/data/lmo (models/ meshes, models_eval eval points, 2048 surface
-// samples each). Call after POSE6D_REQUIRE_DATA().
-inline const model::ModelDatabase& lmo_models() {
-  static const model::ModelDatabase db = model::load_bop_models(shared_data("lmo"));
-  return db;
-}
-
-// A rotation uniform on SO(3) (a normalised 4D Gaussian quaternion).
-inline Eigen::Matrix3d random_rotation(std::mt19937_64& rng) {
-  std::normal_distribution<double> g(0.0, 1.0);
-  Eigen::Quaterniond q(g(rng), g(rng), g(rng), g(rng));
-  return q.normalized().toRotationMatrix();
-}
 
 inline Eigen::Vector3d random_unit(std::mt19937_64& rng) {
   std::normal_distribution<double> g(0.0, 1.0);

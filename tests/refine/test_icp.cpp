@@ -21,43 +21,15 @@ namespace {
 using namespace pose6d;
 using namespace pose6d::refine;
 using test::expect_error;
-
-// LM-O's Kinect, from the dataset's own camera.json (depth in mm).
-CameraIntrinsics lmo_camera() {
-  static const CameraIntrinsics c = io::read_camera_json(test::shared_data("lmo/camera.json"));
-  return c;
-}
+using test::lmo_camera;
 
 // The model rendered at T_cam_obj in front of a wall 0.25 m behind it (so that the silhouette has a
 // background to be confused with), measured by the Kinect model (or exactly), as an organised cloud.
 PointCloud rendered_scene(const model::ObjectModel& m, const Eigen::Isometry3d& T_cam_obj, synth::SensorKind sensor,
                           std::uint64_t seed) {
-  const CameraIntrinsics camera = lmo_camera();
-  synth::RenderParams rp;
-  rp.shade = false;
-  synth::Renderer renderer(rp);
-  synth::RenderObject object;
-  object.mesh = &m.mesh;
-  object.T_cam_obj = T_cam_obj;
-  object.closed = m.closed;
-  synth::SupportPlane wall;
-  wall.normal = Eigen::Vector3d::UnitZ();
-  wall.offset_m = -(T_cam_obj.translation().z() + 0.25);
-  synth::RenderedFrame frame;
-  renderer.render(camera, {object}, wall, frame);
-  synth::SensorParams sp;
-  sp.kind = sensor;
-  const DepthImage depth = synth::simulate_sensor(frame.depth, camera, sp, seed);
-  return geometry::depth_to_cloud(depth, camera);
+  return geometry::depth_to_cloud(test::rendered_depth(m, T_cam_obj, sensor, seed), test::lmo_camera());
 }
 
-Eigen::Isometry3d view_pose(std::mt19937_64& rng) {
-  Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
-  T.linear() = test::random_rotation(rng);
-  std::uniform_real_distribution<double> u(-0.08, 0.08);
-  T.translation() = Eigen::Vector3d(u(rng), u(rng), 0.9 + u(rng));
-  return T;
-}
 
 // ICP from starts 2 cm and 5-10 degrees off the truth on Kinect-noised renderings of five LM-O
 // objects: ADD < 0.1 d in every trial (the test's ADD is evaluate::add_error, which does not use
@@ -71,7 +43,7 @@ TEST(Icp, ProjectiveConvergesFromPerturbedStartsOnRenderedKinectFrames) {
   for (const int obj_id : {1, 5, 6, 8, 9, 12}) {
     const model::ObjectModel& m = test::lmo_models().at(obj_id);
     for (int view = 0; view < 3; ++view) {
-      const Eigen::Isometry3d T_gt = view_pose(rng);
+      const Eigen::Isometry3d T_gt = test::random_view(rng);
       const PointCloud scene = rendered_scene(m, T_gt, synth::SensorKind::kinect, 10 * obj_id + view);
       for (int start = 0; start < 4; ++start) {
         const Eigen::Isometry3d T0 = test::perturbed(T_gt, angle_deg(rng) * M_PI / 180.0, 0.02, rng);
@@ -94,7 +66,7 @@ TEST(Icp, KdTreeConvergesOnAnUnorganisedCloud) {
   const CameraIntrinsics camera = lmo_camera();
   for (const int obj_id : {6, 8}) {
     const model::ObjectModel& m = test::lmo_models().at(obj_id);
-    const Eigen::Isometry3d T_gt = view_pose(rng);
+    const Eigen::Isometry3d T_gt = test::random_view(rng);
     const PointCloud organised = rendered_scene(m, T_gt, synth::SensorKind::kinect, obj_id);
     // The valid points only, packed: no pixel grid to project into.
     PointCloud scene;
@@ -115,7 +87,7 @@ TEST(Icp, ReportsConvergenceIterationsRmsAndInliers) {
   POSE6D_REQUIRE_DATA();
   std::mt19937_64 rng(5);
   const model::ObjectModel& m = test::lmo_models().at(8);
-  const Eigen::Isometry3d T_gt = view_pose(rng);
+  const Eigen::Isometry3d T_gt = test::random_view(rng);
   const Eigen::Isometry3d T0 = test::perturbed(T_gt, 5.0 * M_PI / 180.0, 0.01, rng);
   // Exact depth (quantised to 1 mm): the final residuals are the quantisation's, RMS 1/sqrt(12) mm
   // along z at most; nearly all visible points pair up.
@@ -146,7 +118,7 @@ TEST(Icp, CovarianceIsSymmetricPositiveDefiniteAndShrinksWithMorePoints) {
   POSE6D_REQUIRE_DATA();
   std::mt19937_64 rng(8);
   const model::ObjectModel& m = test::lmo_models().at(9);
-  const Eigen::Isometry3d T_gt = view_pose(rng);
+  const Eigen::Isometry3d T_gt = test::random_view(rng);
   const PointCloud scene = rendered_scene(m, T_gt, synth::SensorKind::kinect, 3);
   auto run = [&](int stride) {
     IcpParams p;
@@ -216,7 +188,7 @@ TEST(Icp, SelfOcclusionKeepsAConcaveObjectAtItsTruePose) {
   std::mt19937_64 rng(31);
   double worst_with = 0.0, worst_without = 0.0;
   for (int view = 0; view < 8; ++view) {
-    const Eigen::Isometry3d T_gt = view_pose(rng);
+    const Eigen::Isometry3d T_gt = test::random_view(rng);
     const PointCloud scene = rendered_scene(m, T_gt, synth::SensorKind::kinect, 500 + view);
     IcpParams p;
     p.levels = {{1, 0.04, 20}};
@@ -241,7 +213,7 @@ TEST(Icp, ProjectiveWindowPullsPointsBackFromTheSilhouette) {
   for (const int obj_id : {6, 12}) {
     const model::ObjectModel& m = test::lmo_models().at(obj_id);
     for (int view = 0; view < 6; ++view) {
-      const Eigen::Isometry3d T_gt = view_pose(rng);
+      const Eigen::Isometry3d T_gt = test::random_view(rng);
       const PointCloud scene = rendered_scene(m, T_gt, synth::SensorKind::kinect, 700 + view);
       for (int start = 0; start < 3; ++start) {
         const Eigen::Isometry3d T0 = test::perturbed(T_gt, 10.0 * M_PI / 180.0, 0.02, rng);
