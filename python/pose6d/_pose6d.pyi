@@ -211,6 +211,6 @@ class BoxSceneParams:
     camera_distance_m: float; camera_pitch_rad: float; camera_azimuth_rad: float; camera: CameraIntrinsics
 def make_box_scene(params: Optional[BoxSceneParams] = None, **fields: Any) -> Dict[str, Any]: ...
 def synthesize(out_dir: str, scenes: int = 1, images: int = 10, layout: str = "tabletop", sensor: str = "none",
-               seed: int = 0, objects_per_scene: int = 5, variants: int = 1, objects: str = "primitives",
+               seed: int = 0, objects_per_scene: int = 5, distractors: int = 0, variants: int = 1, objects: str = "primitives",
                model_scale: float = 0.001, camera: Optional[CameraIntrinsics] = None, rgb: bool = True,
                progress: Optional[Callable[[int, int], None]] = None) -> Dict[str, Any]: ...

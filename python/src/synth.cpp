@@ -60,17 +60,23 @@ void bind_synth(py::module_& m) {
   m.def(
       "synthesize",
       [](const std::string& out_dir, int scenes, int images, const std::string& layout, const std::string& sensor,
-         std::uint64_t seed, int objects_per_scene, int variants, const std::string& objects, double model_scale,
-         const std::optional<CameraIntrinsics>& camera, bool rgb,
+         std::uint64_t seed, int objects_per_scene, int distractors, int variants, const std::string& objects,
+         double model_scale, const std::optional<CameraIntrinsics>& camera, bool rgb,
          const std::function<void(int, int)>& progress) {
         SynthParams params;
         params.scenes = scenes;
         params.images_per_scene = images;
-        params.layout = kind_named<LayoutKind>("layout", layout, {{"tabletop", LayoutKind::tabletop}, {"single", LayoutKind::single}});
+        params.layout = kind_named<LayoutKind>("layout", layout,
+                                               {{"tabletop", LayoutKind::tabletop}, {"single", LayoutKind::single},
+                                                {"room", LayoutKind::room}, {"clutter", LayoutKind::clutter}});
         params.sensor.kind = kind_named<SensorKind>(
             "sensor", sensor, {{"none", SensorKind::none}, {"d435", SensorKind::d435}, {"kinect", SensorKind::kinect}});
         params.seed = seed;
+        // As `pose6d synth`: --objects-per-scene sets the tabletop's and the room's count, --distractors the
+        // clutter layout's non-target primitives.
         params.tabletop.objects = objects_per_scene;
+        params.room.objects = objects_per_scene;
+        params.clutter.distractors = distractors;
         params.render.shade = rgb;
         if (camera) params.camera = *camera;
         std::function<void(const SynthProgress&)> call_back;
@@ -107,10 +113,11 @@ void bind_synth(py::module_& m) {
         return d;
       },
       py::arg("out_dir"), py::arg("scenes") = 1, py::arg("images") = 10, py::arg("layout") = "tabletop",
-      py::arg("sensor") = "none", py::arg("seed") = 0, py::arg("objects_per_scene") = 5, py::arg("variants") = 1, py::arg("objects") = "primitives",
+      py::arg("sensor") = "none", py::arg("seed") = 0, py::arg("objects_per_scene") = 5, py::arg("distractors") = 0, py::arg("variants") = 1, py::arg("objects") = "primitives",
       py::arg("model_scale") = 0.001, py::arg("camera") = py::none(), py::arg("rgb") = true, py::arg("progress") = nullptr,
-      "Writes a synthetic BOP dataset as `pose6d synth` does, the same options giving the same files: layout tabletop "
-      "or single, sensor none / d435 / kinect, objects 'primitives' or a folder of PLY/OBJ (model_scale metres per "
+      "Writes a synthetic BOP dataset as `pose6d synth` does, the same options giving the same files: layout tabletop, "
+      "single, room (a table on a floor among furniture) or clutter (LM-O-like groups; distractors = non-target "
+      "primitives per scene), sensor none / d435 / kinect, objects 'primitives' or a folder of PLY/OBJ (model_scale metres per "
       "unit). progress(done, total) after each image. Returns a summary dict.");
 }
 

@@ -32,17 +32,41 @@ def test_errors_of_known_offsets(lmo_models, shared_data):
     assert pose6d.rotation_error_deg(T_est[:3, :3], T_gt[:3, :3]) == pytest.approx(np.degrees(0.1), abs=2e-3)
 
 
+def _same_tree(left, right):
+    """Both folders hold the same files with the same bytes (filecmp compares contents when the times differ)."""
+    def same(c):
+        return not (c.left_only or c.right_only or c.diff_files or c.funny_files) and all(same(s) for s in c.subdirs.values())
+
+    return same(filecmp.dircmp(left, right))
+
+
 def test_synthesize_writes_the_files_the_cli_writes(cli, tmp_path):
     cli("synth", "--out", tmp_path / "cli", "--scenes", 1, "--images", 2, "--seed", 5, "--sensor", "kinect")
     calls = []
     summary = pose6d.synthesize(str(tmp_path / "py"), scenes=1, images=2, seed=5, sensor="kinect",
                                 progress=lambda done, total: calls.append((done, total)))
     assert summary["images"] == 2 and calls == [(1, 2), (2, 2)]
-    comparison = filecmp.dircmp(tmp_path / "cli", tmp_path / "py")
-
-    def same(c):
-        return not (c.left_only or c.right_only or c.diff_files or c.funny_files) and all(same(s) for s in c.subdirs.values())
-
-    assert same(comparison)
+    assert _same_tree(tmp_path / "cli", tmp_path / "py")
     with pytest.raises(pose6d.InvalidArgument, match="sensor must be one of none, d435, kinect, got 'lidar'"):
         pose6d.synthesize(str(tmp_path / "bad"), sensor="lidar")
+
+
+def test_synthesize_room_layout_is_the_clis(cli, tmp_path):
+    cli("synth", "--out", tmp_path / "cli", "--images", 1, "--seed", 3, "--layout", "room", "--objects-per-scene", 4,
+        "--sensor", "d435")
+    summary = pose6d.synthesize(str(tmp_path / "py"), images=1, seed=3, layout="room", objects_per_scene=4, sensor="d435")
+    assert summary["images"] == 1 and summary["instances"] == 4
+    assert (tmp_path / "py" / "test" / "000000" / "scene_room.json").is_file()
+    assert _same_tree(tmp_path / "cli", tmp_path / "py")
+
+
+def test_synthesize_clutter_layout_with_distractors_is_the_clis(cli, tmp_path, shared_data):
+    models = shared_data / "lmo" / "models"
+    cli("synth", "--out", tmp_path / "cli", "--images", 1, "--seed", 4, "--layout", "clutter", "--objects", models,
+        "--distractors", 2, "--sensor", "kinect")
+    summary = pose6d.synthesize(str(tmp_path / "py"), images=1, seed=4, layout="clutter", objects=str(models),
+                                distractors=2, sensor="kinect")
+    assert summary["images"] == 1 and 5 <= summary["instances"] <= 8  # the distractors are not instances
+    assert _same_tree(tmp_path / "cli", tmp_path / "py")
+    with pytest.raises(pose6d.InvalidArgument, match="layout must be one of tabletop, single, room, clutter, got 'shelf'"):
+        pose6d.synthesize(str(tmp_path / "bad"), layout="shelf")
