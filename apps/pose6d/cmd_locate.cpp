@@ -5,6 +5,7 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <map>
 #include <memory>
 #include <nlohmann/json.hpp>
 #include <optional>
@@ -59,18 +60,33 @@ std::vector<double> parse_numbers(const std::string& text, std::size_t n, const 
 }
 
 void add_method_options(CLI::App* cmd, const std::vector<estimate::MethodInfo>& methods, estimate::ParamValues& values) {
-  std::set<std::string> added;
+  // One option per parameter name; a name several methods share (--threads) says what it does in each.
+  std::vector<std::string> names;
+  std::map<std::string, std::vector<std::pair<const estimate::MethodInfo*, const estimate::ParamSpec*>>> uses;
   for (const estimate::MethodInfo& m : methods) {
     for (const estimate::ParamSpec& p : m.params) {
-      if (!added.insert(p.name).second) continue;
-      std::string option = "--" + p.name;
-      std::replace(option.begin(), option.end(), '_', '-');
-      std::string help = p.help;
-      if (methods.size() > 1) help = "[" + m.name + "] " + help;
-      if (!p.default_value.empty()) help += " (default " + p.default_value + ")";
-      CLI::Option* o = cmd->add_option(option, values[p.name], help);
-      if (!p.choices.empty()) o->check(CLI::IsMember(p.choices));
+      if (uses[p.name].empty()) names.push_back(p.name);
+      uses[p.name].emplace_back(&m, &p);
     }
+  }
+  const auto described = [](const estimate::ParamSpec& p) {
+    return p.default_value.empty() ? p.help : p.help + " (default " + p.default_value + ")";
+  };
+  for (const std::string& name : names) {
+    const auto& use = uses[name];
+    std::string option = "--" + name;
+    std::replace(option.begin(), option.end(), '_', '-');
+    std::string help;
+    std::set<std::string> choices;
+    for (const auto& [m, p] : use) {
+      if (methods.size() > 1) help += (help.empty() ? "[" : "; [") + m->name + "] ";
+      help += described(*p);
+      choices.insert(p->choices.begin(), p->choices.end());
+    }
+    CLI::Option* o = cmd->add_option(option, values[name], help);
+    // A value is checked against the choices when every method that takes it has a fixed set.
+    const bool all_fixed = std::all_of(use.begin(), use.end(), [](const auto& u) { return !u.second->choices.empty(); });
+    if (all_fixed) o->check(CLI::IsMember(std::vector<std::string>(choices.begin(), choices.end())));
   }
 }
 

@@ -44,6 +44,9 @@ TEST_F(EstimateCli, HelpTeachesTheRulesWithAnExample) {
                            "largest", "box centre", "bounding-box"})
     expect_contains(r.output, part);
   expect_contains(run_cli("--help").output, "estimate");
+  // A parameter several methods take says what it does in each of them.
+  expect_contains(r.output, "[locate] threads for the segment stages");
+  expect_contains(r.output, "; [register] threads for the voting");
 }
 
 TEST_F(EstimateCli, SynthEstimateEvalEndToEnd) {
