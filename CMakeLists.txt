@@ -80,7 +80,7 @@ pose6d_add_stage(segment DEPENDS core PRIVATE Threads::Threads)
 # refine before estimate: it needs only core and geometry, and the registration estimator will
 # call its RANSAC and ICP (estimate then adds refine to its DEPENDS).
 pose6d_add_stage(refine DEPENDS core geometry PRIVATE Threads::Threads)
-pose6d_add_stage(registration DEPENDS core io geometry model synth refine PRIVATE Threads::Threads)
+pose6d_add_stage(registration DEPENDS core io geometry segment model synth refine PRIVATE Threads::Threads)
 pose6d_add_stage(estimate DEPENDS core io geometry segment model refine registration)
 # evaluate writes its PNG curves with OpenCV's drawing and codecs (src/evaluate/plot.cpp).
 pose6d_add_stage(evaluate DEPENDS core io synth ${model_stages} PRIVATE ${OpenCV_LIBS})

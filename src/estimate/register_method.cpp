@@ -27,6 +27,7 @@ MethodInfo register_method() {
   m.uses_color = false;
   const registration::RegistrationModelParams dm;
   const registration::RegisterParams ds;
+  const registration::SceneParams dscene;
   m.params = {
       {"sampling", "point-pair sampling voxel, a fraction of each model's diameter", std::to_string(dm.ppf.sampling_rel), {}},
       {"distance_step", "pair distance quantisation, a fraction of the diameter", std::to_string(dm.ppf.distance_step_rel), {}},
@@ -34,6 +35,8 @@ MethodInfo register_method() {
       {"reference_step", "every N-th sampled scene point is a reference point", std::to_string(ds.match.reference_step), {}},
       {"neighbour_margin", "also vote the neighbouring feature bin within this fraction of a bin of its edge (0-0.5)",
        std::to_string(ds.match.neighbour_margin), {}},
+      {"planes", "leave the frame's dominant planes (table, floor, walls) out of the point-pair search; ICP still fits them",
+       dscene.planes.enabled ? "on" : "off", {"on", "off"}},
       {"refine_hypotheses", "best point-pair hypotheses refined by ICP per object", std::to_string(ds.refine_hypotheses), {}},
       {"instances", "poses reported per object at most", std::to_string(ds.instances), {}},
       {"min_score", "poses scoring below this (0-1) are not reported", std::to_string(ds.min_score), {}},
@@ -65,6 +68,7 @@ RegisterMethodParams register_params(const ParamValues& values) {
   real("angle_step", p.model.ppf.angle_step_deg);
   integer("reference_step", p.search.match.reference_step);
   real("neighbour_margin", p.search.match.neighbour_margin);
+  if (const std::string* v = get("planes")) p.scene.planes.enabled = parse_bool_param(kName, "planes", *v);
   integer("refine_hypotheses", p.search.refine_hypotheses);
   integer("instances", p.search.instances);
   real("min_score", p.search.min_score);

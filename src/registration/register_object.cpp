@@ -25,9 +25,12 @@ void SceneParams::validate() const {
                 normal_decimation);
   organised_normals.validate();
   cloud_normals.validate();
+  planes.validate();
 }
 
 void RegisterParams::validate() const {
+  require_param(std::isfinite(scene_sampling_factor) && scene_sampling_factor >= 1.0 && scene_sampling_factor <= 4.0,
+                "RegisterParams.scene_sampling_factor", "in [1, 4]", scene_sampling_factor);
   match.validate();
   require_param(refine_hypotheses >= 1, "RegisterParams.refine_hypotheses", ">= 1", refine_hypotheses);
   icp.validate();
@@ -40,6 +43,17 @@ void RegisterParams::validate() const {
 namespace {
 std::string model_name(const model::ObjectModel& m) {
   return "model " + std::to_string(m.obj_id) + (m.name.empty() ? "" : " (" + m.name + ")");
+}
+// Leaves the dominant planes' points out of the PPF scene: clears them in scene.keep (filled with
+// "all" first when there is no search region) and records the planes.
+void leave_out_planes(const ScenePlaneParams& params, RegistrationScene& scene) {
+  if (!params.enabled) return;
+  const ScenePlanes found = find_scene_planes(scene.normals_cloud, params);
+  scene.planes = found.planes;
+  if (found.removed == 0) return;
+  if (scene.keep.empty()) scene.keep.assign(scene.normals_cloud.size(), 1);
+  for (std::size_t i = 0; i < found.on_plane.size(); ++i)
+    if (found.on_plane[i]) scene.keep[i] = 0;
 }
 }  // namespace
 
@@ -108,6 +122,7 @@ RegistrationScene make_registration_scene(const DepthImage& depth, const CameraI
       for (std::uint32_t u = 0; u < c.width; ++u)
         scene.keep[v * c.width + u] = region_mask->at(static_cast<int>(u) * step, static_cast<int>(v) * step) != 0;
   }
+  leave_out_planes(params.planes, scene);
   return scene;
 }
 
@@ -120,6 +135,7 @@ RegistrationScene make_registration_scene(const PointCloud& cloud, const ScenePa
   scene.normals_cloud = cloud;
   scene.normals_cloud.nx.clear();
   geometry::estimate_normals(scene.normals_cloud, *scene.tree, params.cloud_normals);
+  leave_out_planes(params.planes, scene);
   return scene;
 }
 
@@ -136,7 +152,11 @@ void score_hypothesis(const RegistrationModel& model, const RegistrationScene& s
     pose.score = pose.verification.score;
     return;
   }
-  pose.score = std::clamp(pose.icp.inlier_fraction, 0.0, 1.0);
+  double score = pose.icp.inlier_fraction;
+  if (params.score_residual && !params.icp.levels.empty()) {
+    score *= 1.0 - pose.icp.rms_m / params.icp.levels.back().max_distance_m;
+  }
+  pose.score = std::clamp(score, 0.0, 1.0);
 }
 
 std::vector<ObjectPose> register_object(const RegistrationModel& model, const RegistrationScene& scene,
@@ -145,7 +165,8 @@ std::vector<ObjectPose> register_object(const RegistrationModel& model, const Re
   if (!model.ppf) throw InvalidArgument("register_object: model " + std::to_string(model.obj_id) + " has no PPF table");
   RegisterStats local;
   Stopwatch watch;
-  const PpfScene ppf_scene = make_ppf_scene(scene.normals_cloud, model.ppf->params().sampling_rel * model.diameter_m,
+  const PpfScene ppf_scene = make_ppf_scene(scene.normals_cloud,
+                                            params.scene_sampling_factor * model.ppf->params().sampling_rel * model.diameter_m,
                                             scene.keep.empty() ? nullptr : &scene.keep);
   local.scene_ms = watch.ms();
   watch.restart();

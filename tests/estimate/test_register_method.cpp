@@ -31,6 +31,9 @@ TEST(RegisterMethod, ParametersByNameAndBadValuesNameTheParameter) {
   EXPECT_EQ(p.objects, (std::set<int>{5, 8}));
   EXPECT_FALSE(p.search.verify);  // the ICP inlier fraction by default
   EXPECT_TRUE(register_params({{"verify", "on"}}).search.verify);
+  EXPECT_TRUE(register_params({}).scene.planes.enabled);
+  EXPECT_FALSE(register_params({{"planes", "off"}}).scene.planes.enabled);
+  expect_error<InvalidArgument>([] { register_params({{"planes", "some"}}); }, {"register", "planes", "'some'"});
   expect_error<InvalidArgument>([] { register_params({{"verify", "maybe"}}); }, {"register", "verify", "'maybe'"});
   expect_error<InvalidArgument>([] { register_params({{"sampling", "x"}}); }, {"register", "sampling", "'x'"});
   expect_error<InvalidArgument>([] { register_params({{"neighbour_margin", "0.7"}}); },

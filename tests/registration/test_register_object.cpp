@@ -39,7 +39,7 @@ TEST(RegisterObjectSlow, RenderedLmoModelsAreFoundWithinATenthOfTheDiameter) {
   }
 }
 
-// The score: by default the ICP's inlier fraction; with RegisterParams::verify, verification's score
+// The score: by default the ICP's inlier fraction weighted by its residual; with RegisterParams::verify, verification's score
 // of the same refined pose, exactly what verify_pose gives there (rendered driller, Kinect noise).
 // Which pose verification puts first is not asserted: on this frame it ranks a pose hidden behind
 // the wall first (its few visible pixels agree; docs/benchmarks.md, "Registration"), which is why
@@ -55,7 +55,8 @@ TEST(RegisterObject, VerifyScoresTheRefinedPoseByRendering) {
   const std::vector<ObjectPose> by_icp = register_object(rm, scene);
   ASSERT_FALSE(by_icp.empty());
   EXPECT_FALSE(by_icp[0].verified);
-  EXPECT_DOUBLE_EQ(by_icp[0].score, by_icp[0].icp.inlier_fraction);
+  EXPECT_DOUBLE_EQ(by_icp[0].score, by_icp[0].icp.inlier_fraction *
+                                         (1.0 - by_icp[0].icp.rms_m / RegisterParams{}.icp.levels.back().max_distance_m));
   RegisterParams params;
   params.verify = true;
   const std::vector<ObjectPose> verified = register_object(rm, scene, params);
@@ -91,6 +92,52 @@ TEST(RegisterObject, BadInputIsAClearError) {
   RegisterParams bad;
   bad.refine_hypotheses = 0;
   expect_error<InvalidArgument>([&] { bad.validate(); }, {"RegisterParams.refine_hypotheses", ">= 1", "0"});
+  bad = {};
+  bad.scene_sampling_factor = 0.5;
+  expect_error<InvalidArgument>([&] { bad.validate(); }, {"RegisterParams.scene_sampling_factor", "[1, 4]", "0.5"});
+}
+
+// The score without verification: the ICP's inlier fraction times (1 - rms / the last level's
+// distance) by default, the fraction alone with score_residual off; the same refined poses either way.
+TEST(RegisterObject, ScoreWeighsTheInlierFractionByTheResidual) {
+  POSE6D_REQUIRE_DATA();
+  std::mt19937_64 rng(19);
+  const model::ObjectModel& m = test::lmo_models().at(6);
+  const RegistrationModel rm = make_registration_model(m);
+  const RegistrationScene scene = make_registration_scene(test::rendered_kinect(m, test::random_view(rng), 9), test::lmo_camera());
+  RegisterParams weighted, plain;
+  weighted.instances = plain.instances = 100;  // every refined pose
+  plain.score_residual = false;
+  const std::vector<ObjectPose> a = register_object(rm, scene, weighted);
+  const std::vector<ObjectPose> b = register_object(rm, scene, plain);
+  ASSERT_FALSE(a.empty());
+  const double last_distance = weighted.icp.levels.back().max_distance_m;
+  for (const ObjectPose& p : a) {
+    ASSERT_GT(p.icp.rms_m, 0.0);
+    EXPECT_NEAR(p.score, p.icp.inlier_fraction * (1.0 - p.icp.rms_m / last_distance), 1e-12);
+    EXPECT_LT(p.score, p.icp.inlier_fraction);
+  }
+  for (const ObjectPose& p : b) EXPECT_EQ(p.score, p.icp.inlier_fraction);
+}
+
+// A scene sampled coarser than the model (scene_sampling_factor): the PPF scene is the frame's points
+// on the larger voxel, fewer of them (counted by make_ppf_scene directly).
+TEST(RegisterObject, SceneSamplingFactorCoarsensOnlyTheScene) {
+  POSE6D_REQUIRE_DATA();
+  std::mt19937_64 rng(23);
+  const model::ObjectModel& m = test::lmo_models().at(8);
+  const RegistrationModel rm = make_registration_model(m);
+  const RegistrationScene scene = make_registration_scene(test::rendered_kinect(m, test::random_view(rng), 2), test::lmo_camera());
+  const double voxel = rm.ppf->params().sampling_rel * rm.diameter_m;
+  const std::vector<std::uint8_t>* keep = scene.keep.empty() ? nullptr : &scene.keep;
+  RegisterParams coarse;
+  coarse.scene_sampling_factor = 2.0;
+  RegisterStats fine_stats, coarse_stats;
+  register_object(rm, scene, {}, &fine_stats);
+  register_object(rm, scene, coarse, &coarse_stats);
+  EXPECT_EQ(fine_stats.match.scene_points, make_ppf_scene(scene.normals_cloud, voxel, keep).points.size());
+  EXPECT_EQ(coarse_stats.match.scene_points, make_ppf_scene(scene.normals_cloud, 2.0 * voxel, keep).points.size());
+  EXPECT_LT(coarse_stats.match.scene_points * 2, fine_stats.match.scene_points);
 }
 
 // A depth frame with no measurement: no hypothesis, an empty result (not an exception).

@@ -14,7 +14,7 @@ namespace pose6d::estimate {
 
 struct RegisterMethodParams {
   registration::RegistrationModelParams model;  // the point-pair table's sampling and quantisation
-  registration::SceneParams scene;              // the frame's normals
+  registration::SceneParams scene;              // the frame's normals, its planes left out of the PPF search
   registration::RegisterParams search;          // voting, clustering, ICP, instances
   std::set<int> objects;                        // the object ids searched; empty = every model
   // Throws InvalidArgument naming the struct and field (the parts' own validate()).
@@ -22,7 +22,7 @@ struct RegisterMethodParams {
 };
 
 // The method's name, summary and parameters (sampling, distance_step, angle_step, reference_step,
-// neighbour_margin, refine_hypotheses, instances, min_score, objects, threads).
+// neighbour_margin, planes, refine_hypotheses, instances, min_score, verify, objects, threads).
 MethodInfo register_method();
 
 // RegisterMethodParams from named values (defaults for the others). Throws InvalidArgument naming

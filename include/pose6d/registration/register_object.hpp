@@ -17,6 +17,7 @@
 #include "pose6d/model/object_model.hpp"
 #include "pose6d/refine/icp.hpp"
 #include "pose6d/registration/ppf.hpp"
+#include "pose6d/registration/scene_planes.hpp"
 #include "pose6d/registration/verify.hpp"
 
 namespace pose6d::registration {
@@ -62,6 +63,9 @@ struct SceneParams {
   geometry::OrganisedNormalParams organised_normals;
   // Unorganised clouds: k-nearest normals (geometry::estimate_normals) facing the camera centre.
   geometry::NormalParams cloud_normals;
+  // The dominant planes' points left out of the PPF scene, once per frame (scene_planes.hpp); ICP
+  // still fits them.
+  ScenePlaneParams planes;
   // Throws InvalidArgument naming SceneParams, the field and its allowed range.
   void validate() const;
 };
@@ -72,7 +76,10 @@ struct RegistrationScene {
   std::optional<CameraIntrinsics> camera;  // set for a depth frame: ICP associates projectively
   std::unique_ptr<geometry::KdTree> tree;  // unorganised clouds: ICP's nearest-neighbour search
   PointCloud normals_cloud;                 // the points with normals that the PPF scene samples
-  std::vector<std::uint8_t> keep;           // normals_cloud's points inside the search region ("" = all)
+  // normals_cloud's points the PPF scene samples: inside the search region and not on a removed
+  // plane ("" = all).
+  std::vector<std::uint8_t> keep;
+  std::vector<segment::Plane> planes;       // the planes whose points were left out (SceneParams::planes)
   DepthImage depth;                         // a depth frame's depth (raw units), which verification compares; empty for a cloud
 };
 
@@ -87,6 +94,10 @@ RegistrationScene make_registration_scene(const DepthImage& depth, const CameraI
 RegistrationScene make_registration_scene(const PointCloud& cloud, const SceneParams& params = {});
 
 struct RegisterParams {
+  // The PPF scene's voxel, a multiple of the model table's (PpfModelParams::sampling_rel x the
+  // diameter); [1, 4]. A coarser scene than model keeps the table's resolution for the features
+  // while the scene pairs fall with the square of the factor.
+  double scene_sampling_factor = 1.0;
   PpfMatchParams match;
   // The best PPF hypotheses refined by ICP; >= 1. 10: on the real LM-O frame the duck's right
   // hypothesis was 7th to 10th by votes (6 lost it); an ICP costs 3-5 ms.
@@ -105,6 +116,12 @@ struct RegisterParams {
   // their outlines (docs/benchmarks.md, "Registration").
   bool verify = false;
   VerifyParams verification;
+  // Without verify: the ICP's inlier fraction weighted by its residual, fraction x (1 - rms / the
+  // last level's max_distance_m) (on), or the fraction alone (off). On the real LM-O frame a wrong
+  // pose lying on clutter matched as many of its visible points as the right one (the holepuncher
+  // 0.861 against 0.859, the duck 0.883 against 0.885), but at a larger RMS (2.3 mm against
+  // 1.6-2.0 mm for every found object): docs/benchmarks.md, "Registration".
+  bool score_residual = true;
   // Throws InvalidArgument naming RegisterParams, the field and its allowed range.
   void validate() const;
 };
@@ -133,7 +150,9 @@ struct RegisterStats {
 //   model its mesh; `pose.verification` and `pose.verified` are then set;
 // - otherwise the ICP's inlier fraction of the visible model points (pairs within the last level's
 //   distance / model points facing the camera inside the image): a wrong pose leaves most of its
-//   visible points unmatched, but a small object sliding over a larger surface matches too.
+//   visible points unmatched, but a small object sliding over a larger surface matches too; with
+//   params.score_residual times (1 - the final RMS / the last level's distance), so that of two
+//   poses matching alike the one nearer the surface wins.
 // A failed ICP scores 0.
 void score_hypothesis(const RegistrationModel& model, const RegistrationScene& scene, const RegisterParams& params,
                       PoseVerifier& verifier, ObjectPose& pose);
