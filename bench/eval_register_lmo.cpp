@@ -42,6 +42,15 @@ int main(int argc, char** argv) {
   if (argc > 7) params.verify = std::atoi(argv[7]) != 0;
   if (argc > 8) params.verification.tolerance_diameter_fraction = std::atof(argv[8]);
   if (argc > 9) params.verification.min_visible_fraction = std::atof(argv[9]);
+  // POSE6D_PLANES=N: the scene's planes left out of the PPF scene at most (0: none).
+  registration::SceneParams scene_params;
+  if (const char* planes = std::getenv("POSE6D_PLANES")) {
+    scene_params.planes.enabled = std::atoi(planes) > 0;
+    if (scene_params.planes.enabled) scene_params.planes.max_planes = std::atoi(planes);
+  }
+  if (const char* f = std::getenv("POSE6D_SCENE_FACTOR")) params.scene_sampling_factor = std::atof(f);
+  if (const char* a = std::getenv("POSE6D_ANGLE_STEP")) model_params.ppf.angle_step_deg = std::atof(a);
+  if (const char* r = std::getenv("POSE6D_SCORE_RESIDUAL")) params.score_residual = std::atoi(r) != 0;
   const char* only = std::getenv("POSE6D_OBJECTS");
   const std::string root = bench::shared_data("lmo");
   const model::ModelDatabase models = model::load_bop_models(root);
@@ -51,9 +60,13 @@ int main(int argc, char** argv) {
   const auto info = io::read_scene_gt_info(root + "/test/000002/scene_gt_info.json").at(3);
 
   double t0 = cpu_ms();
-  const registration::RegistrationScene scene = registration::make_registration_scene(depth, camera);
+  const registration::RegistrationScene scene = registration::make_registration_scene(depth, camera, nullptr, scene_params);
   const double scene_ms = cpu_ms() - t0;
-  std::printf("scene (cloud + normals): %.1f ms\n", scene_ms);
+  std::size_t kept = 0;
+  for (std::uint8_t k : scene.keep) kept += k;
+  std::printf("scene (cloud + normals + planes): %.1f ms, %zu planes, %zu of %zu normal points kept for the PPF scene\n",
+              scene_ms, scene.planes.size(), scene.keep.empty() ? scene.normals_cloud.size() : kept,
+              scene.normals_cloud.size());
   std::printf("obj  visib  add/d   score  votes  model_ms  ppf_pts scene_pts  refs   pairs     votes  samp_ms match_ms icp_ms total_ms\n");
   for (std::size_t k = 0; k < gt.size(); ++k) {
     if (only && std::string(only).find("," + std::to_string(gt[k].obj_id) + ",") == std::string::npos) continue;
@@ -73,10 +86,10 @@ int main(int argc, char** argv) {
     if (std::getenv("POSE6D_ALL")) {
       params.instances = 100;
       for (const auto& p : registration::register_object(rm, scene, params))
-        std::printf("      add/d %.3f score %.3f votes %.0f pairs %zu cand %zu icp_inliers %.3f drawn %d agree %d violate %d "
+        std::printf("      add/d %.3f score %.3f votes %.0f pairs %zu cand %zu icp_inliers %.3f rms_mm %.2f drawn %d agree %d violate %d "
                     "occluded %d fit %.3f support %.3f\n",
                     evaluate::add_s_error(p.T_cam_obj, gt[k].T_cam_obj, m) / m.diameter_m, p.score, p.votes, p.icp.pairs,
-                    p.icp.candidates, p.icp.inlier_fraction, p.verification.drawn_pixels, p.verification.agree_pixels,
+                    p.icp.candidates, p.icp.inlier_fraction, 1e3 * p.icp.rms_m, p.verification.drawn_pixels, p.verification.agree_pixels,
                     p.verification.violation_pixels, p.verification.occluded_pixels, p.verification.fit,
                     p.verification.support);
       params.instances = 1;

@@ -80,9 +80,86 @@ struct ReferencePeak {
   std::uint32_t votes = 0;  // 0: no vote
 };
 
+// The scene points on a grid of cubic cells one radius (the model's diameter) wide, so that a
+// reference's partners are among the 27 cells around its own: a handful of distance tests per
+// partner instead of a KD-tree query that sorts its thousand answers (the tree's radius search was
+// a tenth of the matching's time). Points are kept in cell order (x fastest), each cell a range.
+class NeighbourGrid {
+ public:
+  NeighbourGrid(const PointCloud& s, float cell_m) : inv_cell_(1.0f / cell_m) {
+    lo_ = Eigen::Vector3f::Constant(std::numeric_limits<float>::max());
+    Eigen::Vector3f hi = Eigen::Vector3f::Constant(std::numeric_limits<float>::lowest());
+    for (std::size_t i = 0; i < s.size(); ++i) {
+      const Eigen::Vector3f p(s.x[i], s.y[i], s.z[i]);
+      lo_ = lo_.cwiseMin(p);
+      hi = hi.cwiseMax(p);
+    }
+    for (int a = 0; a < 3; ++a) {
+      // A scene a few metres across at a few-centimetre cell: cap the cells per axis (a coarser
+      // grid only costs more distance tests, never a missed partner).
+      dims_[a] = std::clamp(static_cast<int>((hi[a] - lo_[a]) * inv_cell_) + 1, 1, 1024);
+    }
+    cell_scale_ = Eigen::Vector3f::Constant(inv_cell_);
+    for (int a = 0; a < 3; ++a) {
+      const float span = std::max(hi[a] - lo_[a], 1e-6f);
+      cell_scale_[a] = std::min(inv_cell_, static_cast<float>(dims_[a]) / span * 0.999f);
+    }
+    const std::size_t cells = static_cast<std::size_t>(dims_[0]) * dims_[1] * dims_[2];
+    begin_.assign(cells + 1, 0);
+    std::vector<std::uint32_t> cell_of(s.size());
+    for (std::size_t i = 0; i < s.size(); ++i) {
+      cell_of[i] = static_cast<std::uint32_t>(cell_index(Eigen::Vector3f(s.x[i], s.y[i], s.z[i])));
+      ++begin_[cell_of[i] + 1];
+    }
+    for (std::size_t c = 1; c < begin_.size(); ++c) begin_[c] += begin_[c - 1];
+    order_.resize(s.size());
+    std::vector<std::uint32_t> fill(begin_.begin(), begin_.end() - 1);
+    for (std::size_t i = 0; i < s.size(); ++i) order_[fill[cell_of[i]]++] = static_cast<std::uint32_t>(i);
+    px_.resize(s.size()), py_.resize(s.size()), pz_.resize(s.size());
+    for (std::size_t k = 0; k < s.size(); ++k) px_[k] = s.x[order_[k]], py_[k] = s.y[order_[k]], pz_[k] = s.z[order_[k]];
+  }
+
+  // The points within `radius` of p (distance <= radius, compared squared), p's own index too,
+  // in cell order: the same set for any thread, in the same order.
+  void within(const Eigen::Vector3f& p, float radius, std::vector<geometry::KdTree::Neighbour>& out) const {
+    out.clear();
+    const float r2 = radius * radius;
+    int c[3];
+    for (int a = 0; a < 3; ++a) c[a] = std::clamp(static_cast<int>((p[a] - lo_[a]) * cell_scale_[a]), 0, dims_[a] - 1);
+    for (int z = std::max(c[2] - 1, 0); z <= std::min(c[2] + 1, dims_[2] - 1); ++z)
+      for (int y = std::max(c[1] - 1, 0); y <= std::min(c[1] + 1, dims_[1] - 1); ++y) {
+        // The x cells of one row are consecutive ranges: one loop over them.
+        const std::size_t row = (static_cast<std::size_t>(z) * dims_[1] + y) * dims_[0];
+        const std::uint32_t b = begin_[row + std::max(c[0] - 1, 0)];
+        const std::uint32_t e = begin_[row + std::min(c[0] + 1, dims_[0] - 1) + 1];
+        for (std::uint32_t k = b; k < e; ++k) {
+          const float dx = px_[k] - p.x(), dy = py_[k] - p.y(), dz = pz_[k] - p.z();
+          const float d2 = dx * dx + dy * dy + dz * dz;
+          if (d2 <= r2) out.push_back({order_[k], std::sqrt(d2)});
+        }
+      }
+  }
+
+ private:
+  std::size_t cell_index(const Eigen::Vector3f& p) const {
+    int c[3];
+    for (int a = 0; a < 3; ++a) c[a] = std::clamp(static_cast<int>((p[a] - lo_[a]) * cell_scale_[a]), 0, dims_[a] - 1);
+    return (static_cast<std::size_t>(c[2]) * dims_[1] + c[1]) * dims_[0] + c[0];
+  }
+  float inv_cell_;
+  Eigen::Vector3f lo_, cell_scale_;
+  int dims_[3] = {1, 1, 1};
+  std::vector<std::uint32_t> begin_, order_;
+  std::vector<float> px_, py_, pz_;
+};
+
 // One worker's buffers, reused over its reference points.
 struct Voter {
-  std::vector<std::uint16_t> accumulator;   // model points x alpha bins
+  // Model points x alpha bins. A row (one model point's alpha bins) is cleared when a reference
+  // first votes in it (row_epoch != epoch), so a reference costs its votes, not the table's size.
+  std::vector<std::uint16_t> accumulator;
+  std::vector<std::uint32_t> row_epoch;
+  std::uint32_t epoch = 0;
   std::vector<std::uint32_t> flags;         // per feature key: alpha_s bins already voted
   std::vector<int> touched_keys;
   std::vector<geometry::KdTree::Neighbour> neighbours;
@@ -106,8 +183,8 @@ int dimension_bins(float value, int bins, float margin, int out[2]) {
   return 1;
 }
 
-void vote_reference(const PpfModel& model, const PpfScene& scene, std::uint32_t r, const PpfMatchParams& params,
-                    Voter& voter, ReferencePeak& peak) {
+void vote_reference(const PpfModel& model, const PpfScene& scene, const NeighbourGrid& grid, std::uint32_t r,
+                    const PpfMatchParams& params, Voter& voter, ReferencePeak& peak) {
   const PointCloud& s = scene.points;
   const Eigen::Vector3f pr(s.x[r], s.y[r], s.z[r]);
   const Eigen::Vector3f nr(s.nx[r], s.ny[r], s.nz[r]);
@@ -120,10 +197,17 @@ void vote_reference(const PpfModel& model, const PpfScene& scene, std::uint32_t 
   const auto& offsets = model.offsets();
   const auto& entries = model.entries();
 
-  std::fill(voter.accumulator.begin(), voter.accumulator.end(), std::uint16_t{0});
+  // A new epoch: every row is stale (cleared on its first vote). On wrap-around clear the epochs.
+  if (++voter.epoch == 0) {
+    std::fill(voter.row_epoch.begin(), voter.row_epoch.end(), 0u);
+    voter.epoch = 1;
+  }
+  const std::uint32_t epoch = voter.epoch;
+  std::uint16_t* const acc = voter.accumulator.data();
+  std::uint32_t* const row_epoch = voter.row_epoch.data();
   std::uint16_t best = 0;
   std::size_t best_cell = 0;
-  scene.tree->within(pr, static_cast<float>(model.diameter_m()), 0, voter.neighbours);
+  grid.within(pr, static_cast<float>(model.diameter_m()), voter.neighbours);
   for (const auto& nb : voter.neighbours) {
     const std::uint32_t j = nb.index;
     if (j == r || nb.distance <= 0.0f) continue;
@@ -135,6 +219,9 @@ void vote_reference(const PpfModel& model, const PpfScene& scene, std::uint32_t 
     const float alpha_s = detail::pair_alpha(R_r * d);
     const int alpha_s_bin = std::clamp(static_cast<int>((alpha_s + detail::kPi) * inv_alpha), 0, nA - 1);
     const std::uint32_t alpha_bit = std::uint32_t{1} << alpha_s_bin;
+    // alpha = alpha_m - alpha_s lies in (-2 pi, 2 pi); shifted by 2 pi it is in (0, 4 pi), and its
+    // bin (in [0, 2 nA)) is taken modulo nA by one subtraction.
+    const float shift = 2.0f * detail::kPi - alpha_s;
 
     int bins[4][2];
     int counts[4];
@@ -155,13 +242,18 @@ void vote_reference(const PpfModel& model, const PpfScene& scene, std::uint32_t 
               flag |= alpha_bit;
             }
             for (std::uint32_t e = begin; e < end; ++e) {
-              float a = entries[e].alpha - alpha_s;
-              if (a < 0.0f) a += 2.0f * detail::kPi;
-              if (a >= 2.0f * detail::kPi) a -= 2.0f * detail::kPi;
-              const int bin = std::min(static_cast<int>(a * inv_alpha), nA - 1);
-              const std::size_t cell = static_cast<std::size_t>(entries[e].point) * nA + static_cast<std::size_t>(bin);
-              std::uint16_t& c = voter.accumulator[cell];
+              const std::uint32_t point = entries[e].point;
+              int bin = static_cast<int>((entries[e].alpha + shift) * inv_alpha);
+              if (bin >= nA) bin -= nA;
+              bin = std::clamp(bin, 0, nA - 1);
+              std::uint16_t* const row = acc + static_cast<std::size_t>(point) * nA;
+              if (row_epoch[point] != epoch) {
+                row_epoch[point] = epoch;
+                std::fill(row, row + nA, std::uint16_t{0});
+              }
+              std::uint16_t& c = row[bin];
               if (c < std::numeric_limits<std::uint16_t>::max()) ++c;
+              const std::size_t cell = static_cast<std::size_t>(point) * nA + static_cast<std::size_t>(bin);
               if (c > best || (c == best && cell < best_cell)) {
                 best = c;
                 best_cell = cell;
@@ -209,12 +301,14 @@ std::vector<PpfHypothesis> match_ppf(const PpfModel& model, const PpfScene& scen
   const int workers = static_cast<int>(std::min<std::size_t>(static_cast<std::size_t>(params.threads), std::max<std::size_t>(blocks, 1)));
   std::vector<Voter> voters(static_cast<std::size_t>(workers));
   std::atomic<std::size_t> next{0};
+  const NeighbourGrid grid(scene.points, static_cast<float>(model.diameter_m()));
   auto work = [&](Voter& voter) {
     voter.accumulator.assign(cells, 0);
+    voter.row_epoch.assign(model.points().size(), 0);
     voter.flags.assign(keys, 0);
     for (std::size_t b = next++; b < blocks; b = next++) {
       const std::size_t end = std::min(references.size(), (b + 1) * kBlock);
-      for (std::size_t k = b * kBlock; k < end; ++k) vote_reference(model, scene, references[k], params, voter, peaks[k]);
+      for (std::size_t k = b * kBlock; k < end; ++k) vote_reference(model, scene, grid, references[k], params, voter, peaks[k]);
     }
   };
   if (workers == 1) {

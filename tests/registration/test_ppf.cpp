@@ -4,6 +4,7 @@
 #include <random>
 
 #include "pose6d/core/error.hpp"
+#include "pose6d/io/image_io.hpp"
 #include "pose6d/registration/ppf.hpp"
 #include "registration_fixtures.hpp"
 #include "pose6d/registration/register_object.hpp"
@@ -139,6 +140,77 @@ TEST(PpfMatch, SameHypothesesForAnyThreadCount) {
   three.threads = 3;
   const auto a = match_ppf(*rm.ppf, ppf_scene, one);
   const auto b = match_ppf(*rm.ppf, ppf_scene, three);
+  ASSERT_EQ(a.size(), b.size());
+  ASSERT_FALSE(a.empty());
+  for (std::size_t i = 0; i < a.size(); ++i) {
+    EXPECT_EQ(a[i].votes, b[i].votes);
+    EXPECT_TRUE(a[i].T_cam_obj.matrix() == b[i].T_cam_obj.matrix()) << "hypothesis " << i;
+  }
+}
+
+}  // namespace
+
+namespace {
+
+using namespace pose6d;
+using namespace pose6d::registration;
+
+// The matcher's neighbour grid finds every pair a brute-force search finds: its pair count (scene
+// pairs within the diameter and the table's distance bins) equals the count over all point pairs.
+TEST(PpfMatch, PairsAreEveryScenePointWithinTheDiameterOfAReference) {
+  POSE6D_REQUIRE_DATA();
+  const model::ObjectModel& m = test::lmo_models().at(5);
+  std::mt19937_64 rng(3);
+  const RegistrationModel rm = make_registration_model(m);
+  const RegistrationScene scene = make_registration_scene(test::rendered_kinect(m, test::random_view(rng), 4), test::lmo_camera());
+  const PpfScene ppf_scene = make_ppf_scene(scene.normals_cloud, rm.ppf->params().sampling_rel * rm.diameter_m,
+                                            scene.keep.empty() ? nullptr : &scene.keep);
+  PpfMatchParams params;
+  params.reference_step = 3;
+  PpfMatchStats stats;
+  match_ppf(*rm.ppf, ppf_scene, params, &stats);
+  const PointCloud& s = ppf_scene.points;
+  const double radius = rm.diameter_m;
+  const double max_distance = rm.ppf->distance_bins() * rm.ppf->distance_step_m();
+  std::size_t expected = 0, edge = 0, references = 0;
+  for (std::size_t r = 0; r < s.size(); r += 3) {
+    ++references;
+    for (std::size_t j = 0; j < s.size(); ++j) {
+      const double dx = double{s.x[j]} - s.x[r], dy = double{s.y[j]} - s.y[r], dz = double{s.z[j]} - s.z[r];
+      const double d = std::sqrt(dx * dx + dy * dy + dz * dz);
+      if (j == r || d <= 0.0) continue;
+      // At the two edges (float against double rounding) either answer is right.
+      if (std::abs(d - radius) < 1e-6 || std::abs(d - max_distance) < 1e-6) {
+        ++edge;
+      } else if (d <= radius && d < max_distance) {
+        ++expected;
+      }
+    }
+  }
+  ASSERT_GT(references, 50u);
+  EXPECT_EQ(stats.reference_points, references);
+  EXPECT_EQ(stats.scene_points, s.size());
+  EXPECT_GE(stats.pairs, expected);
+  EXPECT_LE(stats.pairs, expected + edge);
+}
+
+// The real LM-O frame with its planes left out (the default scene): the same hypotheses, bit for
+// bit, with 1 and 3 voting threads.
+TEST(PpfMatch, SameHypothesesForAnyThreadCountOnTheRealFrameWithoutItsPlanes) {
+  POSE6D_REQUIRE_DATA();
+  const RegistrationScene scene = make_registration_scene(
+      io::read_depth(test::shared_data("lmo") + "/test/000002/depth/000003.png"), test::lmo_camera());
+  ASSERT_FALSE(scene.planes.empty());
+  const RegistrationModel rm = make_registration_model(test::lmo_models().at(9));
+  const PpfScene ppf_scene = make_ppf_scene(scene.normals_cloud, rm.ppf->params().sampling_rel * rm.diameter_m, &scene.keep);
+  PpfMatchParams one, three;
+  one.reference_step = three.reference_step = 20;
+  three.threads = 3;
+  PpfMatchStats sa, sb;
+  const auto a = match_ppf(*rm.ppf, ppf_scene, one, &sa);
+  const auto b = match_ppf(*rm.ppf, ppf_scene, three, &sb);
+  EXPECT_EQ(sa.votes, sb.votes);
+  EXPECT_EQ(sa.pairs, sb.pairs);
   ASSERT_EQ(a.size(), b.size());
   ASSERT_FALSE(a.empty());
   for (std::size_t i = 0; i < a.size(); ++i) {

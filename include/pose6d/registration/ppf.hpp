@@ -14,8 +14,8 @@
 // origin and n_i turned onto x ([Drost10] sec. 3.3).
 //
 // Scene side (match_ppf): every reference_step-th scene point s_r is paired with the scene points
-// within the model's diameter of it (a KD-tree: [Vidal18]'s distance bound, no pair can be a model
-// pair beyond it). Each pair looks its F up; every model pair (m_i, alpha_m) stored there votes for
+// within the model's diameter of it ([Vidal18]'s distance bound, no pair can be a model pair beyond
+// it; found on a grid of diameter-wide cells, the 27 around s_r's own). Each pair looks its F up; every model pair (m_i, alpha_m) stored there votes for
 // (m_i, alpha = alpha_m - alpha_s) in s_r's accumulator ([Drost10]'s "alpha trick": alpha_s depends on
 // the scene pair only). [Vidal18] sec. 2.2: a pair also votes in the neighbouring feature bins when its
 // value lies within neighbour_margin of a bin edge (noise moves features across edges), and a flag
@@ -111,7 +111,8 @@ class PpfModel {
 // Throws InvalidArgument for a cloud without normals or a voxel not finite and > 0.
 PointCloud normal_aware_sample(const PointCloud& cloud, double voxel_m, double normal_split_deg);
 
-// A scene prepared for matching: its sampled points with normals (camera frame) and a tree over them.
+// A scene prepared for matching: its sampled points with normals (camera frame) and a tree over them
+// (for callers' nearest-point queries; match_ppf finds its pairs on its own grid).
 struct PpfScene {
   PointCloud points;
   std::unique_ptr<geometry::KdTree> tree;
