@@ -3,7 +3,10 @@
 // ground truth as a fraction of the diameter, and the time per object (this thread's CPU time).
 //   build/bench/eval_register_lmo [threads [sampling distance_step reference_step margin refine_hypotheses]]
 // POSE6D_OBJECTS=,5,8, searches only those ids; POSE6D_ALL=1 also lists every refined hypothesis
-// with its ADD(-S) (where the right pose ranks). docs/benchmarks.md has the figures.
+// with its ADD(-S) (where the right pose ranks). For the speed sweep: POSE6D_PLANES=N (the scene's
+// planes left out of the PPF scene at most, 0 = none), POSE6D_SCENE_FACTOR=F (the PPF scene's voxel a
+// multiple of the model's), POSE6D_ANGLE_STEP=deg, POSE6D_SCORE_RESIDUAL=0|1. docs/benchmarks.md has
+// the figures.
 #include <cstdio>
 #include <cstdlib>
 #include <string>
