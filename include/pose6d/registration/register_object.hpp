@@ -96,7 +96,9 @@ RegistrationScene make_registration_scene(const PointCloud& cloud, const ScenePa
 struct RegisterParams {
   // The PPF scene's voxel, a multiple of the model table's (PpfModelParams::sampling_rel x the
   // diameter); [1, 4]. A coarser scene than model keeps the table's resolution for the features
-  // while the scene pairs fall with the square of the factor.
+  // while the scene pairs fall with the square of the factor. 1: on the real LM-O frame 1.5-2.5
+  // lost one to four of the five objects found at 1 (the voxel-averaged scene normals match the
+  // model's less; docs/benchmarks.md, "Speed: the scene without its planes").
   double scene_sampling_factor = 1.0;
   PpfMatchParams match;
   // The best PPF hypotheses refined by ICP; >= 1. 10: on the real LM-O frame the duck's right
@@ -119,8 +121,9 @@ struct RegisterParams {
   // Without verify: the ICP's inlier fraction weighted by its residual, fraction x (1 - rms / the
   // last level's max_distance_m) (on), or the fraction alone (off). On the real LM-O frame a wrong
   // pose lying on clutter matched as many of its visible points as the right one (the holepuncher
-  // 0.861 against 0.859, the duck 0.883 against 0.885), but at a larger RMS (2.3 mm against
-  // 1.6-2.0 mm for every found object): docs/benchmarks.md, "Registration".
+  // 0.861 against 0.859, the duck 0.883 against 0.885), but at a larger RMS: for each of the five
+  // found objects the right pose had the lowest RMS of its refined poses (1.56-2.51 mm; the wrong
+  // ones 1.84-3.9 mm). docs/benchmarks.md, "Speed: the scene without its planes".
   bool score_residual = true;
   // Throws InvalidArgument naming RegisterParams, the field and its allowed range.
   void validate() const;
