@@ -10,6 +10,7 @@
 #include "pose6d/core/error.hpp"
 #include "pose6d/io/cloud_io.hpp"
 #include "pose6d/io/ply.hpp"
+#include "pose6d/model/point_model.hpp"
 
 namespace pose6d::model {
 
@@ -199,11 +200,11 @@ ModelDatabase load_model_directory(const std::string& dir, const ModelDatabasePa
   std::vector<std::string> files;
   for (const fs::directory_entry& e : fs::directory_iterator(dir, ec)) {
     const std::string ext = lower(e.path().extension().string());
-    if (e.is_regular_file() && (ext == ".ply" || ext == ".obj")) files.push_back(e.path().filename().string());
+    if (e.is_regular_file() && (ext == ".ply" || ext == ".obj" || ext == ".pcd")) files.push_back(e.path().filename().string());
   }
   if (ec) throw IoError(dir, "cannot list: " + ec.message());
   std::sort(files.begin(), files.end());
-  if (files.empty()) throw IoError(dir, "holds no .ply or .obj model");
+  if (files.empty()) throw IoError(dir, "holds no .ply, .obj or .pcd model");
 
   std::map<int, io::ModelInfo> bop_info;
   const fs::path info_path = fs::path(dir) / "models_info.json";
@@ -216,14 +217,27 @@ ModelDatabase load_model_directory(const std::string& dir, const ModelDatabasePa
     const std::string path = (fs::path(dir) / f).string();
     int id = bop_id(f);
     if (id < 0 || database.contains(id)) id = next_id++;
-    TriangleMesh mesh = io::read_mesh(path, params.scale);
+    // A PCD is a point cloud; a PLY may be one too (vertices only): a point model, such as a scan.
+    TriangleMesh mesh = lower(fs::path(f).extension().string()) == ".pcd"
+                            ? mesh_from_points(io::read_point_cloud(path, params.scale))
+                            : io::read_mesh(path, params.scale);
+    if (mesh.vertices.empty()) throw FormatError(path, "holds no valid point");
     for (std::size_t i = 0; i < mesh.vertices.size(); ++i) {
       if (!mesh.vertices[i].allFinite()) throw FormatError(path, "vertex " + std::to_string(i) + " is not finite");
     }
     Symmetries symmetries;
     const auto it = bop_info.find(id);
     if (it != bop_info.end() && bop_id(f) == id) symmetries = symmetries_of(it->second);
-    ObjectModel model = from_file(path, [&] { return make_object_model(id, f, std::move(mesh), symmetries, params.model); });
+    ObjectModel model = from_file(path, [&] {
+      if (!mesh.faces.empty()) return make_object_model(id, f, std::move(mesh), symmetries, params.model);
+      // Without faces: eval points are the points, the diameter theirs; no surface samples (a
+      // registration estimates its normals: point_model.hpp).
+      std::vector<Eigen::Vector3d> points;
+      points.reserve(mesh.vertices.size());
+      for (const Eigen::Vector3f& v : mesh.vertices) points.push_back(v.cast<double>());
+      const double diameter = mesh_diameter(mesh);
+      return make_object_model(id, f, std::move(mesh), std::move(points), diameter, symmetries, params.model);
+    });
     check_diameter(path, model.diameter_m, params.scale, params);
     database.add(std::move(model));
   }

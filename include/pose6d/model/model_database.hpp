@@ -112,12 +112,15 @@ struct ModelDatabaseParams {
 // (suggesting the scale) or bad params.
 ModelDatabase load_bop_models(const std::string& path, const ModelDatabaseParams& params = {});
 
-// Every *.ply and *.obj file directly in `dir` (not its sub-folders), in file-name order, at
+// Every *.ply, *.obj and *.pcd file directly in `dir` (not its sub-folders), in file-name order, at
 // params.scale metres per file unit. A file named obj_NNNNNN.ply keeps its id NNNNNN; the others
 // are numbered 1, 2, ... in order (after the largest kept id, so ids never collide). When `dir`
 // holds a BOP models_info.json, its symmetries are taken for the ids it lists (the diameter and box
 // are always recomputed from the mesh). Eval points are the mesh's vertices. A mesh without vertex
-// colours keeps none (the renderer draws it grey).
+// colours keeps none (the renderer draws it grey). A PCD, or a PLY without faces, is a point model
+// (a scanned object): its points are the mesh's vertices (normals and colours kept when the file
+// has them) and eval points, its diameter theirs, and it has no surface samples
+// (model::points_with_normals gives registration its points with normals).
 // Throws IoError when `dir` is not a folder, holds no model, or a file cannot be read; FormatError
 // for a malformed model (a non-finite vertex included) or models_info.json; InvalidArgument for a
 // bad scale or a diameter out of range (naming the file and suggesting the scale).
