@@ -30,6 +30,7 @@ int main(int argc, char** argv) {
   pose6d::cli::add_cloud_command(app);
   pose6d::cli::add_locate_command(app);
   pose6d::cli::add_estimate_command(app);
+  pose6d::cli::add_register_command(app);
   pose6d::cli::add_merge_command(app);
   pose6d::cli::add_eval_command(app);
   pose6d::cli::add_synth_command(app);

@@ -6,6 +6,7 @@
 #include "pose6d/core/error.hpp"
 #include "pose6d/core/stopwatch.hpp"
 #include "pose6d/model/model_database.hpp"
+#include "pose6d/registration/register_frame.hpp"
 
 namespace pose6d::estimate {
 
@@ -41,6 +42,8 @@ MethodInfo register_method() {
        ds.verify ? "on" : "off", {"on", "off"}},
       {"objects", "comma-separated object ids to search (default: every model)", "", {}},
       {"threads", "threads for the voting (the answer is the same for any count)", "1", {}},
+      {"cache", "folder of the model tables' disk cache (versioned, checksummed; stale files are rebuilt); '' = none",
+       "", {}},
   };
   m.make = [](const ParamValues& values, std::shared_ptr<const model::ModelDatabase> models) -> std::unique_ptr<Estimator> {
     return std::make_unique<RegisterEstimator>(std::move(models), register_params(values));
@@ -70,6 +73,7 @@ RegisterMethodParams register_params(const ParamValues& values) {
   real("min_score", p.search.min_score);
   if (const std::string* v = get("verify")) p.search.verify = parse_bool_param(kName, "verify", *v);
   integer("threads", p.search.match.threads);
+  if (const std::string* v = get("cache")) p.cache.dir = *v;
   if (const std::string* v = get("objects")) {
     for (double id : parse_numbers_param(kName, "objects", *v, 0)) {
       if (id < 1 || id != static_cast<double>(static_cast<int>(id))) {
@@ -90,11 +94,9 @@ RegisterEstimator::RegisterEstimator(std::shared_ptr<const model::ModelDatabase>
     : models_(std::move(models)), params_(params) {
   params.validate();
   if (!models_ || models_->empty()) throw InvalidArgument(kName + ": needs a model database with at least one model");
-  for (int id : params.objects) models_->at(id);  // throws naming the id and the known ones
-  for (const model::ObjectModel& m : *models_) {
-    if (!params.objects.empty() && params.objects.count(m.obj_id) == 0) continue;
-    registration_models_.push_back(registration::make_registration_model(m, params.model));
-  }
+  registration::PreparedModels prepared = registration::prepare_models(*models_, params.objects, params.model, params.cache);
+  registration_models_ = std::move(prepared.models);
+  model_reports_ = std::move(prepared.reports);
 }
 
 const std::string& RegisterEstimator::name() const { return kName; }

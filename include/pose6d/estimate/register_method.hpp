@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "pose6d/estimate/estimator.hpp"
+#include "pose6d/registration/ppf_cache.hpp"
 #include "pose6d/registration/register_object.hpp"
 
 namespace pose6d::estimate {
@@ -17,12 +18,15 @@ struct RegisterMethodParams {
   registration::SceneParams scene;              // the frame's normals
   registration::RegisterParams search;          // voting, clustering, ICP, instances
   std::set<int> objects;                        // the object ids searched; empty = every model
+  // The disk cache of the model side (registration/ppf_cache.hpp); "" (the default) = none. `pose6d
+  // estimate` and `pose6d register` put it next to the models when that folder is writable.
+  registration::ModelCache cache;
   // Throws InvalidArgument naming the struct and field (the parts' own validate()).
   void validate() const;
 };
 
 // The method's name, summary and parameters (sampling, distance_step, angle_step, reference_step,
-// neighbour_margin, refine_hypotheses, instances, min_score, objects, threads).
+// neighbour_margin, refine_hypotheses, instances, min_score, verify, objects, threads, cache).
 MethodInfo register_method();
 
 // RegisterMethodParams from named values (defaults for the others). Throws InvalidArgument naming
@@ -31,7 +35,8 @@ RegisterMethodParams register_params(const ParamValues& values);
 
 class RegisterEstimator : public Estimator {
  public:
-  // Builds every searched model's point-pair table once. Throws InvalidArgument for a null or empty
+  // Builds every searched model's point-pair table once (or reads it from params.cache, rebuilding
+  // a stale or corrupt file: model_reports() says which, with the warnings). Throws InvalidArgument for a null or empty
   // database, an object id of `objects` it does not hold, a model without faces (registration's
   // message names it) or bad params.
   RegisterEstimator(std::shared_ptr<const model::ModelDatabase> models, const RegisterMethodParams& params = {});
@@ -41,11 +46,14 @@ class RegisterEstimator : public Estimator {
   // hypotheses' scene points. Timings: "scene" (cloud and normals) and "obj_<id>" per object.
   EstimateResult estimate(const Frame& frame) override;
   const RegisterMethodParams& params() const { return params_; }
+  // One per searched model: built, loaded from the cache or rebuilt (and why), in milliseconds.
+  const std::vector<registration::CachedModelReport>& model_reports() const { return model_reports_; }
 
  private:
   std::shared_ptr<const model::ModelDatabase> models_;
   RegisterMethodParams params_;
   std::vector<registration::RegistrationModel> registration_models_;
+  std::vector<registration::CachedModelReport> model_reports_;
 };
 
 }  // namespace pose6d::estimate

@@ -65,6 +65,8 @@ struct PpfModelParams {
   void validate() const;
 };
 
+struct PpfModelParts;  // ppf_cache.hpp
+
 // The model's point-pair table, built once and then only read (from any number of threads).
 class PpfModel {
  public:
@@ -95,6 +97,10 @@ class PpfModel {
   const std::vector<Eigen::Isometry3f>& to_local() const { return to_local_; }
 
  private:
+  // The disk cache (ppf_cache.hpp) rebuilds a table from the parts these accessors return.
+  friend PpfModel ppf_model_from_parts(PpfModelParts parts);
+  PpfModel() = default;
+
   PpfModelParams params_;
   double diameter_m_ = 0.0;
   double distance_step_m_ = 0.0;

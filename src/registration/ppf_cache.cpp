@@ -1,0 +1,367 @@
+// The disk cache of registration's model side (ppf_cache.hpp): a versioned binary file per object,
+// checked by three checksums before anything in it is used.
+#include "pose6d/registration/ppf_cache.hpp"
+
+#include <cstdio>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+#include <type_traits>
+#include <thread>
+#include <utility>
+
+#include <unistd.h>
+
+#include "pose6d/core/error.hpp"
+#include "pose6d/core/stopwatch.hpp"
+#include "pose6d/model/point_model.hpp"
+
+namespace fs = std::filesystem;
+
+namespace pose6d::registration {
+
+namespace {
+
+constexpr char kMagic[8] = {'P', '6', 'D', 'P', 'P', 'F', '\r', '\n'};  // CR LF: a text-mode copy breaks it
+constexpr std::uint64_t kFnvOffset = 1469598103934665603ull;
+constexpr std::uint64_t kFnvPrime = 1099511628211ull;
+
+// 64-bit FNV-1a (Fowler, Noll, Vo): a fast non-cryptographic hash; the cache guards against stale
+// and damaged files, not against an adversary.
+struct Fnv {
+  std::uint64_t h = kFnvOffset;
+  void bytes(const void* data, std::size_t n) {
+    const auto* p = static_cast<const unsigned char*>(data);
+    for (std::size_t i = 0; i < n; ++i) h = (h ^ p[i]) * kFnvPrime;
+  }
+  template <class T>
+  void value(const T& v) {
+    static_assert(std::is_trivially_copyable_v<T>);
+    bytes(&v, sizeof v);
+  }
+  template <class T>
+  void vec(const std::vector<T>& v) {
+    value(static_cast<std::uint64_t>(v.size()));
+    if (!v.empty()) bytes(v.data(), v.size() * sizeof(T));
+  }
+};
+
+void hash_cloud(Fnv& f, const PointCloud& c) {
+  f.vec(c.x), f.vec(c.y), f.vec(c.z), f.vec(c.nx), f.vec(c.ny), f.vec(c.nz);
+}
+
+// The payload is assembled in memory (its checksum is over these bytes), then written at once.
+struct Writer {
+  std::string out;
+  template <class T>
+  void value(const T& v) {
+    static_assert(std::is_trivially_copyable_v<T>);
+    out.append(reinterpret_cast<const char*>(&v), sizeof v);
+  }
+  template <class T>
+  void vec(const std::vector<T>& v) {
+    value(static_cast<std::uint64_t>(v.size()));
+    if (!v.empty()) out.append(reinterpret_cast<const char*>(v.data()), v.size() * sizeof(T));
+  }
+  void cloud(const PointCloud& c) {
+    vec(c.x), vec(c.y), vec(c.z), vec(c.nx), vec(c.ny), vec(c.nz);
+  }
+};
+
+struct Reader {
+  const std::string& path;
+  const std::string& in;
+  std::size_t at = 0;
+  [[noreturn]] void corrupt(const std::string& what) const {
+    throw FormatError(path, "corrupt model cache (" + what + ")");
+  }
+  void bytes(void* dst, std::size_t n) {
+    if (n > in.size() - at) corrupt("it ends early, at byte " + std::to_string(in.size()));
+    std::memcpy(dst, in.data() + at, n);
+    at += n;
+  }
+  template <class T>
+  T value() {
+    T v{};
+    bytes(&v, sizeof v);
+    return v;
+  }
+  template <class T>
+  std::vector<T> vec() {
+    const auto n = value<std::uint64_t>();
+    // A count is checked against the bytes left before anything is allocated.
+    if (n > (in.size() - at) / sizeof(T)) corrupt("an array of " + std::to_string(n) + " items runs past the end");
+    std::vector<T> v(static_cast<std::size_t>(n));
+    if (n > 0) bytes(v.data(), v.size() * sizeof(T));
+    return v;
+  }
+  PointCloud cloud() {
+    PointCloud c;
+    c.x = vec<float>(), c.y = vec<float>(), c.z = vec<float>();
+    c.nx = vec<float>(), c.ny = vec<float>(), c.nz = vec<float>();
+    const std::size_t n = c.x.size();
+    if (c.y.size() != n || c.z.size() != n || c.nx.size() != n || c.ny.size() != n || c.nz.size() != n) {
+      corrupt("a point array of another length");
+    }
+    c.width = static_cast<std::uint32_t>(n);
+    c.height = 1;
+    return c;
+  }
+};
+
+std::string read_file_bytes(const std::string& path) {
+  std::ifstream f(path, std::ios::binary);
+  if (!f) throw IoError(path, "cannot open the model cache");
+  std::ostringstream ss;
+  ss << f.rdbuf();
+  return ss.str();
+}
+
+}  // namespace
+
+PpfModelParts ppf_model_parts(const PpfModel& model) {
+  PpfModelParts p;
+  p.params = model.params();
+  p.diameter_m = model.diameter_m();
+  p.distance_step_m = model.distance_step_m();
+  p.distance_bins = model.distance_bins();
+  p.angle_bins = model.angle_bins();
+  p.alpha_bins = model.alpha_bins();
+  p.points = model.points();
+  p.to_local = model.to_local();
+  p.offsets = model.offsets();
+  p.entries = model.entries();
+  return p;
+}
+
+PpfModel ppf_model_from_parts(PpfModelParts parts) {
+  const auto bad = [](const std::string& what) { throw FormatError("ppf_model_from_parts", what); };
+  try {
+    parts.params.validate();
+  } catch (const InvalidArgument& e) {
+    bad(e.what());
+  }
+  if (!(parts.diameter_m > 0.0) || !(parts.distance_step_m > 0.0)) bad("diameter and distance step must be > 0");
+  if (parts.distance_bins < 1 || parts.angle_bins < 1 || parts.alpha_bins < 1 || parts.alpha_bins > 32) {
+    bad("bin counts out of range");
+  }
+  const std::size_t n = parts.points.size();
+  if (n < 3 || parts.points.nx.size() != n || parts.to_local.size() != n) {
+    bad(std::to_string(n) + " points with " + std::to_string(parts.points.nx.size()) + " normals and " +
+        std::to_string(parts.to_local.size()) + " local frames (at least 3, all equal)");
+  }
+  const std::size_t keys = static_cast<std::size_t>(parts.distance_bins) * parts.angle_bins * parts.angle_bins * parts.angle_bins;
+  if (parts.offsets.size() != keys + 1) {
+    bad(std::to_string(parts.offsets.size()) + " offsets for " + std::to_string(keys) + " feature bins (bins + 1)");
+  }
+  if (parts.offsets.front() != 0 || parts.offsets.back() != parts.entries.size()) bad("offsets do not span the entries");
+  for (std::size_t k = 1; k < parts.offsets.size(); ++k) {
+    if (parts.offsets[k] < parts.offsets[k - 1]) bad("offsets decrease at bin " + std::to_string(k));
+  }
+  for (const PpfModel::Entry& e : parts.entries) {
+    if (e.point >= n) bad("an entry's point " + std::to_string(e.point) + " is out of range");
+  }
+  PpfModel m;
+  m.params_ = parts.params;
+  m.diameter_m_ = parts.diameter_m;
+  m.distance_step_m_ = parts.distance_step_m;
+  m.distance_bins_ = parts.distance_bins;
+  m.angle_bins_ = parts.angle_bins;
+  m.alpha_bins_ = parts.alpha_bins;
+  m.points_ = std::move(parts.points);
+  m.to_local_ = std::move(parts.to_local);
+  m.offsets_ = std::move(parts.offsets);
+  m.entries_ = std::move(parts.entries);
+  return m;
+}
+
+std::uint64_t model_checksum(const model::ObjectModel& model) {
+  Fnv f;
+  f.vec(model.mesh.vertices);
+  f.vec(model.mesh.normals);
+  f.vec(model.mesh.faces);
+  hash_cloud(f, model.surface);
+  f.value(model.diameter_m);
+  return f.h;
+}
+
+std::uint64_t params_checksum(const RegistrationModelParams& params) {
+  Fnv f;
+  f.value(kPpfCacheVersion);
+  f.value(params.ppf.sampling_rel);
+  f.value(params.ppf.distance_step_rel);
+  f.value(params.ppf.angle_step_deg);
+  f.value(params.ppf.alpha_step_deg);
+  f.value(params.ppf.normal_split_deg);
+  f.value(params.mesh_samples);
+  f.value(params.seed);
+  return f.h;
+}
+
+const char* to_string(CacheOutcome outcome) {
+  switch (outcome) {
+    case CacheOutcome::not_cached: return "not cached";
+    case CacheOutcome::loaded: return "loaded";
+    case CacheOutcome::built: return "built";
+    case CacheOutcome::rebuilt: return "rebuilt";
+  }
+  return "?";
+}
+
+std::string ppf_cache_path(const std::string& dir, int obj_id) {
+  char name[48];
+  std::snprintf(name, sizeof name, "ppf_obj_%06d.p6dppf", obj_id);
+  return (fs::path(dir) / name).string();
+}
+
+void write_ppf_cache(const std::string& path, const RegistrationModel& model, std::uint64_t model_sum,
+                     std::uint64_t params_sum) {
+  if (!model.ppf) throw InvalidArgument("write_ppf_cache: the registration model has no table");
+  const PpfModelParts parts = ppf_model_parts(*model.ppf);
+  Writer w;
+  w.value(static_cast<std::int32_t>(model.obj_id));
+  w.value(model.diameter_m);
+  w.cloud(model.icp_points);
+  w.value(parts.params);
+  w.value(parts.diameter_m);
+  w.value(parts.distance_step_m);
+  w.value(static_cast<std::int32_t>(parts.distance_bins));
+  w.value(static_cast<std::int32_t>(parts.angle_bins));
+  w.value(static_cast<std::int32_t>(parts.alpha_bins));
+  w.cloud(parts.points);
+  std::vector<float> frames;  // each T_m's 4x4 matrix, column-major (Eigen's storage)
+  frames.reserve(parts.to_local.size() * 16);
+  for (const Eigen::Isometry3f& T : parts.to_local) frames.insert(frames.end(), T.data(), T.data() + 16);
+  w.vec(frames);
+  w.vec(parts.offsets);
+  w.vec(parts.entries);
+  Fnv payload;
+  payload.bytes(w.out.data(), w.out.size());
+
+  // A name of this process and thread: writers of the same file never share a temporary.
+  const std::string tmp = path + ".tmp" + std::to_string(::getpid()) + "_" +
+                          std::to_string(std::hash<std::thread::id>{}(std::this_thread::get_id()));
+  {
+    std::ofstream f(tmp, std::ios::binary | std::ios::trunc);
+    if (!f) throw IoError(tmp, "cannot write the model cache");
+    f.write(kMagic, sizeof kMagic);
+    f.write(reinterpret_cast<const char*>(&kPpfCacheVersion), sizeof kPpfCacheVersion);
+    f.write(reinterpret_cast<const char*>(&model_sum), sizeof model_sum);
+    f.write(reinterpret_cast<const char*>(&params_sum), sizeof params_sum);
+    f.write(reinterpret_cast<const char*>(&payload.h), sizeof payload.h);
+    f.write(w.out.data(), static_cast<std::streamsize>(w.out.size()));
+    if (!f) throw IoError(tmp, "cannot write the model cache");
+  }
+  std::error_code ec;
+  fs::rename(tmp, path, ec);
+  if (ec) {
+    fs::remove(tmp, ec);
+    throw IoError(path, "cannot write the model cache (rename failed)");
+  }
+}
+
+RegistrationModel read_ppf_cache(const std::string& path, std::uint64_t model_sum, std::uint64_t params_sum,
+                                 const model::ObjectModel* object) {
+  const std::string bytes = read_file_bytes(path);
+  Reader r{path, bytes};
+  char magic[sizeof kMagic];
+  r.bytes(magic, sizeof magic);
+  if (std::memcmp(magic, kMagic, sizeof kMagic) != 0) r.corrupt("not a pose6d model cache: wrong magic");
+  const auto version = r.value<std::uint32_t>();
+  if (version != kPpfCacheVersion) {
+    throw FormatError(path, "model cache of format version " + std::to_string(version) + ", this program reads " +
+                      std::to_string(kPpfCacheVersion));
+  }
+  if (r.value<std::uint64_t>() != model_sum) throw FormatError(path, "stale model cache (made from another model)");
+  if (r.value<std::uint64_t>() != params_sum) {
+    throw FormatError(path, "stale model cache (made with other registration parameters)");
+  }
+  const auto payload_sum = r.value<std::uint64_t>();
+  Fnv payload;
+  payload.bytes(bytes.data() + r.at, bytes.size() - r.at);
+  if (payload.h != payload_sum) r.corrupt("its checksum does not match its content");
+
+  RegistrationModel m;
+  m.obj_id = r.value<std::int32_t>();
+  m.diameter_m = r.value<double>();
+  m.icp_points = r.cloud();
+  PpfModelParts parts;
+  parts.params = r.value<PpfModelParams>();
+  parts.diameter_m = r.value<double>();
+  parts.distance_step_m = r.value<double>();
+  parts.distance_bins = r.value<std::int32_t>();
+  parts.angle_bins = r.value<std::int32_t>();
+  parts.alpha_bins = r.value<std::int32_t>();
+  parts.points = r.cloud();
+  const std::vector<float> frames = r.vec<float>();
+  if (frames.size() % 16 != 0) r.corrupt("a local frame array of " + std::to_string(frames.size()) + " floats");
+  parts.to_local.resize(frames.size() / 16);
+  for (std::size_t i = 0; i < parts.to_local.size(); ++i) {
+    std::memcpy(parts.to_local[i].data(), frames.data() + 16 * i, 16 * sizeof(float));
+  }
+  parts.offsets = r.vec<std::uint32_t>();
+  parts.entries = r.vec<PpfModel::Entry>();
+  if (r.at != bytes.size()) r.corrupt("bytes after its end");
+  try {
+    m.ppf = std::make_shared<const PpfModel>(ppf_model_from_parts(std::move(parts)));
+  } catch (const FormatError& e) {
+    r.corrupt(e.what());
+  }
+  if (object && object->obj_id != m.obj_id) {
+    throw FormatError(path, "stale model cache (of object " + std::to_string(m.obj_id) + ", not " +
+                      std::to_string(object->obj_id) + ")");
+  }
+  m.object = object && !object->mesh.faces.empty() ? object : nullptr;
+  return m;
+}
+
+RegistrationModel cached_registration_model(const model::ObjectModel& model, const RegistrationModelParams& params,
+                                            const ModelCache& cache, CachedModelReport* report) {
+  params.validate();
+  CachedModelReport local;
+  CachedModelReport& rep = report ? *report : local;
+  rep = {};
+  Stopwatch watch;
+  const auto build = [&] {
+    if (!model.mesh.faces.empty()) return make_registration_model(model, params);
+    // A point model (a scan without faces): its points with the file's normals, or estimated ones.
+    RegistrationModel m =
+        make_registration_model(model.obj_id, model::points_with_normals(model), model.diameter_m, params);
+    return m;
+  };
+  if (cache.dir.empty()) {
+    RegistrationModel m = build();
+    rep.ms = watch.ms();
+    return m;
+  }
+  rep.path = ppf_cache_path(cache.dir, model.obj_id);
+  const std::uint64_t model_sum = model_checksum(model);
+  const std::uint64_t params_sum = params_checksum(params);
+  std::error_code ec;
+  if (fs::exists(rep.path, ec)) {
+    try {
+      RegistrationModel m = read_ppf_cache(rep.path, model_sum, params_sum, &model);
+      rep.outcome = CacheOutcome::loaded;
+      rep.ms = watch.ms();
+      return m;
+    } catch (const Error& e) {
+      rep.outcome = CacheOutcome::rebuilt;
+      rep.warning = std::string(e.what()) + "; rebuilt";
+    }
+  } else {
+    rep.outcome = CacheOutcome::built;
+  }
+  RegistrationModel m = build();
+  try {
+    fs::create_directories(cache.dir, ec);
+    write_ppf_cache(rep.path, m, model_sum, params_sum);
+  } catch (const Error& e) {
+    rep.warning += std::string(rep.warning.empty() ? "" : "; ") + e.what() + " (the table is used without a cache)";
+  }
+  rep.ms = watch.ms();
+  return m;
+}
+
+}  // namespace pose6d::registration
