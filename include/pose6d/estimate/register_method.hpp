@@ -37,8 +37,8 @@ class RegisterEstimator : public Estimator {
  public:
   // Builds every searched model's point-pair table once (or reads it from params.cache, rebuilding
   // a stale or corrupt file: model_reports() says which, with the warnings). Throws InvalidArgument for a null or empty
-  // database, an object id of `objects` it does not hold, a model without faces (registration's
-  // message names it) or bad params.
+  // database, an object id of `objects` it does not hold, a point model (no faces) whose normals cannot
+  // be had (registration's message names it) or bad params.
   RegisterEstimator(std::shared_ptr<const model::ModelDatabase> models, const RegisterMethodParams& params = {});
   const std::string& name() const override;
   // Every searched object's best pose (or RegisterParams::instances of them) with its score, box
