@@ -8,6 +8,7 @@
 
 #include "commands.hpp"
 #include "pose6d/core/error.hpp"
+#include "pose6d/core/stopwatch.hpp"
 #include "pose6d/estimate/register_method.hpp"
 #include "pose6d/io/camera_json.hpp"
 #include "pose6d/io/cloud_io.hpp"
@@ -43,7 +44,7 @@ nlohmann::json matrix6(const Eigen::Matrix<double, 6, 6>& C) {
   return rows;
 }
 
-nlohmann::json to_json(const registration::PreparedModels& models, const registration::FrameRegistration& r) {
+nlohmann::json to_json(double load_ms, const registration::PreparedModels& models, const registration::FrameRegistration& r) {
   nlohmann::json objects = nlohmann::json::array();
   for (const registration::FoundPose& f : r.found) {
     const refine::IcpResult& icp = f.pose.icp;
@@ -78,15 +79,16 @@ nlohmann::json to_json(const registration::PreparedModels& models, const registr
   return {{"objects", objects},
           {"searched", searched},
           {"timings_ms",
-           {{"models", models.ms},  // loading or building every model's table
+           {{"model_files", load_ms},  // reading the models folder
+            {"models", models.ms},     // loading (cache) or building every model's table
             {"scene", r.scene_ms + ppf_scene},
             {"match", match},
             {"refine", refine},
             {"verify", verify},
-            {"total", models.ms + r.total_ms}}}};
+            {"total", load_ms + models.ms + r.total_ms}}}};
 }
 
-void print_table(const registration::PreparedModels& models, const registration::FrameRegistration& r) {
+void print_table(double load_ms, const registration::PreparedModels& models, const registration::FrameRegistration& r) {
   if (r.found.empty()) {
     std::printf("no object found (no hypothesis refined, or every pose scored below --min-score)\n");
   } else {
@@ -103,9 +105,9 @@ void print_table(const registration::PreparedModels& models, const registration:
   double match = 0, refine = 0, verify = 0, ppf_scene = 0;
   for (const registration::ObjectSearch& s : r.searches)
     match += s.stats.match_ms, refine += s.stats.refine_ms, verify += s.stats.verify_ms, ppf_scene += s.stats.scene_ms;
-  std::printf("timings (ms): models %.1f (%d loaded from the cache, %d built), scene %.1f, match %.1f, refine %.1f, "
-              "verify %.1f, total %.1f\n",
-              models.ms, loaded, built, r.scene_ms + ppf_scene, match, refine, verify, models.ms + r.total_ms);
+  std::printf("timings (ms): model files %.1f, tables %.1f (%d loaded from the cache, %d built), scene %.1f, match %.1f, "
+              "refine %.1f, verify %.1f, total %.1f\n",
+              load_ms, models.ms, loaded, built, r.scene_ms + ppf_scene, match, refine, verify, load_ms + models.ms + r.total_ms);
 }
 
 void run_register(const RegisterOptions& o) {
@@ -122,7 +124,9 @@ void run_register(const RegisterOptions& o) {
                            "(give --cache DIR to keep them)\n", o.models.c_str());
     }
   }
+  Stopwatch load;
   const model::ModelDatabase database = registration::load_models_folder(o.models, o.scale);
+  const double load_ms = load.ms();
   const registration::PreparedModels models =
       registration::prepare_models(database, params.objects, params.model, params.cache);
   for (const registration::CachedModelReport& c : models.reports) {
@@ -156,9 +160,9 @@ void run_register(const RegisterOptions& o) {
     io::write_color(o.overlay, image);
   }
   if (o.json) {
-    std::printf("%s\n", to_json(models, result).dump(2).c_str());
+    std::printf("%s\n", to_json(load_ms, models, result).dump(2).c_str());
   } else {
-    print_table(models, result);
+    print_table(load_ms, models, result);
   }
 }
 
@@ -206,7 +210,7 @@ void add_register_command(CLI::App& app) {
   cmd->add_flag("--json", o->json,
                 "print per found object obj_id, T_cam_obj (4x4, metres), score, votes, covariance (6x6 or null),\n"
                 "icp {status, iterations, rms_m, inlier_fraction, pairs}; per searched object its model's cache\n"
-                "outcome and timings; and timings_ms {models, scene, match, refine, verify, total}");
+                "outcome and timings; and timings_ms {model_files, models (the tables), scene, match, refine, verify, total}");
   cmd->callback([o] { run_register(*o); });
 }
 

@@ -6,7 +6,6 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
-#include <sstream>
 #include <string>
 #include <type_traits>
 #include <thread>
@@ -28,13 +27,22 @@ constexpr char kMagic[8] = {'P', '6', 'D', 'P', 'P', 'F', '\r', '\n'};  // CR LF
 constexpr std::uint64_t kFnvOffset = 1469598103934665603ull;
 constexpr std::uint64_t kFnvPrime = 1099511628211ull;
 
-// 64-bit FNV-1a (Fowler, Noll, Vo): a fast non-cryptographic hash; the cache guards against stale
-// and damaged files, not against an adversary.
+// FNV-1a (Fowler, Noll, Vo) with 64-bit words for bytes: h = rotl(h ^ word, 29) * prime, the
+// rotation carrying a word's high bits into the low ones of later steps; the last bytes one at a
+// time. A fast non-cryptographic hash (tens of MB of tables load in tens of ms): the cache guards
+// against stale and damaged files, not against an adversary.
 struct Fnv {
   std::uint64_t h = kFnvOffset;
   void bytes(const void* data, std::size_t n) {
     const auto* p = static_cast<const unsigned char*>(data);
-    for (std::size_t i = 0; i < n; ++i) h = (h ^ p[i]) * kFnvPrime;
+    std::size_t i = 0;
+    for (; i + 8 <= n; i += 8) {
+      std::uint64_t w = 0;
+      std::memcpy(&w, p + i, 8);
+      w ^= h;
+      h = ((w << 29) | (w >> 35)) * kFnvPrime;
+    }
+    for (; i < n; ++i) h = (h ^ p[i]) * kFnvPrime;
   }
   template <class T>
   void value(const T& v) {
@@ -112,11 +120,15 @@ struct Reader {
 };
 
 std::string read_file_bytes(const std::string& path) {
-  std::ifstream f(path, std::ios::binary);
+  std::ifstream f(path, std::ios::binary | std::ios::ate);
   if (!f) throw IoError(path, "cannot open the model cache");
-  std::ostringstream ss;
-  ss << f.rdbuf();
-  return ss.str();
+  const std::streamoff size = f.tellg();
+  if (size < 0) throw IoError(path, "cannot read the model cache");
+  std::string bytes(static_cast<std::size_t>(size), '\0');
+  f.seekg(0);
+  f.read(bytes.data(), size);
+  if (f.gcount() != size) throw IoError(path, "cannot read the model cache");
+  return bytes;
 }
 
 }  // namespace

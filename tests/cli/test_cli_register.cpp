@@ -99,7 +99,7 @@ TEST_F(RegisterCli, FindsTheRenderedObjectAndJsonHasTheFields) {
   EXPECT_GT(o["icp"]["rms_m"].get<double>(), 0.0);
   EXPECT_LT(o["icp"]["rms_m"].get<double>(), 0.005);
   EXPECT_GT(o["icp"]["inlier_fraction"].get<double>(), 0.5);
-  for (const char* t : {"models", "scene", "match", "refine", "verify", "total"}) EXPECT_TRUE(j["timings_ms"].contains(t)) << t;
+  for (const char* t : {"model_files", "models", "scene", "match", "refine", "verify", "total"}) EXPECT_TRUE(j["timings_ms"].contains(t)) << t;
   EXPECT_GT(j["timings_ms"]["match"].get<double>(), 0.0);
   ASSERT_EQ(j["searched"].size(), 1u);
   EXPECT_EQ(j["searched"][0]["model"]["cache"], "built");  // next to the models: a writable folder

@@ -46,7 +46,7 @@ PpfModelParts ppf_model_parts(const PpfModel& model);
 // non-decreasing or not ending at the entry count, an entry's point out of range, bad params).
 PpfModel ppf_model_from_parts(PpfModelParts parts);
 
-// A checksum (64-bit FNV-1a) of what a model's registration side is made from: mesh vertices,
+// A checksum (64-bit, FNV-1a on words: ppf_cache.cpp) of what a model's registration side is made from: mesh vertices,
 // normals and faces, surface samples with normals, and the diameter.
 std::uint64_t model_checksum(const model::ObjectModel& model);
 // A checksum of the parameters that shape the table and ICP points (kPpfCacheVersion included).
