@@ -32,7 +32,12 @@ std::string default_model_cache_dir(const std::string& models_dir) {
   std::error_code ec;
   fs::path base = models_dir;
   if (fs::is_directory(base / "models", ec)) base /= "models";  // a BOP dataset root: beside its meshes
+  // A folder without write permission is read-only by intent (../shared/data), even to root, who
+  // could write there anyway: the permission bits decide, then whether a file can be made.
+  const fs::perms perms = fs::status(base, ec).permissions();
+  if (ec || (perms & fs::perms::owner_write) == fs::perms::none) return "";
   const fs::path cache = base / "pose6d_cache";
+  if (fs::exists(cache, ec) && (fs::status(cache, ec).permissions() & fs::perms::owner_write) == fs::perms::none) return "";
   fs::create_directories(cache, ec);
   if (ec || !fs::is_directory(cache, ec)) return "";
   // Writable? A folder that exists may still refuse files (a read-only share).

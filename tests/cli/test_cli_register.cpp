@@ -177,6 +177,18 @@ TEST_F(RegisterCli, PointCloudModelFoldersWork) {
   }
 }
 
+TEST_F(RegisterCli, AReadOnlyModelsFolderIsNotWrittenAndSaysSo) {
+  TempDir ro;
+  fs::copy(dataset() + "/models", ro.file("models"));
+  fs::permissions(ro.file("models"), fs::perms::owner_read | fs::perms::owner_exec);
+  const auto r = run_cli("register " + frame_only() + " --models " + ro.file("models"));
+  fs::permissions(ro.file("models"), fs::perms::owner_all);
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  expect_contains(r.output, "read-only, so the model tables are built on every run (give --cache DIR");
+  expect_contains(r.output, "0 loaded from the cache, 1 built");
+  EXPECT_FALSE(fs::exists(ro.file("models/pose6d_cache")));
+}
+
 TEST_F(RegisterCli, BadInputsAreClearErrors) {
   TempDir empty;
   auto r = run_cli("register " + frame_only() + " --models " + empty.path().string());

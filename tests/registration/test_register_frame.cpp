@@ -5,8 +5,6 @@
 #include <filesystem>
 #include <random>
 
-#include <unistd.h>
-
 #include "pose6d/core/error.hpp"
 #include "pose6d/evaluate/pose_error.hpp"
 #include "pose6d/io/overlay.hpp"
@@ -97,9 +95,9 @@ TEST(RegisterFrame, DefaultCacheGoesBesideTheModelsOrNowhereWhenReadOnly) {
   EXPECT_EQ(default_model_cache_dir(dir.path().string()), (dir.path() / "models" / "pose6d_cache").string());
   fs::create_directories(dir.path() / "ro");
   fs::permissions(dir.path() / "ro", fs::perms::owner_read | fs::perms::owner_exec);
-  if (::geteuid() != 0) {  // root writes anywhere
-    EXPECT_EQ(default_model_cache_dir((dir.path() / "ro").string()), "");
-  }
+  // Read-only by its permissions, for root too (who could write there anyway): nothing is made.
+  EXPECT_EQ(default_model_cache_dir((dir.path() / "ro").string()), "");
+  EXPECT_FALSE(fs::exists(dir.path() / "ro" / "pose6d_cache"));
   fs::permissions(dir.path() / "ro", fs::perms::owner_all);
 }
 

@@ -26,7 +26,8 @@ model::ModelDatabase load_models_folder(const std::string& dir, double scale = 0
 
 // Where the disk cache of a models folder goes by default: `<models folder>/pose6d_cache` (for a
 // BOP dataset root, `<root>/models/pose6d_cache`) when it exists or can be created and written;
-// "" when the folder is read-only (e.g. ../shared/data: give a cache folder of your own).
+// "" when the folder is read-only: without its owner's write permission (e.g. ../shared/data, which
+// even root must not write into: give a cache folder of your own), or where no file can be made.
 std::string default_model_cache_dir(const std::string& models_dir);
 
 // The model side of the searched objects, built or loaded once.
