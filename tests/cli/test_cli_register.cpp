@@ -177,6 +177,25 @@ TEST_F(RegisterCli, PointCloudModelFoldersWork) {
   }
 }
 
+TEST_F(RegisterCli, EstimateMethodRegisterUsesTheSameCache) {
+  fs::remove_all(dataset() + "/models/pose6d_cache");
+  const std::string args = "estimate -q --dataset " + dataset() + " --method register --objects " +
+                           std::to_string(truth_.obj_id) + " --reference-step 40 --out " + dir_->file("r.csv");
+  auto r = run_cli(args);
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  ASSERT_TRUE(fs::is_regular_file(cache_file())) << r.output;
+  const std::vector<io::BopResult> rows = io::read_results_csv(dir_->file("r.csv"));
+  ASSERT_EQ(rows.size(), 1u);
+  EXPECT_LT((rows[0].t_mm / 1000.0 - truth_.T_cam_obj.translation()).norm(), 0.005);
+  fs::resize_file(cache_file(), fs::file_size(cache_file()) - 8);  // cut short
+  r = run_cli(args);
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  expect_contains(r.output, "pose6d estimate: warning: " + cache_file() + ": corrupt model cache");
+  EXPECT_EQ(io::read_results_csv(dir_->file("r.csv")).size(), 1u);
+  r = run_cli(args);  // rewritten: no warning now
+  EXPECT_EQ(r.output.find("warning"), std::string::npos) << r.output;
+}
+
 TEST_F(RegisterCli, AReadOnlyModelsFolderIsNotWrittenAndSaysSo) {
   TempDir ro;
   fs::copy(dataset() + "/models", ro.file("models"));
