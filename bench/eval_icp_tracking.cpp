@@ -51,7 +51,6 @@ int main(int argc, char** argv) {
   const CameraIntrinsics camera = bench::lmo_camera();
   synth::Renderer renderer;
   std::mt19937_64 rng(seed);
-  std::uniform_real_distribution<double> unit(0.0, 1.0);
   std::printf("| object | frames | ADD < 0.1 d | median ADD (d) | ICP CPU ms, median | mean | frames/s (1000 / mean) |\n");
   std::printf("|---|---|---|---|---|---|---|\n");
   nlohmann::json objects = nlohmann::json::array();
@@ -64,17 +63,7 @@ int main(int argc, char** argv) {
     std::vector<double> ms, cpu_ms, add_rel;
     int good = 0;
     for (int f = 0; f < frames; ++f) {
-      if (f > 0) {  // the object moves
-        Eigen::Isometry3d next = bench::perturbed(T_gt, unit(rng) * max_deg * M_PI / 180.0, unit(rng) * max_cm * 0.01, rng);
-        Eigen::Vector3d t = next.translation();
-        for (int k = 0; k < 2; ++k) {
-          if (std::abs(t(k)) > 0.15) t(k) = 2.0 * std::copysign(0.15, t(k)) - t(k);
-        }
-        if (t.z() < 0.7) t.z() = 1.4 - t.z();
-        if (t.z() > 1.1) t.z() = 2.2 - t.z();
-        next.translation() = t;
-        T_gt = next;
-      }
+      if (f > 0) T_gt = bench::random_walk_step(T_gt, max_deg, max_cm, rng);  // the object moves
       const PointCloud scene = geometry::depth_to_cloud(bench::render_kinect(m, T_gt, rng(), renderer), camera);
       const double cpu0 = bench::thread_cpu_ms();
       const auto t0 = std::chrono::steady_clock::now();

@@ -74,4 +74,23 @@ inline Eigen::Isometry3d perturbed(const Eigen::Isometry3d& T, double angle_rad,
   return out;
 }
 
+// One step of the tracking benchmarks' random walk: T turned by an angle uniform in [0, max_deg]
+// about a random axis through its origin and moved by a distance uniform in [0, max_cm] in a random
+// direction, kept 0.7-1.1 m from the camera and within 15 cm of the optical axis (a move that would
+// leave is mirrored back).
+inline Eigen::Isometry3d random_walk_step(const Eigen::Isometry3d& T, double max_deg, double max_cm, std::mt19937_64& rng) {
+  std::uniform_real_distribution<double> unit(0.0, 1.0);
+  const double angle = unit(rng) * max_deg * M_PI / 180.0;
+  const double shift = unit(rng) * max_cm * 0.01;
+  Eigen::Isometry3d next = perturbed(T, angle, shift, rng);
+  Eigen::Vector3d t = next.translation();
+  for (int k = 0; k < 2; ++k) {
+    if (std::abs(t(k)) > 0.15) t(k) = 2.0 * std::copysign(0.15, t(k)) - t(k);
+  }
+  if (t.z() < 0.7) t.z() = 1.4 - t.z();
+  if (t.z() > 1.1) t.z() = 2.2 - t.z();
+  next.translation() = t;
+  return next;
+}
+
 }  // namespace pose6d::bench

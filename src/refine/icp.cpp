@@ -313,8 +313,12 @@ IcpResult icp_projective(const PointCloud& model, const PointCloud& scene, const
     const double uf = std::floor(fx * p.x() / p.z() + cx + 0.5);
     const double vf = std::floor(fy * p.y() / p.z() + cy + 0.5);
     if (!(uf >= 0.0 && vf >= 0.0 && uf < width && vf < height)) return false;
-    in_view = true;
     const int u = static_cast<int>(uf), v = static_cast<int>(vf);
+    if (params.skip_occluded) {  // a nearer surface at the point's own pixel hides it (NaN: no measurement, not hidden)
+      const float own_z = scene.z[static_cast<std::size_t>(v) * static_cast<std::size_t>(width) + static_cast<std::size_t>(u)];
+      if (own_z < static_cast<float>(p.z() - max_distance_m)) return false;
+    }
+    in_view = true;
     // The valid scene point nearest to p among the pixels of the window, sampled on a grid of at
     // most 7 x 7, then refined around the best by its 8 neighbours at half the grid's spacing, a
     // quarter, ..., one pixel.

@@ -91,6 +91,14 @@ struct IcpParams {
   // Kinect views, tests/refine/test_icp.cpp), 0.013 d with it, pulled by the hidden points under its
   // lever paired with the lever (0.15 d with the pixel-alone association).
   bool self_occlusion = true;
+  // icp_projective: leave out a model point whose own pixel holds a scene point nearer than it by
+  // more than the level's max_distance_m (something in front hides it); it is not a candidate
+  // either, so the inlier fraction counts the unhidden points only. Without it the window search
+  // pairs a hidden point with the visible part of the object beside the occluder, up to the
+  // level's distance away: under a box passing in front, LM-O's ape slid 0.36 d off in one frame
+  // (bench/eval_track_clutter, docs/benchmarks.md). Off by default, so that the detection's
+  // hypotheses keep their measured ranking; registration::Tracker turns it on.
+  bool skip_occluded = false;
   double occlusion_cell_m = 0.01;       // 1 cm: a few of the 2048 surface samples of an LM-O model per cell
   double occlusion_tolerance_m = 0.005;
   // A level ends when an update turns by less than this, radians (0.01 degree), and moves by less
