@@ -22,6 +22,7 @@ void add_render_command(CLI::App& app);
 void add_locate_command(CLI::App& app);
 void add_estimate_command(CLI::App& app);
 void add_merge_command(CLI::App& app);
+void add_track_command(CLI::App& app);
 void add_train_command(CLI::App& app);  // the learn stage; says so when the build has none
 
 // The commands that need the learn stage (train, estimate --method pointnet, locate --classify) run

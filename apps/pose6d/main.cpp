@@ -31,6 +31,7 @@ int main(int argc, char** argv) {
   pose6d::cli::add_locate_command(app);
   pose6d::cli::add_estimate_command(app);
   pose6d::cli::add_merge_command(app);
+  pose6d::cli::add_track_command(app);
   pose6d::cli::add_eval_command(app);
   pose6d::cli::add_synth_command(app);
   pose6d::cli::add_render_command(app);

@@ -2,6 +2,7 @@
 
 #include "pose6d/core/error.hpp"
 #include "pose6d/core/rotation.hpp"
+#include "pose6d/io/bop.hpp"
 #include "pose6d/io/json_file.hpp"
 
 namespace pose6d::io {
@@ -9,10 +10,24 @@ namespace pose6d::io {
 namespace {
 
 Eigen::Isometry3d pose_from_json(const nlohmann::json& j, const std::string& path) {
-  if (!j.is_object()) throw FormatError(path, "expected a JSON object with \"R\" and \"t\", or \"matrix\"");
+  if (!j.is_object()) {
+    throw FormatError(path, "expected a JSON object with \"R\" and \"t\", \"matrix\", or \"cam_R_m2c\" and \"cam_t_m2c\"");
+  }
   Eigen::Matrix3d R;
   Eigen::Vector3d t;
-  if (j.contains("matrix")) {
+  if (j.contains("cam_R_m2c")) {
+    // A BOP scene_gt.json entry: millimetres, R as stored there (a few digits: checked within BOP's
+    // tolerance, then made exactly orthonormal, as every stage's rigid check wants).
+    const std::vector<double> r = json_numbers(j, "cam_R_m2c", 9, path);
+    const std::vector<double> tv = json_numbers(j, "cam_t_m2c", 3, path);
+    R = Eigen::Map<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>>(r.data());
+    if (!R.allFinite() || !is_rotation(R, kBopRotationTolerance)) {
+      throw FormatError(path, "cam_R_m2c is not a rotation (orthonormal with det +1 within " +
+                                  std::to_string(kBopRotationTolerance) + ")");
+    }
+    R = nearest_rotation(R);
+    t = Eigen::Map<const Eigen::Vector3d>(tv.data()) * 1e-3;
+  } else if (j.contains("matrix")) {
     const nlohmann::json& m = j.at("matrix");
     if (!m.is_array() || m.size() != 4) throw FormatError(path, "key 'matrix' must be 4 rows of 4 numbers");
     Eigen::Matrix4d M;

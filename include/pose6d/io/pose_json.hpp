@@ -2,6 +2,10 @@
 // A rigid transform T_a_b in a small JSON file, metres:
 //   {"R": [9 row-major], "t": [3]}   or   {"matrix": [[4],[4],[4],[4]]}   (last row 0 0 0 1)
 // R is checked to be a rotation (orthonormal, det +1, within 1e-6) and rejected otherwise.
+// Or an object's pose as a BOP scene_gt.json entry ([BOP]), millimetres:
+//   {"cam_R_m2c": [9 row-major], "cam_t_m2c": [3], ...}   (other keys, e.g. obj_id, ignored)
+// whose R, stored with a few digits, is checked within io::kBopRotationTolerance and then replaced
+// by the nearest rotation.
 #include <Eigen/Geometry>
 #include <string>
 #include <string_view>
