@@ -313,3 +313,40 @@ TEST(Icp, BadInputIsAnErrorNamingIt) {
 }
 
 }  // namespace
+
+// IcpParams::skip_occluded: a surface 15 cm in front of the object over the image's left half
+// (every pixel left of the object's origin) hides half of it. With the option the hidden model
+// points are neither paired nor candidates: from starts 1 cm and 3 degrees off, the poses stay
+// within 0.02 d (ADD, evaluate::add_error) and the inlier fraction counts the unhidden points only;
+// without it the same poses count the hidden points as candidates.
+TEST(Icp, SkipOccludedLeavesOutPointsBehindANearerSurface) {
+  POSE6D_REQUIRE_DATA();
+  std::mt19937_64 rng(99);
+  const CameraIntrinsics& camera = lmo_camera();
+  IcpParams skip;
+  skip.skip_occluded = true;
+  IcpParams one_step;  // the same pose without the option, one step on the final level's distance
+  one_step.levels = {{1, 0.01, 1}};
+  for (const int obj_id : {5, 8, 9}) {
+    const model::ObjectModel& m = test::lmo_models().at(obj_id);
+    const Eigen::Isometry3d T_gt = test::random_view(rng);
+    DepthImage depth = test::rendered_depth(m, T_gt, synth::SensorKind::kinect, 7);
+    const Eigen::Vector3d o = T_gt.translation();
+    const int u0 = static_cast<int>(camera.fx * o.x() / o.z() + camera.cx);
+    const auto near_mm = static_cast<std::uint16_t>(std::lround((o.z() - 0.15) * 1000.0));
+    for (int v = 0; v < depth.height; ++v)
+      for (int u = 0; u < u0; ++u) depth.at(u, v) = near_mm;
+    const PointCloud scene = geometry::depth_to_cloud(depth, camera);
+    for (int start = 0; start < 3; ++start) {
+      const Eigen::Isometry3d T0 = test::perturbed(T_gt, 3.0 * M_PI / 180.0, 0.01, rng);
+      const IcpResult with = icp_projective(m.surface, scene, camera, T0, skip);
+      ASSERT_TRUE(with.ok()) << "object " << obj_id;
+      EXPECT_LT(evaluate::add_error(with.T, T_gt, m) / m.diameter_m, 0.02) << "object " << obj_id;
+      EXPECT_GT(with.inlier_fraction, 0.8) << "object " << obj_id;
+      // The same pose without the option: the hidden points are candidates, so the fraction drops.
+      const IcpResult plain = icp_projective(m.surface, scene, camera, with.T, one_step);
+      EXPECT_GT(plain.candidates, with.candidates + with.candidates / 4) << "object " << obj_id;
+      EXPECT_LT(plain.inlier_fraction, with.inlier_fraction) << "object " << obj_id;
+    }
+  }
+}
