@@ -45,7 +45,7 @@ def main():
         import numpy as np
         import open3d as o3d
     except ImportError as e:
-        print(f"compare_icp: skipped, {e.name} is not installed (/usr/bin/python3 -m pip install open3d)")
+        print(f"compare_icp: skipped, {e.name} is not installed (scripts/setup.sh --bench installs python3-open3d)")
         return 0
     root = sys.argv[1]
     with open(os.path.join(root, "manifest.json")) as f:
