@@ -4,8 +4,8 @@
 // milliseconds, and only when that pose's score drops below the frame's threshold (the object
 // moved too far, was hidden or left the view) or the ICP fails does the frame run the full
 // detection (register_object: point-pair features over the whole frame, then ICP), hundreds of
-// milliseconds. The score is score_hypothesis's, the one the detection ranks by, so the two are
-// compared on one scale.
+// milliseconds. Both poses are scored by score_hypothesis (by verification, TrackParams::verify),
+// so that the ICP's and the detection's compare on one scale.
 //
 //   Tracker tracker(model, T_init);            // T_init: the first frame's pose (a detection, a file)
 //   for (each depth frame) {
@@ -39,8 +39,8 @@ struct TrackParams {
   refine::IcpParams icp = tracking_icp();
   // Start each ICP from the constant-velocity prediction (the last frame-to-frame motion applied
   // once more, T_k = (T_{k-1} T_{k-2}^-1) T_{k-1}) instead of the last pose. Off by default: for
-  // motion without inertia (the benchmark's random walk) the prediction doubles the start's error
-  // on average; on for smooth motion (a conveyor, a hand-held camera).
+  // motion without inertia (the benchmarks' random walk, independent steps) the prediction adds
+  // the last step to the next one's error; on for smooth motion (a conveyor, a hand-held camera).
   bool constant_velocity = false;
   // Score each pose by verification (verify.hpp: the model drawn at the pose against the measured
   // depth; pixels hidden by a nearer surface count neither way) rather than by the ICP's inlier
@@ -62,7 +62,7 @@ struct TrackParams {
   double min_score = 0.5;
   // A pose is doubted too when its score falls more than this fraction below the track's own
   // score (a running mean over its good frames); [0, 1]. An object's correct poses score alike from
-  // frame to frame (0.77-0.87 by object on the Kinect frames), a pose slid onto an occluder or a
+  // frame to frame (0.77-0.88 by object on the Kinect frames), a pose slid onto an occluder or a
   // distractor lower (the ape 0.64 against its 0.87), but often above an absolute bar.
   double max_score_drop = 0.15;
   // With verify: the object counts as hidden when less than this fraction of the pixels it covers
