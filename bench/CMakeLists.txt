@@ -55,3 +55,20 @@ add_executable(soak_locate soak_locate.cpp)
 target_link_libraries(soak_locate PRIVATE pose6d::pose6d)
 target_compile_options(soak_locate PRIVATE ${POSE6D_WARNINGS})
 set_target_properties(soak_locate PROPERTIES RUNTIME_OUTPUT_DIRECTORY "${CMAKE_BINARY_DIR}/bench")
+
+# OpenCV 4.6 contrib's point-pair features (cv::ppf_match_3d), the peer of bench/compare_register_opencv.cpp,
+# only where its surface_matching module is installed (Debian's libopencv-contrib-dev): pose6d itself never
+# needs it.
+find_package(OpenCV 4 QUIET COMPONENTS core surface_matching)
+if(OpenCV_surface_matching_FOUND OR (OpenCV_FOUND AND TARGET opencv_surface_matching))
+  add_executable(compare_register_opencv compare_register_opencv.cpp)
+  target_include_directories(compare_register_opencv SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
+  target_link_libraries(compare_register_opencv PRIVATE pose6d::pose6d opencv_core opencv_surface_matching
+                                                        nlohmann_json::nlohmann_json)
+  target_compile_definitions(compare_register_opencv PRIVATE POSE6D_SHARED_DATA="${POSE6D_SHARED_DATA}")
+  target_compile_options(compare_register_opencv PRIVATE ${POSE6D_WARNINGS})
+  set_target_properties(compare_register_opencv PROPERTIES RUNTIME_OUTPUT_DIRECTORY "${CMAKE_BINARY_DIR}/bench")
+  message(STATUS "pose6d: OpenCV surface_matching found, building bench/compare_register_opencv")
+else()
+  message(STATUS "pose6d: OpenCV's surface_matching (libopencv-contrib-dev) not found, bench/compare_register_opencv is not built")
+endif()

@@ -31,7 +31,8 @@
 //
 // Usage: build/bench/eval_register_clutter [--frames 100] [--seed 7] [--distractors 2]
 //            [--images-per-scene 5] [--first 0] [--write DIR] [--no-diagnose] [--rows FILE]
-// --first K starts at frame K (to split a run); --rows FILE writes one JSON line per target.
+// --first K starts at frame K (to split a run); --rows FILE writes one JSON line per target (its
+// errors, time, miss class and the pose found: R row-major, t_m in metres).
 // Prints tables, then one JSON line.
 #include <algorithm>
 #include <cmath>
@@ -329,6 +330,13 @@ int main(int argc, char** argv) {
         j["rot_deg"] = r.rot_deg;
         j["trans_mm"] = r.trans_mm;
         j["score"] = r.score;
+        std::vector<double> R, t;
+        for (int a = 0; a < 3; ++a) {
+          for (int b = 0; b < 3; ++b) R.push_back(r.T.linear()(a, b));
+          t.push_back(r.T.translation()(a));
+        }
+        j["R"] = R;  // row-major
+        j["t_m"] = t;
       }
       out << j.dump() << "\n";
     }
