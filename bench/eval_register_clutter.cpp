@@ -30,9 +30,10 @@
 //   missing     none of the 100 clusters refines to a correct pose or lies within 0.1 d
 //
 // Usage: build/bench/eval_register_clutter [--frames 100] [--seed 7] [--distractors 2]
-//            [--images-per-scene 5] [--first 0] [--write DIR] [--no-diagnose] [--rows FILE]
+//            [--images-per-scene 5] [--first 0] [--write DIR] [--no-diagnose] [--rows FILE] [--verify]
 // --first K starts at frame K (to split a run); --rows FILE writes one JSON line per target (its
 // errors, time, miss class and the pose found: R row-major, t_m in metres).
+// --verify ranks the refined poses by verification (RegisterParams::verify) instead of the default.
 // Prints tables, then one JSON line.
 #include <algorithm>
 #include <cmath>
@@ -157,6 +158,7 @@ int main(int argc, char** argv) {
   bench::ClutterFrameSet set;
   int first = 0;
   bool diagnose_misses = true;
+  bool verify = false;  // RegisterParams::verify: rank the refined poses by rendering (off: the default)
   std::string write_dir, rows_path;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
@@ -166,6 +168,7 @@ int main(int argc, char** argv) {
     else if (a == "--images-per-scene") set.images_per_scene = static_cast<int>(arg_number(i, argc, argv));
     else if (a == "--first") first = static_cast<int>(arg_number(i, argc, argv));
     else if (a == "--no-diagnose") diagnose_misses = false;
+    else if (a == "--verify") verify = true;
     else if (a == "--write" && i + 1 < argc) write_dir = argv[++i];
     else if (a == "--rows" && i + 1 < argc) rows_path = argv[++i];
     else {
@@ -194,6 +197,7 @@ int main(int argc, char** argv) {
   const registration::SceneParams scene_params;
   registration::RegisterParams params;
   params.match.threads = 1;
+  params.verify = verify;
   std::map<int, registration::RegistrationModel> reg_models;
   std::vector<double> model_ms;
   for (const model::ObjectModel& m : db) {
