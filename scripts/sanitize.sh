@@ -9,7 +9,9 @@
 # them, all with `threads`); test_segment runs each with 2 and 3 threads (test_determinism.cpp among
 # others), so the TSan stage builds and runs that program, and of test_refine the RANSAC tests
 # (refine::ransac_rigid scores its hypotheses on `threads` workers; Ransac.SameSeedSamePoseFor...
-# runs 1, 2 and 3).
+# runs 1, 2 and 3), and of test_registration the point-pair voting's and the verification batch's
+# (registration::match_ppf votes and verify_poses renders on `threads` workers; the two tests
+# compare 1 thread with 3).
 # The ASan stage runs every stage's own tests, the parsers' (test_io, the truncated real files
 # included) and the threaded kernels', but not the tests whose suite name ends in "Slow"
 # (`TEST(LmoEvaluationSlow, ...)`): whole real scenes and datasets through the full pipeline, which
@@ -50,12 +52,14 @@ fi
 if [[ "$stage" == all || "$stage" == tsan ]]; then
   t0=$(seconds)
   cmake -S . -B build-tsan "${flags[@]}" -DPOSE6D_SANITIZE=thread
-  cmake --build build-tsan -j"$jobs" --target test_segment test_refine
+  cmake --build build-tsan -j"$jobs" --target test_segment test_refine test_registration
   t1=$(seconds)
-  # The programs directly, not ctest: only test_segment and test_refine are built here.
-  TSAN_OPTIONS="halt_on_error=1:second_deadlock_stack=1:suppressions=$supp/tsan.supp" build-tsan/tests/test_segment
-  TSAN_OPTIONS="halt_on_error=1:second_deadlock_stack=1:suppressions=$supp/tsan.supp" \
-    build-tsan/tests/test_refine --gtest_filter='Ransac.*'
+  # The programs directly, not ctest: only these three are built here.
+  tsan="halt_on_error=1:second_deadlock_stack=1:suppressions=$supp/tsan.supp"
+  TSAN_OPTIONS="$tsan" build-tsan/tests/test_segment
+  TSAN_OPTIONS="$tsan" build-tsan/tests/test_refine --gtest_filter='Ransac.*'
+  TSAN_OPTIONS="$tsan" build-tsan/tests/test_registration \
+    --gtest_filter='PpfMatch.SameHypothesesForAnyThreadCount:VerifyBatch.*AnyThreadCount'
   t2=$(seconds)
-  echo "sanitize: tsan build $((t1 - t0)) s, test_segment + test_refine's Ransac $((t2 - t1)) s"
+  echo "sanitize: tsan build $((t1 - t0)) s, test_segment + test_refine's Ransac + test_registration's threaded $((t2 - t1)) s"
 fi
