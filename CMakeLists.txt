@@ -10,6 +10,10 @@ if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
 endif()
 
 option(POSE6D_BUILD_TESTS "Build the GoogleTest suite" ON)
+# Every test program waits for the CLI, which its CLI tests run (tests/CMakeLists.txt). The
+# ThreadSanitizer stage (scripts/sanitize.sh) builds three programs that run no CLI test, so it
+# turns this off and saves building the CLI under TSan (66 s of the 2-core CI machine).
+option(POSE6D_TESTS_BUILD_CLI "Build the CLI before each test program (its CLI tests need it)" ON)
 option(POSE6D_BUILD_BENCH "Build the Google Benchmark programs" ON)
 option(POSE6D_FUZZ "Build the libFuzzer targets in tests/fuzz (clang only)" OFF)
 set(POSE6D_SHARED_DATA "${CMAKE_SOURCE_DIR}/../shared/data" CACHE PATH

@@ -51,7 +51,8 @@ fi
 
 if [[ "$stage" == all || "$stage" == tsan ]]; then
   t0=$(seconds)
-  cmake -S . -B build-tsan "${flags[@]}" -DPOSE6D_SANITIZE=thread
+  # -DPOSE6D_TESTS_BUILD_CLI=OFF: the three programs below run no CLI test, so the CLI is not built.
+  cmake -S . -B build-tsan "${flags[@]}" -DPOSE6D_SANITIZE=thread -DPOSE6D_TESTS_BUILD_CLI=OFF
   cmake --build build-tsan -j"$jobs" --target test_segment test_refine test_registration
   t1=$(seconds)
   # The programs directly, not ctest: only these three are built here.

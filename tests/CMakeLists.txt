@@ -33,7 +33,9 @@ foreach(stage IN LISTS test_stages)
     POSE6D_SHARED_DATA="${POSE6D_SHARED_DATA}"
     POSE6D_CLI="$<TARGET_FILE:pose6d_cli>"
     POSE6D_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
-  add_dependencies(${target} pose6d_cli)
+  if(POSE6D_TESTS_BUILD_CLI)
+    add_dependencies(${target} pose6d_cli)
+  endif()
   if(stage STREQUAL "learn")
     # One ctest entry for the whole program: every process that links libtorch spends about 0.8 s
     # CPU loading it, so one entry per case cost about 90 s of the serial test run for 16 s of tests.
