@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <random>
+#include <vector>
 
 #include "pose6d/core/error.hpp"
 #include "pose6d/io/image_io.hpp"
@@ -14,6 +15,16 @@ namespace {
 using namespace pose6d;
 using namespace pose6d::registration;
 using test::expect_error;
+
+// The same hypotheses in the same order, bit for bit (and at least one).
+void expect_same_hypotheses(const std::vector<PpfHypothesis>& a, const std::vector<PpfHypothesis>& b) {
+  ASSERT_EQ(a.size(), b.size());
+  ASSERT_FALSE(a.empty());
+  for (std::size_t i = 0; i < a.size(); ++i) {
+    EXPECT_EQ(a[i].votes, b[i].votes);
+    EXPECT_TRUE(a[i].T_cam_obj.matrix() == b[i].T_cam_obj.matrix()) << "hypothesis " << i;
+  }
+}
 
 // A unit cube's six faces sampled on a grid with outward normals (no mesh needed).
 PointCloud cube_points(double size, int per_side) {
@@ -140,20 +151,9 @@ TEST(PpfMatch, SameHypothesesForAnyThreadCount) {
   three.threads = 3;
   const auto a = match_ppf(*rm.ppf, ppf_scene, one);
   const auto b = match_ppf(*rm.ppf, ppf_scene, three);
-  ASSERT_EQ(a.size(), b.size());
-  ASSERT_FALSE(a.empty());
-  for (std::size_t i = 0; i < a.size(); ++i) {
-    EXPECT_EQ(a[i].votes, b[i].votes);
-    EXPECT_TRUE(a[i].T_cam_obj.matrix() == b[i].T_cam_obj.matrix()) << "hypothesis " << i;
-  }
+  expect_same_hypotheses(a, b);
 }
 
-}  // namespace
-
-namespace {
-
-using namespace pose6d;
-using namespace pose6d::registration;
 
 // The matcher's neighbour grid finds every pair a brute-force search finds: its pair count (scene
 // pairs within the diameter and the table's distance bins) equals the count over all point pairs.
@@ -211,12 +211,7 @@ TEST(PpfMatch, SameHypothesesForAnyThreadCountOnTheRealFrameWithoutItsPlanes) {
   const auto b = match_ppf(*rm.ppf, ppf_scene, three, &sb);
   EXPECT_EQ(sa.votes, sb.votes);
   EXPECT_EQ(sa.pairs, sb.pairs);
-  ASSERT_EQ(a.size(), b.size());
-  ASSERT_FALSE(a.empty());
-  for (std::size_t i = 0; i < a.size(); ++i) {
-    EXPECT_EQ(a[i].votes, b[i].votes);
-    EXPECT_TRUE(a[i].T_cam_obj.matrix() == b[i].T_cam_obj.matrix()) << "hypothesis " << i;
-  }
+  expect_same_hypotheses(a, b);
 }
 
 }  // namespace
