@@ -56,18 +56,16 @@ def camera_K(camera):
 def add_s_rel(R_est, t_est, R_gt, t_gt, points, diameter, symmetric):
     """ADD(-S) / d: points (N x 3, metres) in the model frame."""
     import numpy as np
-    import open3d as o3d
 
     est = points @ R_est.T + t_est
     gt = points @ R_gt.T + t_gt
     if not symmetric:
         return float(np.mean(np.linalg.norm(est - gt, axis=1))) / diameter
-    tree = o3d.geometry.KDTreeFlann(o3d.geometry.PointCloud(o3d.utility.Vector3dVector(est)))
-    total = 0.0
-    for p in gt:
-        _, _, d2 = tree.search_knn_vector_3d(p, 1)
-        total += d2[0] ** 0.5
-    return total / len(gt) / diameter
+    # The closest estimated point of each true one by SciPy's exact KD-tree. With Open3D's KDTreeFlann
+    # here, the check against evaluate::add_s_error below failed by 0.0074 d on one run's poses, where
+    # this agrees to 1e-14 d (the 10 frames' 66 poses, 2026-12-18).
+    from scipy.spatial import cKDTree
+    return float(np.mean(cKDTree(est).query(gt)[0])) / diameter
 
 
 def model_features(o3d, mesh_path):
@@ -147,8 +145,9 @@ def main():
     try:
         import numpy as np
         import open3d as o3d
+        import scipy.spatial  # noqa: F401 (ADD-S's exact closest points)
     except ImportError as e:
-        print(f"compare_register: skipped, {e} (python3-open3d and python3-numpy are the peers' packages)")
+        print(f"compare_register: skipped, {e} (python3-open3d, python3-numpy and python3-scipy are the peers' packages)")
         return 0
     o3d.utility.set_verbosity_level(o3d.utility.VerbosityLevel.Error)
     o3d.utility.random.seed(1)
