@@ -16,7 +16,6 @@
 #include "pose6d/estimate/estimator.hpp"
 #include "pose6d/io/bop.hpp"
 #include "pose6d/io/bop_frames.hpp"
-#include "pose6d/estimate/register_method.hpp"
 #include "pose6d/model/model_database.hpp"
 #include "pose6d/registration/register_frame.hpp"
 
@@ -45,23 +44,17 @@ std::set<int> parse_ids(const std::string& text, const char* option) {
 }
 
 // Method register: its model tables' disk cache next to the dataset's models unless --cache names
-// one (none, with a warning, when that folder is read-only), filled here so that a stale or damaged
-// file's warning is printed; the estimator then reads the cache.
-void prepare_register_cache(const std::string& dataset, estimate::DatasetRunOptions& run) {
-  if (run.params.count("cache") == 0) {
-    const std::string dir = registration::default_model_cache_dir(dataset);
-    if (dir.empty()) {
-      std::fprintf(stderr, "pose6d estimate: warning: the models of %s are read-only, so the register method builds its "
-                           "tables on every run (give --cache DIR to keep them)\n", dataset.c_str());
-      return;
-    }
-    run.params["cache"] = dir;
+// one (none, with a warning, when that folder is read-only). The estimator fills and reads it; its
+// warnings (a stale or damaged file rebuilt) come back with the run.
+void default_register_cache(const std::string& dataset, estimate::DatasetRunOptions& run) {
+  if (run.params.count("cache") != 0) return;
+  const std::string dir = registration::default_model_cache_dir(dataset);
+  if (dir.empty()) {
+    std::fprintf(stderr, "pose6d estimate: warning: the models of %s are read-only, so the register method builds its "
+                         "tables on every run (give --cache DIR to keep them)\n", dataset.c_str());
+    return;
   }
-  const estimate::RegisterMethodParams params = estimate::register_params(run.params);
-  for (const registration::CachedModelReport& c :
-       registration::prepare_models(*run.models, params.objects, params.model, params.cache).reports) {
-    if (!c.warning.empty()) std::fprintf(stderr, "pose6d estimate: warning: %s\n", c.warning.c_str());
-  }
+  run.params["cache"] = dir;
 }
 
 void run_estimate(const EstimateOptions& o) {
@@ -79,7 +72,7 @@ void run_estimate(const EstimateOptions& o) {
   if (estimate::find_method(o.method).needs_models) {
     run.models = std::make_shared<const model::ModelDatabase>(model::load_bop_models(o.dataset));
   }
-  if (o.method == "register") prepare_register_cache(o.dataset, run);
+  if (o.method == "register") default_register_cache(o.dataset, run);
   estimate::DatasetRunPlan plan = estimate::plan_dataset_run(dataset, run);
   if (!plan.skipped.empty()) {
     std::fprintf(stderr, "pose6d estimate: warning: %zu selected image(s) have no depth image and are skipped (first: %s)\n",
@@ -88,6 +81,7 @@ void run_estimate(const EstimateOptions& o) {
   const ProgressBar progress("estimate", static_cast<int>(plan.frames.size()), "frames", !o.quiet);
   const estimate::DatasetRun done = estimate::run_dataset(
       std::move(plan), run, [&](std::size_t n, std::size_t) { progress.update(static_cast<int>(n)); });
+  for (const std::string& w : done.warnings) std::fprintf(stderr, "pose6d estimate: warning: %s\n", w.c_str());
   io::write_results_csv(o.out, done.rows);
 
   const estimate::BopRunStats& stats = done.stats;

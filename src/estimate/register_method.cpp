@@ -105,6 +105,13 @@ RegisterEstimator::RegisterEstimator(std::shared_ptr<const model::ModelDatabase>
 
 const std::string& RegisterEstimator::name() const { return kName; }
 
+std::vector<std::string> RegisterEstimator::warnings() const {
+  std::vector<std::string> out;
+  for (const registration::CachedModelReport& c : model_reports_)
+    if (!c.warning.empty()) out.push_back(c.warning);
+  return out;
+}
+
 EstimateResult RegisterEstimator::estimate(const Frame& frame) {
   frame.validate();
   EstimateResult result;

@@ -87,6 +87,7 @@ struct DatasetRun {
   std::vector<io::BopResult> rows;  // in frame order: the results CSV of the run
   BopRunStats stats;
   DatasetRunPlan plan;
+  std::vector<std::string> warnings;  // the estimator's (Estimator::warnings), e.g. a model cache rebuilt
 };
 
 // Makes the method's estimator and runs it over the plan's frames (run_bop), reading each frame's

@@ -31,6 +31,9 @@ class Estimator {
   // Not const: an estimator keeps buffers between frames. Throws InvalidArgument for a frame it
   // cannot use (Frame::validate); "nothing found" is a result (EstimateResult::reason), not an error.
   virtual EstimateResult estimate(const Frame& frame) = 0;
+  // What the set-up wants the user to know without failing (e.g. a model cache file rebuilt because
+  // it was stale); none by default. run_dataset passes them on (DatasetRun::warnings).
+  virtual std::vector<std::string> warnings() const { return {}; }
 };
 
 // Parameter name -> value, e.g. {"preset", "fast"}, {"eps", "0.015"}, {"size", "0.2,0.12"}.

@@ -48,6 +48,8 @@ class RegisterEstimator : public Estimator {
   const RegisterMethodParams& params() const { return params_; }
   // One per searched model: built, loaded from the cache or rebuilt (and why), in milliseconds.
   const std::vector<registration::CachedModelReport>& model_reports() const { return model_reports_; }
+  // The model reports' warnings (a cache file rebuilt, or one that could not be written).
+  std::vector<std::string> warnings() const override;
 
  private:
   std::shared_ptr<const model::ModelDatabase> models_;
