@@ -43,7 +43,6 @@
 #include <fstream>
 #include <map>
 #include <string>
-#include <time.h>
 #include <vector>
 
 #include <nlohmann/json.hpp>
@@ -61,11 +60,6 @@ using namespace pose6d;
 
 namespace {
 
-double cpu_ms() {
-  timespec ts{};
-  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
-  return 1e3 * static_cast<double>(ts.tv_sec) + 1e-6 * static_cast<double>(ts.tv_nsec);
-}
 
 double arg_number(int& i, int argc, char** argv) {
   if (i + 1 >= argc) {
@@ -201,9 +195,9 @@ int main(int argc, char** argv) {
   std::map<int, registration::RegistrationModel> reg_models;
   std::vector<double> model_ms;
   for (const model::ObjectModel& m : db) {
-    const double t0 = cpu_ms();
+    const double t0 = bench::thread_cpu_ms();
     reg_models.emplace(m.obj_id, registration::make_registration_model(m, model_params));
-    model_ms.push_back(cpu_ms() - t0);
+    model_ms.push_back(bench::thread_cpu_ms() - t0);
   }
 
   std::vector<Row> rows;
@@ -212,9 +206,9 @@ int main(int argc, char** argv) {
   synth::SynthFrame f;
   for (int n = first; n < first + set.frames; ++n) {
     generator.make(n / set.images_per_scene, n % set.images_per_scene, f, true);
-    double t0 = cpu_ms();
+    double t0 = bench::thread_cpu_ms();
     const registration::RegistrationScene scene = registration::make_registration_scene(f.depth, camera, nullptr, scene_params);
-    scene_ms.push_back(cpu_ms() - t0);
+    scene_ms.push_back(bench::thread_cpu_ms() - t0);
     double frame_ms = scene_ms.back();
     const std::size_t frame_begin = rows.size();
     for (std::size_t k = 0; k < f.gt.size(); ++k) {
@@ -226,9 +220,9 @@ int main(int argc, char** argv) {
       row.im_id = f.im_id;
       row.obj_id = f.gt[k].obj_id;
       row.visib = f.info[k].visib_fract;
-      t0 = cpu_ms();
+      t0 = bench::thread_cpu_ms();
       const std::vector<registration::ObjectPose> poses = registration::register_object(reg_models.at(row.obj_id), scene, params);
-      row.ms = cpu_ms() - t0;
+      row.ms = bench::thread_cpu_ms() - t0;
       frame_ms += row.ms;
       if (!poses.empty()) {
         row.has_pose = true;

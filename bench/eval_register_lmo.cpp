@@ -10,9 +10,9 @@
 #include <cstdio>
 #include <cstdlib>
 #include <string>
-#include <time.h>
 
 #include "bench_data.hpp"
+#include "bench_stats.hpp"
 #include "pose6d/core/stopwatch.hpp"
 #include "pose6d/evaluate/pose_error.hpp"
 #include "pose6d/io/bop.hpp"
@@ -20,14 +20,6 @@
 #include "pose6d/io/image_io.hpp"
 #include "pose6d/model/model_database.hpp"
 #include "pose6d/registration/register_object.hpp"
-
-namespace {
-double cpu_ms() {
-  timespec ts{};
-  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
-  return 1e3 * static_cast<double>(ts.tv_sec) + 1e-6 * static_cast<double>(ts.tv_nsec);
-}
-}  // namespace
 
 int main(int argc, char** argv) {
   using namespace pose6d;
@@ -62,9 +54,9 @@ int main(int argc, char** argv) {
   const auto gt = io::read_scene_gt(root + "/test/000002/scene_gt.json").at(3);
   const auto info = io::read_scene_gt_info(root + "/test/000002/scene_gt_info.json").at(3);
 
-  double t0 = cpu_ms();
+  double t0 = bench::thread_cpu_ms();
   const registration::RegistrationScene scene = registration::make_registration_scene(depth, camera, nullptr, scene_params);
-  const double scene_ms = cpu_ms() - t0;
+  const double scene_ms = bench::thread_cpu_ms() - t0;
   std::size_t kept = 0;
   for (std::uint8_t k : scene.keep) kept += k;
   std::printf("scene (cloud + normals + planes): %.1f ms, %zu planes, %zu of %zu normal points kept for the PPF scene\n",
@@ -74,13 +66,13 @@ int main(int argc, char** argv) {
   for (std::size_t k = 0; k < gt.size(); ++k) {
     if (only && std::string(only).find("," + std::to_string(gt[k].obj_id) + ",") == std::string::npos) continue;
     const model::ObjectModel& m = models.at(gt[k].obj_id);
-    t0 = cpu_ms();
+    t0 = bench::thread_cpu_ms();
     const registration::RegistrationModel rm = registration::make_registration_model(m, model_params);
-    const double model_ms = cpu_ms() - t0;
+    const double model_ms = bench::thread_cpu_ms() - t0;
     registration::RegisterStats stats;
-    t0 = cpu_ms();
+    t0 = bench::thread_cpu_ms();
     const auto poses = registration::register_object(rm, scene, params, &stats);
-    const double total_ms = cpu_ms() - t0;
+    const double total_ms = bench::thread_cpu_ms() - t0;
     const double err = poses.empty() ? -1.0 : evaluate::add_s_error(poses[0].T_cam_obj, gt[k].T_cam_obj, m) / m.diameter_m;
     std::printf("%3d  %.2f  %6.3f  %.3f %6.0f  %8.1f  %7zu %9zu %5zu %7zu %9zu  %7.1f %8.1f %6.1f %8.1f\n", gt[k].obj_id,
                 info[k].visib_fract, err, poses.empty() ? 0.0 : poses[0].score, poses.empty() ? 0.0 : poses[0].votes,

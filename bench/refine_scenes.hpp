@@ -5,24 +5,16 @@
 #include <Eigen/Geometry>
 #include <cmath>
 #include <random>
-#include <time.h>
 
 #include "bench_data.hpp"
 #include "pose6d/geometry/depth_projection.hpp"
 #include "pose6d/io/camera_json.hpp"
 #include "pose6d/model/object_model.hpp"
 #include "pose6d/synth/renderer.hpp"
+#include "bench_stats.hpp"
 #include "pose6d/synth/sensor.hpp"
 
 namespace pose6d::bench {
-
-// CPU time of the calling thread, milliseconds: unlike the wall clock it does not count the time
-// other processes take the core from us (the development machine is shared).
-inline double thread_cpu_ms() {
-  timespec ts{};
-  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
-  return 1e3 * static_cast<double>(ts.tv_sec) + 1e-6 * static_cast<double>(ts.tv_nsec);
-}
 
 // LM-O's Kinect, from the dataset's own camera.json (depth in mm).
 inline CameraIntrinsics lmo_camera() {
