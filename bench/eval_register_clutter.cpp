@@ -31,9 +31,15 @@
 //
 // Usage: build/bench/eval_register_clutter [--frames 100] [--seed 7] [--distractors 2]
 //            [--images-per-scene 5] [--first 0] [--write DIR] [--no-diagnose] [--rows FILE] [--verify]
+//            [--icp-score] [--hypotheses FILE]
 // --first K starts at frame K (to split a run); --rows FILE writes one JSON line per target (its
 // errors, time, miss class and the pose found: R row-major, t_m in metres).
-// --verify ranks the refined poses by verification (RegisterParams::verify) instead of the default.
+// --verify ranks the refined poses by verification (RegisterParams::verify) instead of the default;
+// --icp-score by the ICP term alone (RegisterParams::depth_score off: the score before the depth
+// check). --hypotheses FILE writes every one of the first 20 refined hypotheses of every target
+// with its votes, ICP report, ADD(-S) and depth-check counts (one JSON line each), to choose a score
+// on a tuning seed. The winners' ROC AUC: the score of each target's pose, correct (ADD(-S) < 0.1 d)
+// against wrong.
 // Prints tables, then one JSON line.
 #include <algorithm>
 #include <cmath>
@@ -49,6 +55,7 @@
 
 #include "bench_stats.hpp"
 #include "clutter_frames.hpp"
+#include "hypothesis_dump.hpp"
 #include "pose6d/evaluate/bop_evaluation.hpp"
 #include "pose6d/evaluate/pose_error.hpp"
 #include "pose6d/io/bop.hpp"
@@ -104,10 +111,11 @@ void diagnose(const registration::RegistrationModel& rm, const registration::Reg
     const double before = evaluate::add_s_error(hyps[h].T_cam_obj, T_gt, m) / m.diameter_m;
     if (before < 0.1 && first_close_before < 0) first_close_before = static_cast<int>(h);
     registration::ObjectPose pose;
+    pose.votes = hyps[h].votes;
     pose.icp = refine::icp_projective(rm.icp_points, scene.cloud, *scene.camera, hyps[h].T_cam_obj, params.icp);
     if (!pose.icp.ok()) continue;
     pose.T_cam_obj = pose.icp.T;
-    registration::score_hypothesis(rm, scene, params, verifier, pose);
+    registration::score_hypothesis(rm, scene, params, verifier, pose, hyps.front().votes);
     const double after = evaluate::add_s_error(pose.T_cam_obj, T_gt, m) / m.diameter_m;
     if (refined_by_default && pose.score > best_refined_score) {
       best_refined_score = pose.score;
@@ -140,6 +148,21 @@ void diagnose(const registration::RegistrationModel& rm, const registration::Reg
     row.failure_detail += " [recomputed winner differs: " + std::to_string(best_refined_add) + " d]";
 }
 
+// ROC AUC of the winners' scores, correct (ADD(-S) < 0.1 d) against wrong: the chance that a correct
+// pose outscores a wrong one (ties count a half), by the pair count; NaN without both classes.
+double winner_auc(const std::vector<Row>& rows, double min_visib) {
+  std::vector<double> right, wrong;
+  for (const Row& r : rows) {
+    if (!r.has_pose || !(r.visib > min_visib)) continue;
+    (r.add_rel < 0.1 ? right : wrong).push_back(r.score);
+  }
+  if (right.empty() || wrong.empty()) return NAN;
+  double wins = 0.0;
+  for (double a : right)
+    for (double b : wrong) wins += a > b ? 1.0 : (a == b ? 0.5 : 0.0);
+  return wins / (static_cast<double>(right.size()) * static_cast<double>(wrong.size()));
+}
+
 double mean_of(const std::vector<double>& v) {
   double s = 0.0;
   for (double x : v) s += x;
@@ -153,7 +176,8 @@ int main(int argc, char** argv) {
   int first = 0;
   bool diagnose_misses = true;
   bool verify = false;  // RegisterParams::verify: rank the refined poses by rendering (off: the default)
-  std::string write_dir, rows_path;
+  bool icp_score = false;  // RegisterParams::depth_score off: the ICP term alone (the score before the depth check)
+  std::string write_dir, rows_path, hypotheses_path;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     if (a == "--frames") set.frames = static_cast<int>(arg_number(i, argc, argv));
@@ -163,8 +187,10 @@ int main(int argc, char** argv) {
     else if (a == "--first") first = static_cast<int>(arg_number(i, argc, argv));
     else if (a == "--no-diagnose") diagnose_misses = false;
     else if (a == "--verify") verify = true;
+    else if (a == "--icp-score") icp_score = true;
     else if (a == "--write" && i + 1 < argc) write_dir = argv[++i];
     else if (a == "--rows" && i + 1 < argc) rows_path = argv[++i];
+    else if (a == "--hypotheses" && i + 1 < argc) hypotheses_path = argv[++i];
     else {
       std::fprintf(stderr, "eval_register_clutter: unknown argument '%s' (see the header of bench/eval_register_clutter.cpp)\n",
                    a.c_str());
@@ -192,6 +218,7 @@ int main(int argc, char** argv) {
   registration::RegisterParams params;
   params.match.threads = 1;
   params.verify = verify;
+  params.depth_score = !icp_score;
   std::map<int, registration::RegistrationModel> reg_models;
   std::vector<double> model_ms;
   for (const model::ObjectModel& m : db) {
@@ -201,6 +228,8 @@ int main(int argc, char** argv) {
   }
 
   std::vector<Row> rows;
+  std::ofstream hypotheses_out;
+  if (!hypotheses_path.empty()) hypotheses_out.open(hypotheses_path);
   std::vector<double> scene_ms;
   std::vector<io::BopResult> results;
   synth::SynthFrame f;
@@ -237,6 +266,7 @@ int main(int argc, char** argv) {
       }
       if (diagnose_misses && row.visib > 0.5 && !(row.add_rel < 0.1))
         diagnose(reg_models.at(row.obj_id), scene, params, m, T_gt, row);
+      if (hypotheses_out.is_open()) bench::dump_hypotheses(reg_models.at(row.obj_id), scene, params, m, T_gt, row.frame, row.visib, 20, hypotheses_out);
       rows.push_back(row);
     }
     for (std::size_t r = frame_begin; r < rows.size(); ++r) {
@@ -314,6 +344,9 @@ int main(int argc, char** argv) {
               recall_all, all.found, all.n);
   std::printf("found, visib > 0.5: median rotation %.3f deg, median translation %.3f mm\n", bench::median_or_nan(half.rot),
               bench::median_or_nan(half.trans));
+  const double auc_half = winner_auc(rows, 0.5), auc_all = winner_auc(rows, sp.target_min_visib_fract - 1e-9);
+  std::printf("ROC AUC of the winners' score, correct against wrong: %.4f visib > 0.5, %.4f visib >= %.2f\n", auc_half,
+              auc_all, sp.target_min_visib_fract);
   std::printf("AR_MSSD %.4f, AR_MSPD %.4f (%d targets visib >= %.2f)\n", ar_mssd, ar_mspd, targets, sp.target_min_visib_fract);
   std::printf("CPU ms per object: median %.1f, mean %.1f; scene per frame: median %.1f; model build: median %.1f\n",
               bench::median_or_nan(all.ms), mean_of(all.ms), bench::median_or_nan(scene_ms), bench::median_or_nan(model_ms));
@@ -373,6 +406,8 @@ int main(int argc, char** argv) {
                       {"median_rot_deg", bench::median_or_nan(half.rot)},
                       {"median_trans_mm", bench::median_or_nan(half.trans)},
                       {"ar_mssd", ar_mssd},
+                      {"auc_half_visible", auc_half},
+                      {"auc", auc_all},
                       {"ar_mspd", ar_mspd},
                       {"ms_per_object_median", bench::median_or_nan(all.ms)},
                       {"ms_per_object_mean", mean_of(all.ms)},

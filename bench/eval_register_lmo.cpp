@@ -9,10 +9,12 @@
 // the figures.
 #include <cstdio>
 #include <cstdlib>
+#include <fstream>
 #include <string>
 
 #include "bench_data.hpp"
 #include "bench_stats.hpp"
+#include "hypothesis_dump.hpp"
 #include "pose6d/core/stopwatch.hpp"
 #include "pose6d/evaluate/pose_error.hpp"
 #include "pose6d/io/bop.hpp"
@@ -46,7 +48,15 @@ int main(int argc, char** argv) {
   if (const char* f = std::getenv("POSE6D_SCENE_FACTOR")) params.scene_sampling_factor = std::atof(f);
   if (const char* a = std::getenv("POSE6D_ANGLE_STEP")) model_params.ppf.angle_step_deg = std::atof(a);
   if (const char* r = std::getenv("POSE6D_SCORE_RESIDUAL")) params.score_residual = std::atoi(r) != 0;
+  // The depth score's check (RegisterParams::depth_check): POSE6D_DEPTH_TOL=metres (its floor),
+  // POSE6D_OUTLINE_PX=half-width.
+  if (const char* t = std::getenv("POSE6D_DEPTH_TOL")) params.depth_check.min_tolerance_m = std::atof(t);
+  if (const char* o = std::getenv("POSE6D_OUTLINE_PX")) params.depth_check.outline_window_px = std::atoi(o);
   const char* only = std::getenv("POSE6D_OBJECTS");
+  // POSE6D_DUMP=FILE: every one of the first 20 refined hypotheses of each object, one JSON line each
+  // (bench/hypothesis_dump.hpp), to choose a score.
+  std::ofstream dump;
+  if (const char* d = std::getenv("POSE6D_DUMP")) dump.open(d);
   const std::string root = bench::shared_data("lmo");
   const model::ModelDatabase models = model::load_bop_models(root);
   const CameraIntrinsics camera = io::read_camera_json(root + "/camera.json");
@@ -78,15 +88,17 @@ int main(int argc, char** argv) {
                 info[k].visib_fract, err, poses.empty() ? 0.0 : poses[0].score, poses.empty() ? 0.0 : poses[0].votes,
                 model_ms, rm.ppf->points().size(), stats.match.scene_points, stats.match.reference_points,
                 stats.match.pairs, stats.match.votes, stats.scene_ms, stats.match_ms, stats.refine_ms, total_ms);
+    if (dump.is_open()) bench::dump_hypotheses(rm, scene, params, m, gt[k].T_cam_obj, 0, info[k].visib_fract, 20, dump);
     if (std::getenv("POSE6D_ALL")) {
       params.instances = 100;
       for (const auto& p : registration::register_object(rm, scene, params))
         std::printf("      add/d %.3f score %.3f votes %.0f pairs %zu cand %zu icp_inliers %.3f rms_mm %.2f drawn %d agree %d violate %d "
-                    "occluded %d fit %.3f support %.3f\n",
+                    "occluded %d fit %.3f support %.3f | depth front %zu occluded %zu violation %zu outline %zu agree %zu\n",
                     evaluate::add_s_error(p.T_cam_obj, gt[k].T_cam_obj, m) / m.diameter_m, p.score, p.votes, p.icp.pairs,
                     p.icp.candidates, p.icp.inlier_fraction, 1e3 * p.icp.rms_m, p.verification.drawn_pixels, p.verification.agree_pixels,
                     p.verification.violation_pixels, p.verification.occluded_pixels, p.verification.fit,
-                    p.verification.support);
+                    p.verification.support, p.depth.front, p.depth.occluded, p.depth.violation, p.depth.outline,
+                    p.depth.agree);
       params.instances = 1;
     }
   }

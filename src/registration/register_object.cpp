@@ -38,6 +38,12 @@ void RegisterParams::validate() const {
   require_param(std::isfinite(min_score) && min_score >= 0.0 && min_score <= 1.0, "RegisterParams.min_score",
                 "in [0, 1]", min_score);
   verification.validate();
+  depth_check.validate();
+  require_param(std::isfinite(free_space_power) && free_space_power >= 0.0, "RegisterParams.free_space_power",
+                "finite and >= 0", free_space_power);
+  require_param(std::isfinite(icp_power) && icp_power >= 0.0, "RegisterParams.icp_power", "finite and >= 0", icp_power);
+  require_param(std::isfinite(votes_power) && votes_power >= 0.0, "RegisterParams.votes_power", "finite and >= 0",
+                votes_power);
 }
 
 namespace {
@@ -140,8 +146,9 @@ RegistrationScene make_registration_scene(const PointCloud& cloud, const ScenePa
 }
 
 void score_hypothesis(const RegistrationModel& model, const RegistrationScene& scene, const RegisterParams& params,
-                      PoseVerifier& verifier, ObjectPose& pose) {
+                      PoseVerifier& verifier, ObjectPose& pose, double top_votes) {
   pose.verified = false;
+  pose.depth_checked = false;
   if (!pose.icp.ok()) {
     pose.score = 0.0;
     return;
@@ -152,11 +159,23 @@ void score_hypothesis(const RegistrationModel& model, const RegistrationScene& s
     pose.score = pose.verification.score;
     return;
   }
-  double score = pose.icp.inlier_fraction;
+  double icp = pose.icp.inlier_fraction;
   if (params.score_residual && !params.icp.levels.empty()) {
-    score *= 1.0 - pose.icp.rms_m / params.icp.levels.back().max_distance_m;
+    icp *= 1.0 - pose.icp.rms_m / params.icp.levels.back().max_distance_m;
   }
-  pose.score = std::clamp(score, 0.0, 1.0);
+  icp = std::clamp(icp, 0.0, 1.0);
+  if (!params.depth_score || !scene.camera || !scene.cloud.is_organised()) {
+    pose.score = icp;
+    return;
+  }
+  pose.depth = check_depth(model.icp_points, pose.T_cam_obj, scene, params.depth_check);
+  pose.depth_checked = true;
+  const std::size_t judged = pose.depth.judged();
+  const double free = judged > 0 ? static_cast<double>(pose.depth.agree) / static_cast<double>(judged) : 0.0;
+  const double votes = top_votes > 0.0 ? std::clamp(pose.votes / top_votes, 0.0, 1.0) : 1.0;
+  pose.score = std::clamp(std::pow(free, params.free_space_power) * std::pow(icp, params.icp_power) *
+                              std::pow(votes, params.votes_power),
+                          0.0, 1.0);
 }
 
 std::vector<ObjectPose> register_object(const RegistrationModel& model, const RegistrationScene& scene,
@@ -188,7 +207,7 @@ std::vector<ObjectPose> register_object(const RegistrationModel& model, const Re
     if (!pose.icp.ok()) continue;
     pose.T_cam_obj = pose.icp.T;
     Stopwatch verify_watch;
-    score_hypothesis(model, scene, params, verifier, pose);
+    score_hypothesis(model, scene, params, verifier, pose, hypotheses.front().votes);
     verify_ms += verify_watch.ms();
     if (pose.score < params.min_score) continue;
     refined.push_back(std::move(pose));

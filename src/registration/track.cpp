@@ -93,6 +93,9 @@ TrackStep Tracker::step(const DepthImage& depth, const CameraIntrinsics& camera)
   RegisterParams score_params = params_.detection;
   score_params.verify = params_.verify;
   score_params.verification = params_.verification;
+  // The track's thresholds (min_score, max_score_drop) were measured on the ICP score; a tracked
+  // pose has no votes for the depth score's vote term.
+  score_params.depth_score = false;
   const bool verifies = params_.verify && model_.object != nullptr;
   icp_scene_.camera = camera;
   geometry::depth_to_cloud(depth, camera, {}, icp_scene_.cloud);

@@ -1,5 +1,6 @@
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <random>
 
 #include "pose6d/core/error.hpp"
@@ -39,8 +40,10 @@ TEST(RegisterObjectSlow, RenderedLmoModelsAreFoundWithinATenthOfTheDiameter) {
   }
 }
 
-// The score: by default the ICP's inlier fraction weighted by its residual; with RegisterParams::verify, verification's score
-// of the same refined pose, exactly what verify_pose gives there (rendered driller, Kinect noise).
+// The score: on a depth frame by default the depth check's free-space share, the ICP term and the
+// votes (score_hypothesis; checked against check_depth's counts here); with RegisterParams::verify,
+// verification's score of the same refined pose, exactly what verify_pose gives there (rendered
+// driller, Kinect noise).
 // Which pose verification puts first is not asserted: on this frame it ranks a pose hidden behind
 // the wall first (its few visible pixels agree; docs/benchmarks.md, "Registration"), which is why
 // verify is off by default.
@@ -55,8 +58,16 @@ TEST(RegisterObject, VerifyScoresTheRefinedPoseByRendering) {
   const std::vector<ObjectPose> by_icp = register_object(rm, scene);
   ASSERT_FALSE(by_icp.empty());
   EXPECT_FALSE(by_icp[0].verified);
-  EXPECT_DOUBLE_EQ(by_icp[0].score, by_icp[0].icp.inlier_fraction *
-                                         (1.0 - by_icp[0].icp.rms_m / RegisterParams{}.icp.levels.back().max_distance_m));
+  ASSERT_TRUE(by_icp[0].depth_checked);
+  const DepthCheck counts = check_depth(rm.icp_points, by_icp[0].T_cam_obj, scene);
+  EXPECT_EQ(counts.agree, by_icp[0].depth.agree);
+  EXPECT_EQ(counts.violation, by_icp[0].depth.violation);
+  // The votes term is at most 1: the score is at most free^8 times the ICP term.
+  const double icp_term =
+      by_icp[0].icp.inlier_fraction * (1.0 - by_icp[0].icp.rms_m / RegisterParams{}.icp.levels.back().max_distance_m);
+  const double free = static_cast<double>(counts.agree) / static_cast<double>(counts.agree + counts.violation);
+  EXPECT_LE(by_icp[0].score, std::pow(free, 8.0) * icp_term + 1e-12);
+  EXPECT_GT(by_icp[0].score, 0.5);
   RegisterParams params;
   params.verify = true;
   const std::vector<ObjectPose> verified = register_object(rm, scene, params);
@@ -97,8 +108,9 @@ TEST(RegisterObject, BadInputIsAClearError) {
   expect_error<InvalidArgument>([&] { bad.validate(); }, {"RegisterParams.scene_sampling_factor", "[1, 4]", "0.5"});
 }
 
-// The score without verification: the ICP's inlier fraction times (1 - rms / the last level's
-// distance) by default, the fraction alone with score_residual off; the same refined poses either way.
+// The ICP term of the score (the whole score with depth_score off): the ICP's inlier fraction times
+// (1 - rms / the last level's distance) by default, the fraction alone with score_residual off; the
+// same refined poses either way.
 TEST(RegisterObject, ScoreWeighsTheInlierFractionByTheResidual) {
   POSE6D_REQUIRE_DATA();
   std::mt19937_64 rng(19);
@@ -108,6 +120,7 @@ TEST(RegisterObject, ScoreWeighsTheInlierFractionByTheResidual) {
   RegisterParams weighted, plain;
   weighted.instances = plain.instances = 100;  // every refined pose
   plain.score_residual = false;
+  weighted.depth_score = plain.depth_score = false;
   const std::vector<ObjectPose> a = register_object(rm, scene, weighted);
   const std::vector<ObjectPose> b = register_object(rm, scene, plain);
   ASSERT_FALSE(a.empty());

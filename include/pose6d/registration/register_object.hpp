@@ -16,6 +16,7 @@
 #include "pose6d/geometry/normals.hpp"
 #include "pose6d/model/object_model.hpp"
 #include "pose6d/refine/icp.hpp"
+#include "pose6d/registration/depth_check.hpp"
 #include "pose6d/registration/ppf.hpp"
 #include "pose6d/registration/scene_planes.hpp"
 #include "pose6d/registration/verify.hpp"
@@ -118,13 +119,27 @@ struct RegisterParams {
   // their outlines (docs/benchmarks.md, "Registration").
   bool verify = false;
   VerifyParams verification;
-  // Without verify: the ICP's inlier fraction weighted by its residual, fraction x (1 - rms / the
-  // last level's max_distance_m) (on), or the fraction alone (off). On the real LM-O frame a wrong
-  // pose lying on clutter matched as many of its visible points as the right one (the holepuncher
-  // 0.861 against 0.859, the duck 0.883 against 0.885), but at a larger RMS: for each of the five
-  // found objects the right pose had the lowest RMS of its refined poses (1.56-2.51 mm; the wrong
-  // ones 1.84-3.9 mm). docs/benchmarks.md, "Speed: the scene without its planes".
+  // The ICP term: the inlier fraction weighted by its residual, fraction x (1 - rms / the last
+  // level's max_distance_m) (on), or the fraction alone (off). On the real LM-O frame a wrong pose
+  // lying on clutter matched as many of its visible points as the right one (the holepuncher 0.861
+  // against 0.859, the duck 0.883 against 0.885), but at a larger RMS: for each of the five found
+  // objects the right pose had the lowest RMS of its refined poses (1.56-2.51 mm; the wrong ones
+  // 1.84-3.9 mm). docs/benchmarks.md, "Speed: the scene without its planes".
   bool score_residual = true;
+  // On a depth frame (without verify) the score also checks the model's points against the depth
+  // (depth_check.hpp) and weighs the PPF votes (score_hypothesis); off: the ICP term alone, as for
+  // clouds.
+  bool depth_score = true;
+  DepthCheckParams depth_check;
+  // The depth score's exponents (each >= 0, finite; 0 leaves its term out; score_hypothesis), chosen
+  // on the clutter benchmark's tuning seed 8 with the real LM-O frame's five found objects kept
+  // (docs/benchmarks.md, "The score: free space, the ICP fit and the votes"): the free-space share
+  // to the 8th, the ICP term to the 1st, the votes' share of the best cluster's to the 0.5th.
+  // Higher free-space powers (16) ranked seed 8 as well but lost the real frame's can, whose right
+  // pose leaves 7 % of its judged points in front of the Kinect's depth.
+  double free_space_power = 8.0;
+  double icp_power = 1.0;
+  double votes_power = 0.5;
   // Throws InvalidArgument naming RegisterParams, the field and its allowed range.
   void validate() const;
 };
@@ -136,6 +151,8 @@ struct ObjectPose {
   refine::IcpResult icp;   // the refinement's report (covariance included)
   bool verified = false;   // the score is verification's (verification holds its counts), not the ICP's
   VerifyResult verification;
+  bool depth_checked = false;  // the score holds the depth check (its counts in `depth`)
+  DepthCheck depth;
 };
 
 struct RegisterStats {
@@ -151,14 +168,33 @@ struct RegisterStats {
 // - verification by rendering (verify.hpp: the model drawn at the pose against the measured depth,
 //   free-space violations counting against it) when params.verify, the scene has its depth and the
 //   model its mesh; `pose.verification` and `pose.verified` are then set;
-// - otherwise the ICP's inlier fraction of the visible model points (pairs within the last level's
-//   distance / model points facing the camera inside the image): a wrong pose leaves most of its
-//   visible points unmatched, but a small object sliding over a larger surface matches too; with
-//   params.score_residual times (1 - the final RMS / the last level's distance), so that of two
-//   poses matching alike the one nearer the surface wins.
-// A failed ICP scores 0.
+// - on a depth frame (params.depth_score, the default), the product of three terms,
+//       score = free^free_space_power * icp^icp_power * votes^votes_power   (8, 1, 0.5)
+//     free  = agree / (agree + violation) of the model's points checked against the depth
+//             (check_depth with params.depth_check; 0 when none can be judged): a correct pose
+//             leaves almost no point where the camera saw through it (a median 0 of about 1000
+//             front points on the tuning frames, the wrong ones a median 94); points hidden by
+//             nearer surfaces and points at the depth's outlines count neither way, so that the
+//             neighbours' occlusion and the Kinect's outline pixels do not count against a right
+//             pose. Each 1 % of violating points costs about 8 % of the score;
+//     icp   = the ICP term below: among poses free of violations (a pose lying hidden behind its
+//             neighbours has few points to judge, all agreeing) the one that fits more of its
+//             points more closely;
+//     votes = pose.votes / top_votes (1 when top_votes is 0): the PPF cluster's votes against the
+//             object's best cluster's; a wrong pose that slides over its neighbours is rarely the
+//             best-voted (the top cluster was right in 45 of 59 earlier misses of the ICP score);
+//   `pose.depth` and `pose.depth_checked` are then set. On the clutter benchmark's tuning frames
+//   (seed 8, 60 frames, docs/benchmarks.md "The score: free space, the ICP fit and the votes") the
+//   recall of the targets more than half visible rose from 0.810 (the ICP term alone) to 0.884 and
+//   the winners' ROC AUC from 0.858 to 0.912; free alone ranks best (0.903) but means little across
+//   objects (AUC 0.78) and lost three of the real LM-O frame's five objects;
+// - otherwise (clouds, or depth_score off) the ICP term alone: its inlier fraction of the visible
+//   model points (pairs within the last level's distance / model points facing the camera inside
+//   the image), with params.score_residual times (1 - the final RMS / the last level's distance).
+// A failed ICP scores 0. `top_votes`: the votes of the object's best PPF cluster (0: no vote term,
+// as for a tracked pose, which has no votes).
 void score_hypothesis(const RegistrationModel& model, const RegistrationScene& scene, const RegisterParams& params,
-                      PoseVerifier& verifier, ObjectPose& pose);
+                      PoseVerifier& verifier, ObjectPose& pose, double top_votes = 0.0);
 
 // The object's poses in the scene, best first (empty when no hypothesis refined: ICP found too few
 // pairs for each). Throws InvalidArgument for bad params.
