@@ -72,7 +72,7 @@ int main(int argc, char** argv) {
   std::printf("scene (cloud + normals + planes): %.1f ms, %zu planes, %zu of %zu normal points kept for the PPF scene\n",
               scene_ms, scene.planes.size(), scene.keep.empty() ? scene.normals_cloud.size() : kept,
               scene.normals_cloud.size());
-  std::printf("obj  visib  add/d   score  votes  model_ms  ppf_pts scene_pts  refs   pairs     votes  samp_ms match_ms icp_ms total_ms\n");
+  std::printf("obj  visib  add/d   score  votes  model_ms  ppf_pts scene_pts  refs   pairs     votes  samp_ms match_ms icp_ms score_ms total_ms\n");
   for (std::size_t k = 0; k < gt.size(); ++k) {
     if (only && std::string(only).find("," + std::to_string(gt[k].obj_id) + ",") == std::string::npos) continue;
     const model::ObjectModel& m = models.at(gt[k].obj_id);
@@ -84,10 +84,10 @@ int main(int argc, char** argv) {
     const auto poses = registration::register_object(rm, scene, params, &stats);
     const double total_ms = bench::thread_cpu_ms() - t0;
     const double err = poses.empty() ? -1.0 : evaluate::add_s_error(poses[0].T_cam_obj, gt[k].T_cam_obj, m) / m.diameter_m;
-    std::printf("%3d  %.2f  %6.3f  %.3f %6.0f  %8.1f  %7zu %9zu %5zu %7zu %9zu  %7.1f %8.1f %6.1f %8.1f\n", gt[k].obj_id,
+    std::printf("%3d  %.2f  %6.3f  %.3f %6.0f  %8.1f  %7zu %9zu %5zu %7zu %9zu  %7.1f %8.1f %6.1f %8.2f %8.1f\n", gt[k].obj_id,
                 info[k].visib_fract, err, poses.empty() ? 0.0 : poses[0].score, poses.empty() ? 0.0 : poses[0].votes,
                 model_ms, rm.ppf->points().size(), stats.match.scene_points, stats.match.reference_points,
-                stats.match.pairs, stats.match.votes, stats.scene_ms, stats.match_ms, stats.refine_ms, total_ms);
+                stats.match.pairs, stats.match.votes, stats.scene_ms, stats.match_ms, stats.refine_ms, stats.verify_ms, total_ms);
     if (dump.is_open()) bench::dump_hypotheses(rm, scene, params, m, gt[k].T_cam_obj, 0, info[k].visib_fract, 20, dump);
     if (std::getenv("POSE6D_ALL")) {
       params.instances = 100;

@@ -41,7 +41,7 @@ MethodInfo register_method() {
       {"refine_hypotheses", "best point-pair hypotheses refined by ICP per object", std::to_string(ds.refine_hypotheses), {}},
       {"instances", "poses reported per object at most", std::to_string(ds.instances), {}},
       {"min_score", "poses scoring below this (0-1) are not reported", std::to_string(ds.min_score), {}},
-      {"verify", "score each pose by rendering the model against the depth (off: the ICP inlier fraction)",
+      {"verify", "score each pose by rendering the model against the depth (off: the model's points checked against the depth, times the ICP fit and the votes)",
        ds.verify ? "on" : "off", {"on", "off"}},
       {"objects", "comma-separated object ids to search (default: every model)", "", {}},
       {"threads", "threads for the voting (the answer is the same for any count)", "1", {}},

@@ -29,7 +29,7 @@ TEST(RegisterMethod, ParametersByNameAndBadValuesNameTheParameter) {
   EXPECT_EQ(p.search.match.reference_step, 4);
   EXPECT_EQ(p.search.instances, 2);
   EXPECT_EQ(p.objects, (std::set<int>{5, 8}));
-  EXPECT_FALSE(p.search.verify);  // the ICP inlier fraction by default
+  EXPECT_FALSE(p.search.verify);  // the depth check, ICP term and votes by default (score_hypothesis)
   EXPECT_TRUE(register_params({{"verify", "on"}}).search.verify);
   EXPECT_TRUE(register_params({}).scene.planes.enabled);
   EXPECT_FALSE(register_params({{"planes", "off"}}).scene.planes.enabled);

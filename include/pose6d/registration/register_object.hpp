@@ -111,12 +111,12 @@ struct RegisterParams {
   // A refined pose scoring below this is not reported; [0, 1].
   double min_score = 0.0;
   // Score each refined pose by rendering the model there and comparing it with the depth
-  // (verify.hpp) when the scene is a depth frame and the model a mesh; off (the default), or for
-  // clouds and point models: the ICP's inlier fraction. Off because on the real LM-O frame the ICP
-  // fraction ranks the refined hypotheses better: the right pose came first for 5 of the 5 objects
-  // whose right pose was among them, against 2 of 5 by verification, whose wrong poses hide behind
-  // measured surfaces (occluded pixels count neither way) while the right ones lose pixels at
-  // their outlines (docs/benchmarks.md, "Registration").
+  // (verify.hpp) when the scene is a depth frame and the model a mesh; off (the default): the score
+  // of score_hypothesis below. Off because on the real LM-O frame the ICP fraction ranked the refined
+  // hypotheses better: the right pose came first for 5 of the 5 objects whose right pose was among
+  // them, against 2 of 5 by verification, whose wrong poses hide behind measured surfaces (occluded
+  // pixels count neither way) while the right ones lose pixels at their outlines (docs/benchmarks.md,
+  // "Registration"); the depth check of the default score leaves the outlines out.
   bool verify = false;
   VerifyParams verification;
   // The ICP term: the inlier fraction weighted by its residual, fraction x (1 - rms / the last
