@@ -37,10 +37,13 @@ struct DepthCheckParams {
   // (Khoshelham & Oude Elberink 2012), as VerifyParams.
   double noise_at_1m_m = 0.0015;
   double tolerance_sigmas = 3.0;   // the tolerance in sigmas (> 0)
-  double min_tolerance_m = 0.005;  // its floor, metres (>= 0): a mesh scanned with mm errors, ICP's residual
+  // Its floor, metres (>= 0): a mesh scanned with mm errors, ICP's residual. 5 mm: 1 cm ranked worse
+  // on the clutter benchmark's tuning frames (recall 0.862 against 0.884, docs/benchmarks.md).
+  double min_tolerance_m = 0.005;
   // Half-width of the window, pixels, in which a nearer measurement turns a violation into an
   // outline point; 0..8 (0: the pixel alone).
-  // 2: on the tuning frames 4 ranked worse (a wrong pose's real violations near an edge forgiven).
+  // 2: 4 ranked worse on the tuning frames (recall 0.854 against 0.884), 0 (outline points counted as
+  // violations) too (0.877, and the real LM-O frame lost two of its five objects).
   int outline_window_px = 2;
   // Throws InvalidArgument naming DepthCheckParams, the field and its allowed range.
   void validate() const;
