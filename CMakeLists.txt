@@ -114,8 +114,9 @@ if(POSE6D_TORCH)
     message(FATAL_ERROR "POSE6D_TORCH=ON but libtorch was not found: install libtorch-dev (scripts/setup.sh)")
   endif()
   # evaluate: the learning-curve PNG; estimate: the "pointnet" method runs the plane locator's objects
-  # through the networks and joins estimate's registry at start-up (learn/pointnet_method.hpp).
-  pose6d_add_stage(learn DEPENDS core io geometry model segment synth estimate evaluate PRIVATE torch)
+  # through the networks and joins estimate's registry at start-up (learn/pointnet_method.hpp);
+  # refine: the networks' pose refined by ICP against the object's points (learn/refine_pose.hpp).
+  pose6d_add_stage(learn DEPENDS core io geometry model segment synth estimate refine evaluate PRIVATE torch)
   # --model's default: the shipped model in the source tree (docs/learn.md "The shipped model").
   target_compile_definitions(pose6d_learn PRIVATE POSE6D_DEFAULT_MODEL_DIR="${CMAKE_SOURCE_DIR}/models/pointnet")
 else()

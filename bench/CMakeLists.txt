@@ -16,10 +16,16 @@ if(TARGET pose6d_learn)
   target_link_libraries(learn_inference PRIVATE pose6d::learn torch benchmark::benchmark)
   target_compile_options(learn_inference PRIVATE ${POSE6D_WARNINGS})
   set_target_properties(learn_inference PROPERTIES RUNTIME_OUTPUT_DIRECTORY "${CMAKE_BINARY_DIR}/bench")
+  # The networks' pose before and after the ICP refinement (learn/refine_pose.hpp) on a test split.
+  add_executable(eval_pointnet_refine eval_pointnet_refine.cpp)
+  target_link_libraries(eval_pointnet_refine PRIVATE pose6d::learn pose6d::pose6d CLI11::CLI11)
+  target_compile_options(eval_pointnet_refine PRIVATE ${POSE6D_WARNINGS})
+  set_target_properties(eval_pointnet_refine PROPERTIES RUNTIME_OUTPUT_DIRECTORY "${CMAKE_BINARY_DIR}/bench")
 endif()
 
 # Accuracy evaluations (plain programs printing a table and a JSON line): bench/eval_*.cpp.
 file(GLOB eval_sources CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/eval_*.cpp")
+list(FILTER eval_sources EXCLUDE REGEX "eval_pointnet_refine[.]cpp$")  # links the learn stage: above
 foreach(source IN LISTS eval_sources)
   get_filename_component(name "${source}" NAME_WE)
   add_executable(${name} "${source}")

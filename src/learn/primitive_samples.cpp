@@ -28,7 +28,9 @@ std::uint64_t split_seed(std::uint64_t seed, Split split) {
 
 // The preprocessing of one frame's points: [PointNetGrasp] Alg. 2 (radius filter), Alg. 3 (DBSCAN),
 // the largest cluster, then FPS and eq. 3.8. Empty points when a step leaves nothing or too little.
-ObjectPointsResult frame_object(const PointCloud& cloud, const SampleSourceParams& params, std::uint64_t fps_seed) {
+// With `cluster`, the largest cluster's points (all of them, camera frame) are copied there.
+ObjectPointsResult frame_object(const PointCloud& cloud, const SampleSourceParams& params, std::uint64_t fps_seed,
+                                PointCloud* cluster) {
   segment::Indices valid;
   valid.reserve(cloud.size() / 8);
   for (std::size_t i = 0; i < cloud.size(); ++i) {
@@ -53,6 +55,15 @@ ObjectPointsResult frame_object(const PointCloud& cloud, const SampleSourceParam
   if (!clusters.ok() || clusters.clusters.empty()) {
     none.message = "DBSCAN: " + clusters.message;
     return none;
+  }
+  if (cluster != nullptr) {
+    const segment::Indices& c = clusters.clusters.front();
+    cluster->resize(c.size());
+    for (std::size_t k = 0; k < c.size(); ++k) {
+      cluster->x[k] = cloud.x[c[k]];
+      cluster->y[k] = cloud.y[c[k]];
+      cluster->z[k] = cloud.z[c[k]];
+    }
   }
   return object_points(cloud, clusters.clusters.front(), params.points, fps_seed);
 }
@@ -110,6 +121,7 @@ SampleSet make_primitive_samples(const SampleSourceParams& params, Split split, 
   std::vector<int> obj_of(static_cast<std::size_t>(frames), 0);
   std::vector<Eigen::Isometry3d> pose_of(static_cast<std::size_t>(frames), Eigen::Isometry3d::Identity());
   std::vector<Eigen::Isometry3d> world_of = pose_of;
+  std::vector<PointCloud> cluster_of(params.keep_cluster ? static_cast<std::size_t>(frames) : 0);
   const int threads = std::min(params.threads, frames);
   auto work = [&](int t) {
     synth::FrameGenerator generator(models, frame_params);
@@ -119,7 +131,8 @@ SampleSet make_primitive_samples(const SampleSourceParams& params, Split split, 
       generator.make(0, i, frame, /*with_gt_info=*/false);
       geometry::depth_to_cloud(frame.depth, frame_params.camera, {}, cloud);
       const auto k = static_cast<std::size_t>(i);
-      results[k] = frame_object(cloud, params, mix(seed + static_cast<std::uint64_t>(i)));
+      results[k] = frame_object(cloud, params, mix(seed + static_cast<std::uint64_t>(i)),
+                                params.keep_cluster ? &cluster_of[k] : nullptr);
       obj_of[k] = frame.gt.front().obj_id;
       pose_of[k] = frame.gt.front().T_cam_obj;
       world_of[k] = frame.T_world_cam;
@@ -148,6 +161,7 @@ SampleSet make_primitive_samples(const SampleSourceParams& params, Split split, 
     s.image = i;
     s.T_cam_obj = pose_of[k];
     s.T_world_cam = world_of[k];
+    if (params.keep_cluster) s.cluster = std::move(cluster_of[k]);
     out.samples.push_back(std::move(s));
   }
   out.seconds = clock.seconds();

@@ -45,6 +45,9 @@ struct SampleSourceParams {
   // camera above the workbench does; false: the single layout's Euler angles in the camera frame,
   // where the camera sees each part's underside and a stacked part looks like its bottom part alone.
   bool top_view = true;
+  // Keep each sample's whole cluster (PrimitiveSample::cluster: every point the preprocessing kept,
+  // not only the N the networks take), for refining the networks' pose against it (refine_pose.hpp).
+  bool keep_cluster = false;
   int threads = 1;     // frames made in parallel, one generator per thread (>= 1); same samples
 
   // Throws InvalidArgument naming the field: points >= 16, variants >= 1, threads >= 1, and what
@@ -64,6 +67,9 @@ struct PrimitiveSample {
   // camera's own): the Euler angles of T_world_cam * T_cam_obj are Table C.2's, the pose networks' targets.
   Eigen::Isometry3d T_world_cam = Eigen::Isometry3d::Identity();
   Eigen::Isometry3d T_world_obj() const { return T_world_cam * T_cam_obj; }
+  // With SampleSourceParams::keep_cluster: the object's cluster at full resolution (camera frame,
+  // metres, unorganised), the points the locator would hand on; empty otherwise.
+  PointCloud cluster;
 };
 
 struct SampleSet {
