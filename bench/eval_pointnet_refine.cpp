@@ -139,7 +139,7 @@ int main(int argc, char** argv) {
   for (std::size_t i = 0; i < set.samples.size(); ++i) {
     const learn::PrimitiveSample& s = set.samples[i];
     const bool sign_defined = learn::psi_sign_defined(*s.model);
-    const bool label_sign_defined = labels[i] != 2 && labels[i] != 5;  // cylinder, two cylinders
+    const bool label_sign_defined = learn::primitive_psi_sign_defined(labels[i]);
     Eigen::Isometry3d T0 = Eigen::Isometry3d::Identity();
     std::vector<Eigen::Isometry3d> starts;
     if (start == "network") {

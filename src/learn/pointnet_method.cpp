@@ -10,6 +10,7 @@
 #include "pose6d/learn/model_folder.hpp"
 #include "pose6d/learn/object_points.hpp"
 #include "pose6d/learn/pose_metrics.hpp"
+#include "pose6d/learn/refine_pose.hpp"
 #include "pose6d/synth/scene_layout.hpp"
 
 namespace pose6d::learn {
@@ -48,8 +49,9 @@ PointNetModel PointNetModel::load(const std::string& dir) {
 
 void classify_detections(const PointNetModel& model, const estimate::Frame& frame,
                          const geometry::DeprojectParams& depth, bool set_pose, std::uint64_t seed,
-                         estimate::EstimateResult& result) {
+                         estimate::EstimateResult& result, const PoseRefineParams* refine) {
   const auto start = std::chrono::steady_clock::now();
+  double icp_ms = 0.0;
   // Detection::pixels index the full-resolution frame (organised) or the cloud.
   const PointCloud cloud = frame.has_depth() ? geometry::depth_to_cloud(frame.depth, frame.camera, depth) : frame.cloud;
   std::vector<ObjectPoints> objects;
@@ -95,18 +97,41 @@ void classify_detections(const PointNetModel& model, const estimate::Frame& fram
       Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
       T.linear() = R_cam_world * rotation_from_outputs(r[i].euler_rad, s[i].psi_positive >= 0.5);
       T.translation() = t[i].translation_m;
+      if (refine != nullptr) {
+        // The networks' pose and its psi-flipped twin as starts, fitted to all of the object's
+        // points (refine_pose.hpp); an object it cannot refine keeps the networks' pose.
+        const auto icp_start = std::chrono::steady_clock::now();
+        PointCloud observed;
+        observed.resize(d.pixels.size());
+        for (std::size_t k = 0; k < d.pixels.size(); ++k) {
+          observed.x[k] = cloud.x[d.pixels[k]];
+          observed.y[k] = cloud.y[d.pixels[k]];
+          observed.z[k] = cloud.z[d.pixels[k]];
+        }
+        try {
+          const RefinedPose refined = refine_primitive_pose(
+              observed, classes[i].label, pointnet_starts(T, R_cam_world, primitive_psi_sign_defined(classes[i].label)),
+              *refine);
+          T = refined.T_cam_obj;
+        } catch (const InvalidArgument& e) {
+          d.class_note = "object " + std::to_string(which[i] + 1) + ": the networks' pose, not refined: " + e.what();
+        }
+        icp_ms += std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - icp_start).count();
+      }
       d.T_cam_obj = T;
       if (T_world_cam) d.T_world_obj = *T_world_cam * T;
     }
   }
   const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
-  result.timings.stages.emplace_back(kName, ms);
+  result.timings.stages.emplace_back(kName, ms - icp_ms);
+  if (refine != nullptr && set_pose) result.timings.stages.emplace_back("pointnet_icp", icp_ms);
   result.timings.total_ms += ms;
 }
 
 void PointNetParams::validate() const {
   if (model_dir.empty()) throw InvalidArgument("PointNetParams.model_dir must name a model folder, got ''");
   locate.validate();
+  if (icp) refine.validate();
 }
 
 PointNetEstimator::PointNetEstimator(const PointNetParams& params)
@@ -121,7 +146,8 @@ estimate::EstimateResult PointNetEstimator::estimate(const estimate::Frame& fram
   estimate::EstimateResult result = locate_.estimate(frame);
   if (!result.ok()) return result;
   torch::set_num_threads(params_.locate.threads);
-  classify_detections(model_, frame, params_.locate.depth, true, params_.locate.segment.seed, result);
+  classify_detections(model_, frame, params_.locate.depth, true, params_.locate.segment.seed, result,
+                      params_.icp ? &params_.refine : nullptr);
   return result;
 }
 
@@ -132,11 +158,20 @@ estimate::MethodInfo pointnet_method() {
               "(class, probability, pose; the learn stage)";
   m.needs_models = false;
   m.params.insert(m.params.begin(), {"model", "the model folder (pose6d train --task all)", default_model_dir(), {}});
+  m.params.insert(m.params.begin() + 1, {"icp", "refine the networks' pose by ICP against the object's points (on, off)",
+                                         "on", {"on", "off"}});
   m.make = [](const estimate::ParamValues& values, std::shared_ptr<const model::ModelDatabase>) {
     PointNetParams p;
     estimate::ParamValues rest = values;
     if (const auto it = rest.find("model"); it != rest.end()) {
       p.model_dir = it->second;
+      rest.erase(it);
+    }
+    if (const auto it = rest.find("icp"); it != rest.end()) {
+      if (it->second != "on" && it->second != "off") {
+        throw InvalidArgument("pointnet: icp must be on or off, got '" + it->second + "'");
+      }
+      p.icp = it->second == "on";
       rest.erase(it);
     }
     p.locate = estimate::locate_params(rest);

@@ -286,6 +286,11 @@ void PoseRefineParams::validate() const {
                 "PoseRefineParams.inlier_distance_m", "finite and in (0, 0.05]", inlier_distance_m);
 }
 
+bool primitive_psi_sign_defined(int label) {
+  const PrimitiveKind kind = kind_of(label, "primitive_psi_sign_defined");
+  return kind != PrimitiveKind::cylinder && kind != PrimitiveKind::two_cylinders;
+}
+
 synth::PrimitiveShape middle_shape(int label) { return start_shapes(kind_of(label, "middle_shape")).front(); }
 
 std::vector<Eigen::Isometry3d> pointnet_starts(const Eigen::Isometry3d& T_cam_obj, const Eigen::Matrix3d& R_cam_world,

@@ -16,6 +16,7 @@
 #include "pose6d/estimate/locate_method.hpp"
 #include "pose6d/learn/classifier.hpp"
 #include "pose6d/learn/pose_regressor.hpp"
+#include "pose6d/learn/refine_pose.hpp"
 
 namespace pose6d::learn {
 
@@ -38,19 +39,27 @@ struct PointNetModel {
 // at full resolution with `depth`, or into its cloud): sets class_name and class_probability, and with
 // `set_pose` T_cam_obj and T_world_obj (in T_world_cam, else in result.world_frame's). An object with
 // fewer valid points than the model takes keeps the locator's pose and gets no class, with the
-// reason in class_note naming the object. `seed`: FPS's first point. Adds the stage "pointnet" to
-// the timings.
+// reason in class_note naming the object. `seed`: FPS's first point. With `refine` (and set_pose)
+// each pose is then refined against all of the object's points (refine_primitive_pose from the
+// networks' pose and its psi-flipped twin); an object it cannot refine keeps the networks' pose,
+// with the reason in class_note. Adds the stage "pointnet" (and "pointnet_icp") to the timings.
 void classify_detections(const PointNetModel& model, const estimate::Frame& frame,
                          const geometry::DeprojectParams& depth, bool set_pose, std::uint64_t seed,
-                         estimate::EstimateResult& result);
+                         estimate::EstimateResult& result, const PoseRefineParams* refine = nullptr);
 
 struct PointNetParams {
   std::string model_dir = default_model_dir();  // a `pose6d train --task all` folder
   // The segmentation (the locate method's parameters); its threads are torch's too, its
   // segment.seed FPS's first point.
   estimate::LocateParams locate;
+  // Refine the networks' pose by ICP against the object's points (refine_pose.hpp; the method's
+  // `icp`, on by default: on the test split it brought the translation error from 1.3 to about
+  // 0.6 cm and the rotation error from 45 to about 20 degrees, docs/learn.md "ICP refinement").
+  bool icp = true;
+  PoseRefineParams refine;
 
-  // Throws InvalidArgument naming the field: an empty model_dir, or what LocateParams::validate throws.
+  // Throws InvalidArgument naming the field: an empty model_dir, what LocateParams::validate
+  // throws, or with icp what PoseRefineParams::validate throws.
   void validate() const;
 };
 
@@ -67,7 +76,7 @@ class PointNetEstimator : public estimate::Estimator {
   PointNetModel model_;
 };
 
-// "pointnet": its parameters are `model` and the locate method's.
+// "pointnet": its parameters are `model`, `icp` (on, off) and the locate method's.
 estimate::MethodInfo pointnet_method();
 // estimate::add_method(pointnet_method()), once per program (later calls do nothing).
 void register_pointnet_method();

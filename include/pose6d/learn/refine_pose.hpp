@@ -109,6 +109,11 @@ RefinedPose refine_primitive_pose(const PointCloud& observed, int label, const s
 std::vector<Eigen::Isometry3d> pointnet_starts(const Eigen::Isometry3d& T_cam_obj, const Eigen::Matrix3d& R_cam_world,
                                                bool sign_defined);
 
+// Whether psi's sign means anything for a class: not for the cylinder and the two cylinders (a
+// continuous symmetry about z; pose_metrics.hpp psi_sign_defined for a model). Throws
+// InvalidArgument for an unknown label.
+bool primitive_psi_sign_defined(int label);
+
 // Table C.1's middle size of a class (the combinations: their first row). Throws InvalidArgument
 // for an unknown label.
 synth::PrimitiveShape middle_shape(int label);
