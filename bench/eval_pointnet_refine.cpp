@@ -7,6 +7,7 @@
 //   eval_pointnet_refine [--frames 350] [--seed 7] [--model DIR] [--class predicted|true]
 //                        [--start network|centroid] [--association scene_to_model|model_to_scene]
 //                        [--offset-deg 30] [--offset-steps 1] [--finalists 3] [--size-rounds 2]
+//                        [--tie-score 0.02] [--no-face-starts] [--verbose]
 //
 // --start centroid leaves the networks out of the pose: every start is the identity rotation of
 // Table C.2's world (R_cam_obj = Rx(pi)^T, the middle of its ranges) at the cluster's centroid, to
@@ -98,6 +99,7 @@ int main(int argc, char** argv) {
   app.add_option("--offset-steps", params.start_offset_steps, "PoseRefineParams::start_offset_steps");
   app.add_option("--finalists", params.finalists, "PoseRefineParams::finalists");
   app.add_option("--size-rounds", params.size_rounds, "PoseRefineParams::size_rounds");
+  app.add_option("--tie-score", params.tie_score, "PoseRefineParams::tie_score");
   bool no_face_starts = false;
   app.add_flag("--no-face-starts", no_face_starts, "PoseRefineParams::face_starts off");
   bool verbose = false;
@@ -186,10 +188,10 @@ int main(int argc, char** argv) {
   }
 
   std::printf("eval_pointnet_refine: %d frames (%d skipped), seed %llu, class %s, start %s, association %s, "
-              "offsets %.0f deg x %d, finalists %d, size rounds %d\n",
+              "offsets %.0f deg x %d, finalists %d, size rounds %d, tie %.3f, face starts %s\n",
               set.frames, set.skipped, static_cast<unsigned long long>(seed), cls.c_str(), start.c_str(),
               association.c_str(), params.start_offset_deg, params.start_offset_steps, params.finalists,
-              params.size_rounds);
+              params.size_rounds, params.tie_score, params.face_starts ? "on" : "off");
   if (cls == "predicted") {
     std::printf("classifier accuracy %.3f\n", double(correct) / std::max<std::size_t>(1, set.samples.size()));
   }

@@ -282,6 +282,8 @@ void PoseRefineParams::validate() const {
   require_param(max_points >= 30 && max_points >= min_points, "PoseRefineParams.max_points", ">= 30 and >= min_points",
                 max_points);
   require_param(surface_points >= 100, "PoseRefineParams.surface_points", ">= 100", surface_points);
+  require_param(std::isfinite(tie_score) && tie_score >= 0.0 && tie_score <= 1.0, "PoseRefineParams.tie_score",
+                "finite and in [0, 1]", tie_score);
   require_param(std::isfinite(inlier_distance_m) && inlier_distance_m > 0.0 && inlier_distance_m <= 0.05,
                 "PoseRefineParams.inlier_distance_m", "finite and in (0, 0.05]", inlier_distance_m);
 }
@@ -405,24 +407,43 @@ RefinedPose refine_primitive_pose(const PointCloud& observed, int label, const s
 
   // The finalists: the full fit, then the size rounds (single parts): measure the size in the
   // fitted frame, fit again. The best score over all of them wins.
-  std::optional<Candidate> best;
-  synth::PrimitiveShape best_shape;
+  // Each finalist keeps its best-scoring round.
+  struct Final {
+    Candidate c;
+    synth::PrimitiveShape shape;
+  };
+  std::vector<Final> finals;
   for (const Candidate& c : first) {
     synth::PrimitiveShape shape = shapes[c.shape].shape;
     Fit fit = run_fit(obs, shapes[c.shape], c.fit.T, params);
     ++fits;
+    std::optional<Final> own;
     for (int r = 0;; ++r) {
-      if (!best || fit.score > best->fit.score) {
-        best = Candidate{fit, c.shape, c.start};
-        best_shape = shape;
-      }
+      if (!own || fit.score > own->c.fit.score) own = Final{Candidate{fit, c.shape, c.start}, shape};
       if (r == params.size_rounds || !single_part(kind)) break;
       shape = measured_shape(kind, obs, fit.T, shape);
       const FitModel model = fit_model(shape, params.surface_points);
       fit = run_fit(obs, model, fit.T, params);
       ++fits;
     }
+    finals.push_back(*own);
   }
+  // The best score wins; fits within tie_score of it are told apart by the nearest rotation to the
+  // caller's first start (a cuboid whose width and height nearly agree fits as well turned 90
+  // degrees about its length: the geometry cannot tell, the networks' rotation may).
+  double top = 0.0;
+  for (const Final& f : finals) top = std::max(top, f.c.fit.score);
+  const auto angle_to_first = [&](const Fit& f) {
+    const Eigen::Matrix3d D = starts.front().linear().transpose() * f.T.linear();
+    return std::acos(std::clamp((D.trace() - 1.0) / 2.0, -1.0, 1.0));
+  };
+  const Final* chosen = nullptr;
+  for (const Final& f : finals) {
+    if (f.c.fit.score < top - params.tie_score) continue;
+    if (chosen == nullptr || angle_to_first(f.c.fit) < angle_to_first(chosen->c.fit)) chosen = &f;
+  }
+  const Candidate* best = &chosen->c;
+  const synth::PrimitiveShape& best_shape = chosen->shape;
 
   RefinedPose out;
   out.T_cam_obj = best->fit.T;

@@ -64,7 +64,9 @@ TEST(PointNetMethod, RegisteredItReportsTheNetworksClassAndPoseOnTheLocatedObjec
   register_pointnet_method();
   register_pointnet_method();  // a second call does nothing
   const estimate::Frame f = box_frame();
-  const std::unique_ptr<estimate::Estimator> e = estimate::make_estimator("pointnet", {{"model", dir.file("m")}});
+  // icp off: the networks' pose itself (the refinement is refine_pose's, tests/learn/test_refine_pose.cpp).
+  const std::unique_ptr<estimate::Estimator> e =
+      estimate::make_estimator("pointnet", {{"model", dir.file("m")}, {"icp", "off"}});
   EXPECT_EQ(e->name(), "pointnet");
   const estimate::EstimateResult r = e->estimate(f);
   ASSERT_TRUE(r.ok()) << r.message;
@@ -91,6 +93,19 @@ TEST(PointNetMethod, RegisteredItReportsTheNetworksClassAndPoseOnTheLocatedObjec
   EXPECT_LT((d.T_cam_obj.linear() - R).norm(), 1e-9);
   ASSERT_TRUE(d.T_world_obj.has_value());
   EXPECT_LT(((*f.T_world_cam * d.T_cam_obj).matrix() - d.T_world_obj->matrix()).norm(), 1e-9);
+  EXPECT_EQ(r.timings.stage_ms("pointnet_icp"), 0.0);  // no such stage
+
+  // icp on (the default): the same class, the pose refined in a stage of its own, T_world_obj
+  // following the refined pose.
+  const estimate::EstimateResult on = estimate::make_estimator("pointnet", {{"model", dir.file("m")}})->estimate(f);
+  ASSERT_TRUE(on.ok()) << on.message;
+  ASSERT_EQ(on.detections.size(), 1u);
+  const estimate::Detection& refined = on.detections[0];
+  EXPECT_EQ(refined.class_name, d.class_name);
+  EXPECT_GT(on.timings.stage_ms("pointnet_icp"), 0.0);
+  EXPECT_GT((refined.T_cam_obj.matrix() - d.T_cam_obj.matrix()).norm(), 1e-6);
+  ASSERT_TRUE(refined.T_world_obj.has_value());
+  EXPECT_LT(((*f.T_world_cam * refined.T_cam_obj).matrix() - refined.T_world_obj->matrix()).norm(), 1e-9);
 }
 
 TEST(PointNetMethod, AnObjectWithTooFewPointsKeepsTheLocatorsPoseAndSaysWhy) {

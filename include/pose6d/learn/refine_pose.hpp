@@ -64,6 +64,9 @@ struct PoseRefineParams {
   // size rounds; size_rounds (0..5) fits with the size measured again each time.
   int finalists = 3;
   int size_rounds = 2;
+  // Finalists scoring within tie_score (in [0, 1]) of the best are told apart by the rotation
+  // nearest the caller's first start (the networks' pose): 0 = the best score alone.
+  double tie_score = 0.02;
   // At most this many observed points are used (every k-th of the cluster), >= 30; at least
   // min_points (>= 6) are needed.
   int max_points = 800;
