@@ -5,7 +5,7 @@
 // CPU time per object.
 //
 //   eval_pointnet_refine [--frames 350] [--seed 7] [--model DIR] [--class predicted|true]
-//                        [--start network|centroid] [--association scene_to_model|model_to_scene]
+//                        [--start network|centroid] [--association model_to_scene|scene_to_model]
 //                        [--offset-deg 30] [--offset-steps 1] [--finalists 3] [--size-rounds 2]
 //                        [--tie-score 0.02] [--no-face-starts] [--verbose]
 //
@@ -87,7 +87,7 @@ int main(int argc, char** argv) {
   int frames = 350;
   std::uint64_t seed = 7;
   std::string model_dir = learn::default_model_dir();
-  std::string cls = "predicted", start = "network", association = "scene_to_model";
+  std::string cls = "predicted", start = "network", association = "model_to_scene";
   learn::PoseRefineParams params;
   app.add_option("--frames", frames, "test frames (frame i shows class i mod 7)");
   app.add_option("--seed", seed, "the split's seed (the shipped model trained with seed 1)");

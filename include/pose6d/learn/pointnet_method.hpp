@@ -53,8 +53,8 @@ struct PointNetParams {
   // segment.seed FPS's first point.
   estimate::LocateParams locate;
   // Refine the networks' pose by ICP against the object's points (refine_pose.hpp; the method's
-  // `icp`, on by default: on the test split it brought the translation error from 1.3 to about
-  // 0.6 cm and the rotation error from 45 to about 20 degrees, docs/learn.md "ICP refinement").
+  // `icp`, on by default: on the test split it more than halves the networks' translation and
+  // rotation errors, docs/learn.md "ICP refinement of the networks' pose").
   bool icp = true;
   PoseRefineParams refine;
 

@@ -15,11 +15,13 @@
 // size (size_rounds times); a combination (two cuboids, two cylinders, cuboid + cylinder) has fixed
 // rows in Table C.1, and each row is a hypothesis of its own.
 //
-// The fit's association (PoseRefineParams::association): the view is partial, so every observed
-// point lies on the model but not every model point is seen. scene_to_model pairs each observed
-// point with its nearest model surface point (the refine stage's KD-tree ICP with the roles of
-// model and scene swapped: the observed points carry PCA normals [PCANormals]); model_to_scene is
-// the refine stage's own direction (its visible model points paired with the observed points).
+// The fit's association (PoseRefineParams::association): model_to_scene is the refine stage's own
+// direction (its camera-facing, unhidden model points paired with the observed points; a fit whose
+// pairs are one plane, which its exact normals make singular, falls back to scene_to_model);
+// scene_to_model pairs each observed point with its nearest model surface point (the refine
+// stage's KD-tree ICP with the roles of model and scene swapped: the observed points carry PCA
+// normals [PCANormals]). model_to_scene is the default: on 350 test frames 0.48 against 0.63 cm
+// and 13.9 against 19.0 degrees (docs/learn.md "ICP refinement").
 //
 // The score of a fit (what the starts compete on): the fraction of observed points within
 // inlier_distance_m of the model's surface, times the fraction of the model's camera-facing
@@ -35,13 +37,13 @@
 namespace pose6d::learn {
 
 enum class IcpAssociation {
-  scene_to_model,  // each observed point to the nearest model surface point (the default)
-  model_to_scene,  // each camera-facing model point to the nearest observed point
+  scene_to_model,  // each observed point to the nearest model surface point
+  model_to_scene,  // each camera-facing model point to the nearest observed point (the default)
 };
 const char* icp_association_name(IcpAssociation association);  // "scene_to_model", "model_to_scene"
 
 struct PoseRefineParams {
-  IcpAssociation association = IcpAssociation::scene_to_model;
+  IcpAssociation association = IcpAssociation::model_to_scene;
   // The ICP of every fit (refine/icp.hpp's defaults: 4, 2, 1 cm, 20 steps). visible_only and
   // self_occlusion are turned off for scene_to_model (the "model" there is the observed points).
   refine::IcpParams icp;
