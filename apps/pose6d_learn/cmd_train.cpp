@@ -20,6 +20,7 @@ namespace {
 struct TrainOptions {
   std::string task = "classify";
   std::string loss = "l1";
+  std::string rotation_head = "6d";
   std::string synth = "primitives";
   std::string out;
   int epochs = 20;
@@ -59,6 +60,7 @@ void train_one(const TrainOptions& o, const std::string& task, const std::string
   params.classifier.global_features = o.width;
   params.classifier.size_feature = !o.no_size_feature;
   params.loss = o.loss == "l2" ? learn::RegressionLoss::l2 : learn::RegressionLoss::l1;
+  params.rotation_head = learn::rotation_head_from_name(o.rotation_head);
   params.fresh_data = o.fresh_data;
   params.data.variants = o.variants;
   params.data.top_view = !o.no_top_view;
@@ -73,8 +75,9 @@ void train_one(const TrainOptions& o, const std::string& task, const std::string
   params.out_dir = out;
   params.resume = o.resume;
 
-  std::printf("pose6d train: task %s, %d points, width %d, %d epochs of batch %d, seed %llu, %d thread(s)%s%s\n",
-              task.c_str(), o.points, o.width, o.epochs, o.batch, static_cast<unsigned long long>(o.seed), o.threads,
+  const std::string head = task == "rotation" ? " (" + o.rotation_head + " head)" : "";
+  std::printf("pose6d train: task %s%s, %d points, width %d, %d epochs of batch %d, seed %llu, %d thread(s)%s%s\n",
+              task.c_str(), head.c_str(), o.points, o.width, o.epochs, o.batch, static_cast<unsigned long long>(o.seed), o.threads,
               o.fresh_data ? ", fresh data every epoch" : "", o.resume ? ", resumed" : "");
   std::fflush(stdout);
   std::unique_ptr<ProgressBar> bar;
@@ -118,7 +121,9 @@ void train_one(const TrainOptions& o, const std::string& task, const std::string
   }
   if (s.test_error >= 0) {
     std::printf("  test: %d samples, mean %s error %.3f %s%s", s.test_samples, task.c_str(), s.test_error, unit,
-                task == "rotation" ? " (modulo the symmetries, psi's sign from the truth)" : "");
+                task != "rotation"      ? ""
+                : o.rotation_head == "6d" ? " (modulo the symmetries, the 6D head's own sign of psi)"
+                                          : " (modulo the symmetries, psi's sign from the truth)");
     per_class(s.test_class_error);
   }
   std::printf("  model folder: %s (model.json, %s.pt, checkpoint.pt, training.json, training_log.csv, training_curves.png)\n", out.c_str(),
@@ -149,7 +154,13 @@ void add_train_options(CLI::App* cmd) {
                   "OUT/classify, OUT/translation, OUT/rotation, OUT/sign")
       ->check(CLI::IsMember({"classify", "translation", "rotation", "sign", "all"}))
       ->capture_default_str();
-  cmd->add_option("--loss", o->loss, "translation and rotation: l1 or l2 ([PointNetGrasp] eqs. 3.9-3.10)")
+  cmd->add_option("--rotation-head", o->rotation_head,
+                  "rotation: 6d ([Zhou19]'s six numbers made a rotation by Gram-Schmidt, trained on the rotation\n"
+                  "distance minimised over the part's symmetries; psi's sign included, so the sign network is not\n"
+                  "needed for it) or euler ((phi, theta, |psi|) with --loss, [PointNetGrasp] Fig. C.2)")
+      ->check(CLI::IsMember({"6d", "euler"}))
+      ->capture_default_str();
+  cmd->add_option("--loss", o->loss, "translation, and rotation with --rotation-head euler: l1 or l2 ([PointNetGrasp] eqs. 3.9-3.10)")
       ->check(CLI::IsMember({"l1", "l2"}))
       ->capture_default_str();
   cmd->add_option("--synth", o->synth, "the training data: primitives ([PointNetGrasp] Tables C.1 / C.2)")

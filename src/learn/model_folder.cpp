@@ -27,9 +27,10 @@ ModelInfo read_model_info(const std::string& dir) {
   }
   ModelInfo info;
   info.version = static_cast<int>(io::json_number(j, "version", path));
-  if (info.version != kModelFormatVersion) {
-    throw FormatError(path, "model format version " + std::to_string(info.version) + ", this build reads version " +
-                      std::to_string(kModelFormatVersion) + " (re-train the model with this build's `pose6d train`)");
+  if (info.version < kOldestModelFormatVersion || info.version > kModelFormatVersion) {
+    throw FormatError(path, "model format version " + std::to_string(info.version) + ", this build reads versions " +
+                                std::to_string(kOldestModelFormatVersion) + " to " + std::to_string(kModelFormatVersion) +
+                                " (re-train the model with this build's `pose6d train`)");
   }
   if (!j.contains("task") || !j["task"].is_string()) throw FormatError(path, "key 'task' must be a string");
   info.task = j["task"].get<std::string>();
@@ -52,6 +53,14 @@ ModelInfo read_model_info(const std::string& dir) {
       info.regressor.points = static_cast<int>(io::json_number(c, "points", path));
       info.regressor.global_features = static_cast<int>(io::json_number(c, "global_features", path));
       info.regressor.classes = static_cast<int>(io::json_number(c, "classes", path));
+      // Version 2 had the euler head only and did not say so.
+      info.regressor.rotation_head = RotationHead::euler;
+      if (info.regressor.task == PoseTask::rotation && info.version >= 3) {
+        if (!c.contains("rotation_head") || !c["rotation_head"].is_string()) {
+          throw FormatError(path, "key 'regressor.rotation_head' must be \"euler\" or \"6d\"");
+        }
+        info.regressor.rotation_head = rotation_head_from_name(c["rotation_head"].get<std::string>());
+      }
       info.regressor.validate();
     }
   } catch (const InvalidArgument& e) {
@@ -87,6 +96,9 @@ void write_model_info(const std::string& dir, const ModelInfo& info) {
     j["regressor"] = {{"points", info.regressor.points},
                       {"global_features", info.regressor.global_features},
                       {"classes", info.regressor.classes}};
+    if (info.regressor.task == PoseTask::rotation) {
+      j["regressor"]["rotation_head"] = rotation_head_name(info.regressor.rotation_head);
+    }
   }
   j["class_names"] = info.class_names;
   io::write_json_file((fs::path(dir) / kModelInfoFile).string(), j);

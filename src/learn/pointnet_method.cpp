@@ -79,7 +79,7 @@ void classify_detections(const PointNetModel& model, const estimate::Frame& fram
     if (set_pose) {
       t = model.translation.predict(objects, labels);
       r = model.rotation.predict(objects, labels);
-      s = model.sign.predict(objects, labels);
+      if (model.rotation.config().rotation_head == RotationHead::euler) s = model.sign.predict(objects, labels);
     }
     // The networks learnt Table C.2's angles in the frame of a camera looking straight down
     // (primitive_samples.hpp, "top view"): R_cam_obj = R_world_cam^T R(phi, theta, psi).
@@ -93,7 +93,11 @@ void classify_detections(const PointNetModel& model, const estimate::Frame& fram
       d.class_probability = classes[i].probability;
       if (!set_pose) continue;
       Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
-      T.linear() = R_cam_world * rotation_from_outputs(r[i].euler_rad, s[i].psi_positive >= 0.5);
+      // The 6D head gives the whole rotation, psi's sign included: the sign network is not used for it.
+      const Eigen::Matrix3d R_world_obj = model.rotation.config().rotation_head == RotationHead::six_d
+                                              ? r[i].rotation
+                                              : rotation_from_outputs(r[i].euler_rad, s[i].psi_positive >= 0.5);
+      T.linear() = R_cam_world * R_world_obj;
       T.translation() = t[i].translation_m;
       d.T_cam_obj = T;
       if (T_world_cam) d.T_world_obj = *T_world_cam * T;

@@ -31,6 +31,26 @@ Eigen::Matrix3d rotation_from_outputs(const Eigen::Vector3d& euler_abs_psi, bool
   return rotation_from_euler_xyz(e);
 }
 
+LossSymmetries loss_symmetries(const model::ObjectModel& model) {
+  LossSymmetries l;
+  const auto& continuous = model.symmetries.continuous;
+  if (continuous.empty()) {
+    l.rotations.clear();
+    for (const Eigen::Isometry3d& S : model.symmetry_transforms) l.rotations.push_back(S.linear());
+    return l;
+  }
+  if (continuous.size() > 1) {
+    throw InvalidArgument("loss_symmetries: model '" + model.name + "' has " + std::to_string(continuous.size()) +
+                          " continuous symmetry axes, at most one is supported");
+  }
+  const double length = continuous.front().axis.norm();
+  if (!(length > 0)) throw InvalidArgument("loss_symmetries: model '" + model.name + "' has a zero continuous axis");
+  const Eigen::Vector3d a = continuous.front().axis / length;
+  l.compared = std::sqrt(2.0) * a * a.transpose();
+  for (const Eigen::Isometry3d& S : model.symmetries.discrete) l.rotations.push_back(S.linear());
+  return l;
+}
+
 double rotation_error_rad(const Eigen::Matrix3d& R_est, const Eigen::Matrix3d& R_gt, const model::ObjectModel& model) {
   double best = M_PI;
   for (const Eigen::Isometry3d& S : model.symmetry_transforms) {

@@ -39,7 +39,11 @@ PoseNetImpl::PoseNetImpl(const RegressorConfig& c) : task(c.task) {
   register_module("mlp2", mlp2);
   fc1 = register_module("fc1", torch::nn::Linear(g, g / 2));
   fc2 = register_module("fc2", torch::nn::Linear(g / 2, g / 4));
-  out = register_module("out", torch::nn::Linear(g / 4, task == PoseTask::sign ? 1 : 3));
+  // The last layer alone depends on the head: 1 logit (sign), 3 values, or the 6 of the 6D rotation head.
+  const int outputs = task == PoseTask::sign                                              ? 1
+                      : task == PoseTask::rotation && c.rotation_head == RotationHead::six_d ? 6
+                                                                                            : 3;
+  out = register_module("out", torch::nn::Linear(g / 4, outputs));
   norm1 = register_module("norm1", torch::nn::BatchNorm1d(g / 2));
   norm2 = register_module("norm2", torch::nn::BatchNorm1d(g / 4));
 }

@@ -10,8 +10,8 @@
 //     A residual block is two point layers whose output is added to their input ([PointNetGrasp]
 //     cites He et al.'s residual learning, against vanishing gradients and degradation).
 //   rotation (Fig. C.2): 3 + K -> g/16, g/16, a feature T-Net (g/16 x g/16), -> g/8 -> g; max
-//     pooling; g/2, g/4, 3 outputs (phi, theta, |psi|). No input transform: it would rotate the very
-//     points whose rotation is asked for.
+//     pooling; g/2, g/4, 3 outputs (phi, theta, |psi|), or 6 with the 6D head (rotation_6d.hpp). No
+//     input transform: it would rotate the very points whose rotation is asked for.
 #include <torch/torch.h>
 
 #include "pointnet_net.hpp"
@@ -29,7 +29,7 @@ struct ResidualPointBlockImpl : torch::nn::Module {
 TORCH_MODULE(ResidualPointBlock);
 
 struct RegressorOutput {
-  torch::Tensor values;             // [B, 3] (translation, rotation) or [B, 1] logits (sign)
+  torch::Tensor values;             // [B, 3] (translation, euler rotation), [B, 6] (6D rotation) or [B, 1] logits (sign)
   torch::Tensor feature_transform;  // rotation: [B, c, c]; undefined otherwise
 };
 

@@ -7,6 +7,7 @@
 #include "pose6d/core/param_check.hpp"
 #include "pose6d/learn/model_folder.hpp"
 #include "regressor_impl.hpp"
+#include "rotation_6d.hpp"
 #include "weights_file.hpp"
 
 namespace pose6d::learn {
@@ -26,6 +27,15 @@ PoseTask pose_task_from_name(const std::string& name) {
     if (name == pose_task_name(t)) return t;
   }
   throw InvalidArgument("pose task '" + name + "': expected translation, rotation or sign");
+}
+
+const char* rotation_head_name(RotationHead head) { return head == RotationHead::euler ? "euler" : "6d"; }
+
+RotationHead rotation_head_from_name(const std::string& name) {
+  for (RotationHead h : {RotationHead::euler, RotationHead::six_d}) {
+    if (name == rotation_head_name(h)) return h;
+  }
+  throw InvalidArgument("rotation head '" + name + "': expected euler or 6d");
 }
 
 void RegressorConfig::validate() const {
@@ -62,6 +72,11 @@ std::vector<PoseOutput> PointNetRegressor::predict(const std::vector<ObjectPoint
       detail::pose_values(impl_->inference_net(), input, labels).to(torch::kFloat64).contiguous();
   const double* v = values.data_ptr<double>();
   const auto width = static_cast<std::size_t>(values.size(1));
+  // The 6D head's rotations: Gram-Schmidt in double, [B, 3, 3] row-major.
+  torch::Tensor rotations;
+  if (c.task == PoseTask::rotation && c.rotation_head == RotationHead::six_d) {
+    rotations = detail::rotation_from_6d(values).contiguous();
+  }
   for (std::size_t b = 0; b < objects.size(); ++b) {
     PoseOutput p;
     const double* row = v + b * width;
@@ -71,7 +86,16 @@ std::vector<PoseOutput> PointNetRegressor::predict(const std::vector<ObjectPoint
         p.translation_m = objects[b].centroid.cast<double>() +
                           static_cast<double>(objects[b].radius_m) * Eigen::Vector3d(row[0], row[1], row[2]);
         break;
-      case PoseTask::rotation: p.euler_rad = Eigen::Vector3d(row[0], row[1], std::abs(row[2])); break;
+      case PoseTask::rotation:
+        if (c.rotation_head == RotationHead::euler) {
+          p.euler_rad = Eigen::Vector3d(row[0], row[1], std::abs(row[2]));
+        } else {
+          const double* R = rotations.data_ptr<double>() + 9 * b;
+          for (int i = 0; i < 3; ++i) {
+            for (int j = 0; j < 3; ++j) p.rotation(i, j) = R[3 * i + j];
+          }
+        }
+        break;
       case PoseTask::sign: p.psi_positive = 1.0 / (1.0 + std::exp(-row[0])); break;  // eq. 3.11
     }
     out.push_back(p);
@@ -105,7 +129,11 @@ PointNetRegressor PointNetRegressor::load(const std::string& dir) {
   const std::string weights = require_model_file(dir, info.task + ".pt");
   PointNetRegressor regressor(info.regressor);
   detail::load_weights(regressor.impl_->net.ptr(), weights,
-                       "task " + info.task + ", points " + std::to_string(info.regressor.points) +
+                       "task " + info.task +
+                           (info.regressor.task == PoseTask::rotation
+                                ? std::string(" (head ") + rotation_head_name(info.regressor.rotation_head) + ")"
+                                : std::string()) +
+                           ", points " + std::to_string(info.regressor.points) +
                            ", global_features " + std::to_string(info.regressor.global_features) + " and classes " +
                            std::to_string(info.regressor.classes));
   return regressor;

@@ -1,5 +1,6 @@
 #include "pose6d/learn/training.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -19,6 +20,7 @@
 #include "pose6d/learn/model_folder.hpp"
 #include "pose6d/learn/pose_metrics.hpp"
 #include "regressor_impl.hpp"
+#include "rotation_6d.hpp"
 
 namespace pose6d::learn {
 namespace fs = std::filesystem;
@@ -31,8 +33,10 @@ constexpr const char* kCurvesFile = "training_curves.png";
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 
 // What a resumed run must share with the run that made the folder (everything but `epochs`).
+// The rotation network's head is among them; a folder trained before there was a choice has
+// none, and was the euler head.
 nlohmann::json fixed_params(const TrainParams& p, const std::string& task) {
-  return {{"task", task},
+  nlohmann::json j = {{"task", task},
           {"points", p.classifier.points},
           {"global_features", p.classifier.global_features},
           {"classes", p.classifier.classes},
@@ -52,6 +56,8 @@ nlohmann::json fixed_params(const TrainParams& p, const std::string& task) {
           {"orthogonality_weight", p.orthogonality_weight},
           {"jitter", p.jitter},
           {"seed", p.seed}};
+  if (task == "rotation") j["rotation_head"] = rotation_head_name(p.rotation_head);
+  return j;
 }
 
 // The samples as tensors, with every task's targets (pose_metrics.hpp).
@@ -64,11 +70,16 @@ struct Tensors {
   torch::Tensor euler_mask;   // [M, 3]: 0 for |psi| where the model has a continuous symmetry, else 1
   torch::Tensor sign;         // [M, 1]: 1 where psi > 0
   torch::Tensor sign_mask;    // [M, 1]: psi_sign_defined
+  // The 6D head's target and its symmetries (LossSymmetries, pose_metrics.hpp).
+  torch::Tensor rotation;     // [M, 3, 3]: R of T_world_obj
+  torch::Tensor symmetries;   // [M, S, 3, 3]: each sample's S, padded with its identity to the set's largest count
+  torch::Tensor compared;     // [M, 3, 3]: P
 
   Tensors select(const torch::Tensor& index) const {
     return {points.index_select(0, index),      radius.index_select(0, index),     labels.index_select(0, index),
             translation.index_select(0, index), euler.index_select(0, index),      euler_mask.index_select(0, index),
-            sign.index_select(0, index),        sign_mask.index_select(0, index)};
+            sign.index_select(0, index),        sign_mask.index_select(0, index),  rotation.index_select(0, index),
+            symmetries.index_select(0, index),  compared.index_select(0, index)};
   }
   Tensors slice(std::int64_t begin, std::int64_t end) const {
     return select(torch::arange(begin, end, torch::kInt64));
@@ -91,6 +102,18 @@ Tensors to_tensors(const std::vector<PrimitiveSample>& samples, int points) {
   auto em = t.euler_mask.accessor<float, 2>();
   auto sg = t.sign.accessor<float, 2>();
   auto sm = t.sign_mask.accessor<float, 2>();
+  std::vector<LossSymmetries> symmetries;
+  std::size_t most = 1;
+  for (const PrimitiveSample& s : samples) {
+    symmetries.push_back(s.model ? loss_symmetries(*s.model) : LossSymmetries{});
+    most = std::max(most, symmetries.back().rotations.size());
+  }
+  t.rotation = torch::empty({m, 3, 3}, torch::kFloat32);
+  t.symmetries = torch::empty({m, static_cast<std::int64_t>(most), 3, 3}, torch::kFloat32);
+  t.compared = torch::empty({m, 3, 3}, torch::kFloat32);
+  auto ro = t.rotation.accessor<float, 3>();
+  auto sy = t.symmetries.accessor<float, 4>();
+  auto co = t.compared.accessor<float, 3>();
   for (std::int64_t i = 0; i < m; ++i) {
     const PrimitiveSample& s = samples[static_cast<std::size_t>(i)];
     objects.push_back(s.points);
@@ -105,6 +128,20 @@ Tensors to_tensors(const std::vector<PrimitiveSample>& samples, int points) {
     em[i][2] = defined ? 1.0f : 0.0f;
     sg[i][0] = e.z() > 0 ? 1.0f : 0.0f;
     sm[i][0] = defined ? 1.0f : 0.0f;
+    const Eigen::Matrix3d R = s.T_world_obj().linear();
+    const LossSymmetries& l = symmetries[static_cast<std::size_t>(i)];
+    for (std::size_t k = 0; k < most; ++k) {
+      const Eigen::Matrix3d& S = l.rotations[k < l.rotations.size() ? k : 0];  // the identity pads
+      for (int r = 0; r < 3; ++r) {
+        for (int c = 0; c < 3; ++c) sy[i][static_cast<std::int64_t>(k)][r][c] = static_cast<float>(S(r, c));
+      }
+    }
+    for (int r = 0; r < 3; ++r) {
+      for (int c = 0; c < 3; ++c) {
+        ro[i][r][c] = static_cast<float>(R(r, c));
+        co[i][r][c] = static_cast<float>(l.compared(r, c));
+      }
+    }
   }
   t.points = detail::points_tensor(objects, points);
   t.radius = detail::radius_tensor(objects);
@@ -197,6 +234,7 @@ class PoseTrainee : public Trainee {
     c.points = p.classifier.points;
     c.global_features = p.classifier.global_features;
     c.classes = p.classifier.classes;
+    c.rotation_head = p.rotation_head;
     return c;
   }
   std::shared_ptr<torch::nn::Module> net() override { return regressor_.impl().net.ptr(); }
@@ -223,6 +261,7 @@ class PoseTrainee : public Trainee {
     Scores s;
     s.loss = task_loss(values, data).item<double>();
     const torch::Tensor v = values.to(torch::kFloat64).contiguous();
+    const torch::Tensor rotations = six_d() ? detail::rotation_from_6d(v).contiguous() : torch::Tensor();
     const auto width = static_cast<std::size_t>(v.size(1));
     const double* p = v.data_ptr<double>();
     for (std::size_t i = 0; i < samples.size(); ++i) {
@@ -236,9 +275,18 @@ class PoseTrainee : public Trainee {
           break;
         }
         case PoseTask::rotation: {
-          // Network 2 alone: psi's sign from the truth (network 3 predicts it).
-          const bool positive = euler_target(sample.T_world_obj()).z() > 0;
-          const Eigen::Matrix3d R = rotation_from_outputs(Eigen::Vector3d(row[0], row[1], row[2]), positive);
+          Eigen::Matrix3d R;
+          if (six_d()) {
+            // The 6D head's own rotation, psi's sign included.
+            const double* r = rotations.data_ptr<double>() + 9 * i;
+            for (int a = 0; a < 3; ++a) {
+              for (int b = 0; b < 3; ++b) R(a, b) = r[3 * a + b];
+            }
+          } else {
+            // Network 2 alone: psi's sign from the truth (network 3 predicts it).
+            const bool positive = euler_target(sample.T_world_obj()).z() > 0;
+            R = rotation_from_outputs(Eigen::Vector3d(row[0], row[1], row[2]), positive);
+          }
           s.value.push_back(rotation_error_rad(R, sample.T_world_obj().linear(), *sample.model) * 180.0 / M_PI);
           break;
         }
@@ -274,9 +322,15 @@ class PoseTrainee : public Trainee {
         torch::cat({points, one_hot.unsqueeze(2).expand({points.size(0), one_hot.size(1), points.size(2)})}, 1);
     return regressor_.impl().net->forward(input);
   }
+  bool six_d() const { return task_ == PoseTask::rotation && params_.rotation_head == RotationHead::six_d; }
   // L1 or L2 (eqs. 3.9, 3.10) for networks 1 and 2, over the targets that count; the binary
-  // cross-entropy of the sigmoid (eqs. 3.11, 3.12) for network 3, over the samples whose sign is defined.
+  // cross-entropy of the sigmoid (eqs. 3.11, 3.12) for network 3, over the samples whose sign is
+  // defined; the 6D head: the rotation distance minimised over the symmetries (rotation_6d.hpp).
   torch::Tensor task_loss(const torch::Tensor& values, const Tensors& batch) const {
+    if (six_d()) {
+      return detail::symmetric_rotation_loss(detail::rotation_from_6d(values), batch.rotation, batch.symmetries,
+                                             batch.compared);
+    }
     if (task_ == PoseTask::sign) {
       const torch::Tensor bce = torch::binary_cross_entropy_with_logits(values, batch.sign, batch.sign_mask, {},
                                                                         at::Reduction::Sum);
@@ -416,10 +470,12 @@ TrainSummary train(Trainee& trainee, const std::string& task, const TrainParams&
     const nlohmann::json state = io::read_json_file(path);
     if (!state.contains("params") || !state["params"].is_object()) throw FormatError(path, "key 'params' must be an object");
     const nlohmann::json want = fixed_params(params, task);
+    nlohmann::json had = state["params"];
+    if (task == "rotation" && !had.contains("rotation_head")) had["rotation_head"] = "euler";
     for (const auto& [key, value] : want.items()) {
-      if (!state["params"].contains(key) || state["params"][key] != value) {
+      if (!had.contains(key) || had[key] != value) {
         throw InvalidArgument("--resume: " + key + " is " + value.dump() + ", but the run in " + params.out_dir +
-                              " used " + (state["params"].contains(key) ? state["params"][key].dump() : "nothing") +
+                              " used " + (had.contains(key) ? had[key].dump() : "nothing") +
                               " (" + path + ")");
       }
     }

@@ -115,10 +115,10 @@ TEST(Classifier, BadModelFoldersAreRefusedNamingTheFile) {
 
   PointNetClassifier(tiny()).save(dir.file("v"));
   std::string v2 = info;
-  v2.replace(v2.find("\"version\": 2"), 12, "\"version\": 1");
+  v2.replace(v2.find("\"version\": 3"), 12, "\"version\": 1");
   pose6d::test::write_text(dir.file("v/model.json"), v2);
   expect_error<FormatError>([&] { PointNetClassifier::load(dir.file("v")); },
-                            {"model.json", "version 1", "reads version 2"});
+                            {"model.json", "version 1", "reads versions 2 to 3"});
   std::string other = info;
   other.replace(other.find("pose6d-learn"), 12, "something-el");
   pose6d::test::write_text(dir.file("v/model.json"), other);

@@ -50,10 +50,17 @@ TEST(FoldedNet, TheClassifierEqualsTheModulesInEvaluationMode) {
 }
 
 TEST(FoldedNet, EachPoseNetworkEqualsTheModulesOnTheOneHotInput) {
-  for (PoseTask task : {PoseTask::translation, PoseTask::rotation, PoseTask::sign}) {
+  // The rotation network twice: the 6D head (6 outputs) and the euler head (3).
+  using pose6d::learn::RotationHead;
+  const std::pair<PoseTask, RotationHead> networks[] = {{PoseTask::translation, RotationHead::six_d},
+                                                        {PoseTask::rotation, RotationHead::six_d},
+                                                        {PoseTask::rotation, RotationHead::euler},
+                                                        {PoseTask::sign, RotationHead::six_d}};
+  for (const auto& [task, head] : networks) {
     torch::manual_seed(6);
     pose6d::learn::RegressorConfig config;
     config.task = task;
+    config.rotation_head = head;
     config.points = 40;
     config.global_features = 64;
     pn::PoseNet net(config);
@@ -66,6 +73,8 @@ TEST(FoldedNet, EachPoseNetworkEqualsTheModulesOnTheOneHotInput) {
     const torch::Tensor expected = net->forward(pn::with_one_hot(rows.transpose(1, 2).contiguous(), labels, 7)).values;
     const torch::Tensor folded = pn::pose_values(pn::fold(*net), rows, labels);
     ASSERT_EQ(folded.sizes(), expected.sizes()) << pose6d::learn::pose_task_name(task);
+    const std::int64_t outputs = task == PoseTask::sign ? 1 : task == PoseTask::rotation && head == RotationHead::six_d ? 6 : 3;
+    EXPECT_EQ(folded.size(1), outputs) << pose6d::learn::pose_task_name(task);
     EXPECT_LT((folded - expected).abs().max().item<double>(), 1e-4) << pose6d::learn::pose_task_name(task);
     // The class matters: the same points under another label give another output.
     const torch::Tensor other = pn::pose_values(pn::fold(*net), rows, {5, 0, 3});

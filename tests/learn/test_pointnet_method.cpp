@@ -28,7 +28,8 @@ namespace fs = std::filesystem;
 namespace {
 
 // The four networks, fresh, as `pose6d train --task all` lays them out.
-void write_fresh_model(const std::string& dir, int points, int sign_points = 0) {
+void write_fresh_model(const std::string& dir, int points, int sign_points = 0,
+                       RotationHead head = RotationHead::six_d) {
   ClassifierConfig c;
   c.points = points;
   c.global_features = 64;
@@ -38,6 +39,7 @@ void write_fresh_model(const std::string& dir, int points, int sign_points = 0) 
     r.task = task;
     r.points = task == PoseTask::sign && sign_points > 0 ? sign_points : points;
     r.global_features = 64;
+    r.rotation_head = head;
     PointNetRegressor(r, 2).save(dir + "/" + pose_task_name(task));
   }
 }
@@ -59,38 +61,49 @@ estimate::Frame box_frame(double scale = 1.0) {
 }  // namespace
 
 TEST(PointNetMethod, RegisteredItReportsTheNetworksClassAndPoseOnTheLocatedObject) {
-  TempDir dir;
-  write_fresh_model(dir.file("m"), 128);
-  register_pointnet_method();
-  register_pointnet_method();  // a second call does nothing
-  const estimate::Frame f = box_frame();
-  const std::unique_ptr<estimate::Estimator> e = estimate::make_estimator("pointnet", {{"model", dir.file("m")}});
-  EXPECT_EQ(e->name(), "pointnet");
-  const estimate::EstimateResult r = e->estimate(f);
-  ASSERT_TRUE(r.ok()) << r.message;
-  ASSERT_EQ(r.detections.size(), 1u);
-  const estimate::Detection& d = r.detections[0];
-  EXPECT_GT(r.timings.stage_ms("pointnet"), 0.0);
+  for (RotationHead head : {RotationHead::euler, RotationHead::six_d}) {
+    SCOPED_TRACE(rotation_head_name(head));
+    TempDir dir;
+    write_fresh_model(dir.file("m"), 128, 0, head);
+    register_pointnet_method();
+    register_pointnet_method();  // a second call does nothing
+    const estimate::Frame f = box_frame();
+    const std::unique_ptr<estimate::Estimator> e = estimate::make_estimator("pointnet", {{"model", dir.file("m")}});
+    EXPECT_EQ(e->name(), "pointnet");
+    const estimate::EstimateResult r = e->estimate(f);
+    ASSERT_TRUE(r.ok()) << r.message;
+    ASSERT_EQ(r.detections.size(), 1u);
+    const estimate::Detection& d = r.detections[0];
+    EXPECT_GT(r.timings.stage_ms("pointnet"), 0.0);
 
-  // The same object through the networks directly: the located pixels, deprojected, FPS, unit sphere.
-  const PointNetModel model = PointNetModel::load(dir.file("m"));
-  const PointCloud cloud = geometry::depth_to_cloud(f.depth, f.camera, estimate::LocateParams{}.depth);
-  const ObjectPointsResult points = object_points(cloud, d.pixels, 128, 0);
-  ASSERT_TRUE(points.ok()) << points.message;
-  const ClassPrediction c = model.classifier.classify({points.points}).front();
-  EXPECT_EQ(d.class_name, primitive_class_names()[static_cast<std::size_t>(c.label)]);
-  EXPECT_FLOAT_EQ(static_cast<float>(d.class_probability), c.probability);
-  EXPECT_TRUE(d.class_note.empty());
-  const PoseOutput t = model.translation.predict({points.points}, {c.label}).front();
-  const PoseOutput rot = model.rotation.predict({points.points}, {c.label}).front();
-  const PoseOutput s = model.sign.predict({points.points}, {c.label}).front();
-  EXPECT_LT((d.T_cam_obj.translation() - t.translation_m).norm(), 1e-9);
-  // Rotation: Table C.2's angles were learnt from a camera looking straight down (Rx(pi)).
-  const Eigen::Matrix3d R = Eigen::AngleAxisd(M_PI, Eigen::Vector3d::UnitX()).toRotationMatrix().transpose() *
-                            rotation_from_outputs(rot.euler_rad, s.psi_positive >= 0.5);
-  EXPECT_LT((d.T_cam_obj.linear() - R).norm(), 1e-9);
-  ASSERT_TRUE(d.T_world_obj.has_value());
-  EXPECT_LT(((*f.T_world_cam * d.T_cam_obj).matrix() - d.T_world_obj->matrix()).norm(), 1e-9);
+    // The same object through the networks directly: the located pixels, deprojected, FPS, unit sphere.
+    const PointNetModel model = PointNetModel::load(dir.file("m"));
+    const PointCloud cloud = geometry::depth_to_cloud(f.depth, f.camera, estimate::LocateParams{}.depth);
+    const ObjectPointsResult points = object_points(cloud, d.pixels, 128, 0);
+    ASSERT_TRUE(points.ok()) << points.message;
+    const ClassPrediction c = model.classifier.classify({points.points}).front();
+    EXPECT_EQ(d.class_name, primitive_class_names()[static_cast<std::size_t>(c.label)]);
+    EXPECT_FLOAT_EQ(static_cast<float>(d.class_probability), c.probability);
+    EXPECT_TRUE(d.class_note.empty());
+    const PoseOutput t = model.translation.predict({points.points}, {c.label}).front();
+    const PoseOutput rot = model.rotation.predict({points.points}, {c.label}).front();
+    const PoseOutput s = model.sign.predict({points.points}, {c.label}).front();
+    EXPECT_LT((d.T_cam_obj.translation() - t.translation_m).norm(), 1e-9);
+    // Rotation: Table C.2's angles were learnt from a camera looking straight down (Rx(pi)). The 6D
+    // head's rotation is used as it is (the sign network's output plays no part); the euler head's
+    // takes psi's sign from the sign network.
+    const Eigen::Matrix3d R_world_obj = head == RotationHead::six_d
+                                            ? rot.rotation
+                                            : rotation_from_outputs(rot.euler_rad, s.psi_positive >= 0.5);
+    const Eigen::Matrix3d R_cam_world = Eigen::AngleAxisd(M_PI, Eigen::Vector3d::UnitX()).toRotationMatrix().transpose();
+    const Eigen::Matrix3d R = R_cam_world * R_world_obj;
+    EXPECT_LT((d.T_cam_obj.linear() - R).norm(), 1e-9);
+    if (head == RotationHead::six_d) {
+      EXPECT_LT((rot.rotation.transpose() * rot.rotation - Eigen::Matrix3d::Identity()).norm(), 1e-9);
+    }
+    ASSERT_TRUE(d.T_world_obj.has_value());
+    EXPECT_LT(((*f.T_world_cam * d.T_cam_obj).matrix() - d.T_world_obj->matrix()).norm(), 1e-9);
+  }
 }
 
 TEST(PointNetMethod, AnObjectWithTooFewPointsKeepsTheLocatorsPoseAndSaysWhy) {

@@ -7,6 +7,7 @@
 
 #include "pose6d/core/error.hpp"
 #include "pose6d/core/rotation.hpp"
+#include "pose6d/io/json_file.hpp"
 #include "pose6d/learn/model_folder.hpp"
 #include "pose6d/learn/pose_metrics.hpp"
 #include "pose6d/learn/pose_regressor.hpp"
@@ -104,6 +105,12 @@ TEST(PoseMetrics, RotationErrorIsModuloTheSymmetriesAndTheTargetsInvertExactly) 
 
 TEST(PoseNetworks, ATinyRunLowersEachLossAndTheFolderLoadsBack) {
   TempDir dir;
+  // The rotation network with each head: 6D (the default) into rotation/, euler into rotation_euler/.
+  TrainParams euler = tiny(dir.file("rotation_euler"), 5);
+  euler.rotation_head = RotationHead::euler;
+  const TrainSummary e = train_pose_network(PoseTask::rotation, euler);
+  EXPECT_LT(e.epochs.back().train_loss, 0.9 * e.epochs.front().train_loss);
+  EXPECT_EQ(read_model_info(dir.file("rotation_euler")).regressor.rotation_head, RotationHead::euler);
   for (PoseTask task : {PoseTask::translation, PoseTask::rotation, PoseTask::sign}) {
     const std::string name = pose_task_name(task);
     const TrainSummary s = train_pose_network(task, tiny(dir.file(name), 5));
@@ -118,6 +125,11 @@ TEST(PoseNetworks, ATinyRunLowersEachLossAndTheFolderLoadsBack) {
     }
     const ModelInfo info = read_model_info(dir.file(name));
     EXPECT_EQ(info.task, name);
+    if (task == PoseTask::rotation) {
+      EXPECT_EQ(info.regressor.rotation_head, RotationHead::six_d);
+      expect_contains(read_text(dir.file("rotation/model.json")), "\"rotation_head\": \"6d\"");
+      expect_contains(read_text(dir.file("rotation/training.json")), "\"rotation_head\": \"6d\"");
+    }
     EXPECT_TRUE(fs::is_regular_file(dir.file(name + "/" + name + ".pt")));
   }
   // Save / load: the loaded network predicts what the trained one wrote, bit for bit, and the
@@ -141,10 +153,91 @@ TEST(PoseNetworks, ATinyRunLowersEachLossAndTheFolderLoadsBack) {
   tmp.save(dir.file("copy"));
   const auto pc = PointNetRegressor::load(dir.file("copy")).predict(in, labels), pt = tmp.predict(in, labels);
   for (std::size_t i = 0; i < pc.size(); ++i) EXPECT_EQ(pc[i].translation_m, pt[i].translation_m);
-  const auto rot = PointNetRegressor::load(dir.file("rotation")).predict(in, labels);
-  for (const PoseOutput& o : rot) EXPECT_GE(o.euler_rad.z(), 0.0);  // |psi|
+  const auto rot = PointNetRegressor::load(dir.file("rotation_euler")).predict(in, labels);
+  for (const PoseOutput& o : rot) {
+    EXPECT_GE(o.euler_rad.z(), 0.0);  // |psi|
+    EXPECT_EQ(o.rotation, Eigen::Matrix3d::Identity());
+  }
+  // The 6D head: a rotation (orthonormal, det +1) per object, bit for bit the same after loading.
+  const PointNetRegressor six = PointNetRegressor::load(dir.file("rotation"));
+  EXPECT_EQ(six.config().rotation_head, RotationHead::six_d);
+  six.save(dir.file("rotation_copy"));
+  const auto r6 = six.predict(in, labels), r6_copy = PointNetRegressor::load(dir.file("rotation_copy")).predict(in, labels);
+  ASSERT_EQ(r6.size(), in.size());
+  for (std::size_t i = 0; i < r6.size(); ++i) {
+    EXPECT_LT((r6[i].rotation.transpose() * r6[i].rotation - Eigen::Matrix3d::Identity()).norm(), 1e-9);
+    EXPECT_NEAR(r6[i].rotation.determinant(), 1.0, 1e-9);
+    EXPECT_EQ(r6[i].rotation, r6_copy[i].rotation);
+    EXPECT_EQ(r6[i].euler_rad, Eigen::Vector3d::Zero());
+  }
   const auto sign = PointNetRegressor::load(dir.file("sign")).predict(in, labels);
   for (const PoseOutput& o : sign) EXPECT_TRUE(o.psi_positive > 0.0 && o.psi_positive < 1.0);
+}
+
+TEST(PoseNetworks, FoldersWrittenBeforeTheHeadWasRecordedLoadAsEuler) {
+  TempDir dir;
+  RegressorConfig c;
+  c.task = PoseTask::rotation;
+  c.rotation_head = RotationHead::euler;
+  c.points = 32;
+  c.global_features = 64;
+  const PointNetRegressor net(c, 3);
+  net.save(dir.file("old"));
+  // What format version 2 wrote: no rotation_head.
+  nlohmann::json info = io::read_json_file(dir.file("old/model.json"));
+  EXPECT_EQ(info["version"], 3);
+  EXPECT_EQ(info["regressor"]["rotation_head"], "euler");
+  info["version"] = 2;
+  info["regressor"].erase("rotation_head");
+  io::write_json_file(dir.file("old/model.json"), info);
+  const PointNetRegressor old = PointNetRegressor::load(dir.file("old"));
+  EXPECT_EQ(old.config().rotation_head, RotationHead::euler);
+  std::vector<ObjectPoints> in;
+  std::vector<int> labels;
+  for (const PrimitiveSample& s : make_primitive_samples(small(32), Split::test, 7).samples) {
+    in.push_back(s.points);
+    labels.push_back(s.label);
+  }
+  ASSERT_FALSE(in.empty());
+  const auto a = net.predict(in, labels), b = old.predict(in, labels);
+  for (std::size_t i = 0; i < a.size(); ++i) EXPECT_EQ(a[i].euler_rad, b[i].euler_rad);
+  // Version 3 must say which head; an unknown one is named.
+  info["version"] = 3;
+  io::write_json_file(dir.file("old/model.json"), info);
+  expect_error<FormatError>([&] { PointNetRegressor::load(dir.file("old")); },
+                            {"model.json", "regressor.rotation_head", "euler", "6d"});
+  info["regressor"]["rotation_head"] = "quaternion";
+  io::write_json_file(dir.file("old/model.json"), info);
+  expect_error<FormatError>([&] { PointNetRegressor::load(dir.file("old")); },
+                            {"model.json", "'quaternion'", "euler or 6d"});
+  // A 6D folder's weights do not load under an euler model.json (the last layer's width differs).
+  c.rotation_head = RotationHead::six_d;
+  PointNetRegressor(c).save(dir.file("six"));
+  info["regressor"]["rotation_head"] = "euler";
+  io::write_json_file(dir.file("six/model.json"), info);
+  expect_error<FormatError>([&] { PointNetRegressor::load(dir.file("six")); }, {"rotation.pt", "do not fit", "head euler"});
+  expect_error<InvalidArgument>([&] { rotation_head_from_name("quat"); }, {"'quat'", "euler or 6d"});
+}
+
+TEST(PoseNetworks, AResumedRunBeforeTheHeadWasRecordedGoesOnAsEuler) {
+  TempDir dir;
+  TrainParams p = tiny(dir.file("r"), 1);
+  p.rotation_head = RotationHead::euler;
+  train_pose_network(PoseTask::rotation, p);
+  // training.json as a run before the choice wrote it.
+  nlohmann::json state = io::read_json_file(dir.file("r/training.json"));
+  ASSERT_EQ(state["params"]["rotation_head"], "euler");
+  state["params"].erase("rotation_head");
+  io::write_json_file(dir.file("r/training.json"), state);
+  p.epochs = 2;
+  p.resume = true;
+  p.rotation_head = RotationHead::six_d;
+  expect_error<InvalidArgument>([&] { train_pose_network(PoseTask::rotation, p); },
+                                {"--resume", "rotation_head", "\"6d\"", "\"euler\""});
+  p.rotation_head = RotationHead::euler;
+  const TrainSummary s = train_pose_network(PoseTask::rotation, p);
+  ASSERT_EQ(s.epochs.size(), 1u);
+  EXPECT_EQ(s.epochs.front().epoch, 2);
 }
 
 TEST(PoseNetworks, BadFoldersAndInputsAreRefusedNamingThem) {
@@ -205,4 +298,10 @@ TEST(TrainCli, TrainsAllFourNetworks) {
   const auto bad = run_cli("train --task rotation --loss l3 --out " + dir.file("x"));
   EXPECT_NE(bad.exit_code, 0);
   expect_contains(bad.output, "--loss");
+  expect_contains(all.output, "task rotation (6d head)");
+  const auto head = run_cli("train --task rotation --rotation-head quaternion --out " + dir.file("y"));
+  EXPECT_NE(head.exit_code, 0);
+  expect_contains(head.output, "--rotation-head");
+  expect_contains(head.output, "quaternion");
+  EXPECT_FALSE(fs::exists(dir.file("y")));
 }

@@ -1,12 +1,13 @@
 #pragma once
 // A model folder: what `pose6d train --out DIR` writes and the estimators load.
 //
-//   DIR/model.json        {"format": "pose6d-learn", "version": 2, "task": "classify",
+//   DIR/model.json        {"format": "pose6d-learn", "version": 3, "task": "classify",
 //                          "classifier": {"points", "global_features", "classes", "dropout",
 //                          "size_feature"},
 //                          "class_names": [...]}: written last, so a folder without it is incomplete
 //                         or, for a pose network, "task": "translation" | "rotation" | "sign" and
-//                         "regressor": {"points", "global_features", "classes"} (pose_regressor.hpp)
+//                         "regressor": {"points", "global_features", "classes"} (pose_regressor.hpp),
+//                         with "rotation_head": "euler" | "6d" for the rotation network
 //   DIR/classifier.pt     the classifier's weights (torch::save of its parameters and buffers), or
 //   DIR/<task>.pt         a pose network's
 //   DIR/checkpoint.pt     (training only) the optimiser's state, for --resume
@@ -15,7 +16,9 @@
 //   DIR/training_curves.png (training only) the log's curves: loss; accuracy or validation error
 //
 // A folder of another format version is refused with a FormatError naming model.json: weights of
-// another layout would load into the wrong layers or fail deep inside libtorch.
+// another layout would load into the wrong layers or fail deep inside libtorch. Version 2 (before
+// the rotation head was recorded) is read too: its rotation network is the euler head, the only
+// one there was.
 #include <string>
 #include <vector>
 
@@ -25,7 +28,8 @@
 namespace pose6d::learn {
 
 inline constexpr const char* kModelFormat = "pose6d-learn";
-inline constexpr int kModelFormatVersion = 2;  // 2: the classifier's size feature
+inline constexpr int kModelFormatVersion = 3;  // 2: the classifier's size feature; 3: the rotation head
+inline constexpr int kOldestModelFormatVersion = 2;  // still read (rotation head euler)
 inline constexpr const char* kModelInfoFile = "model.json";
 inline constexpr const char* kClassifierWeightsFile = "classifier.pt";
 

@@ -3,7 +3,9 @@
 // finds the objects, and each object's points go through the four networks of [PointNetGrasp]
 // sections 3.3-3.5: FPS to the model's N points, the unit sphere (eq. 3.8), the classifier, then the
 // translation, rotation and sign networks with the predicted class. Each Detection gets the class's
-// name and probability and the networks' T_cam_obj (and T_world_obj).
+// name and probability and the networks' T_cam_obj (and T_world_obj). A rotation network with the 6D
+// head (pose_regressor.hpp) gives the whole rotation, psi's sign included, and the sign network is
+// then not run (its folder is still loaded, so that a folder works with either head).
 //
 // How it joins the estimator registry: the estimate stage cannot depend on this stage (learn comes
 // after it and links libtorch), so a program that links learn calls register_pointnet_method() at

@@ -4,7 +4,9 @@
 // every point ([PointNetGrasp] Fig. 3.4, the "point-class fusion"), and gives
 //   translation  network 1: the object's origin, with residual blocks in its shared MLP;
 //   rotation     network 2: (phi, theta, |psi|) of R = Rx(phi) Ry(theta) Rz(psi) (eq. 2.5), with a
-//                feature transform (and its orthogonality regulariser, eq. 3.4), no residual;
+//                feature transform (and its orthogonality regulariser, eq. 3.4), no residual; or,
+//                beyond the source, the 6D head of [Zhou19]: six numbers that Gram-Schmidt turns
+//                into R itself, sign of psi included (RotationHead);
 //   sign         network 3: the probability that psi > 0 (sigmoid, eq. 3.11; trained with the binary
 //                cross-entropy, eq. 3.12), shaped like network 1.
 // The translation is regressed in the unit sphere's frame, (t - centroid) / r (eq. 3.8), and turned
@@ -24,8 +26,21 @@ const char* pose_task_name(PoseTask task);  // "translation", "rotation", "sign"
 // Throws InvalidArgument naming `name` unless it is one of pose_task_name's.
 PoseTask pose_task_from_name(const std::string& name);
 
+// What the rotation network outputs.
+//   euler  [PointNetGrasp] Fig. C.2: (phi, theta, |psi|), trained with L1 or L2 on the angles; the
+//          sign network gives psi's sign. Table C.2's angles make the target jump where two poses
+//          look the same (a cube at psi = +45 degrees is the cube at -45), so the loss averages them.
+//   six_d  [Zhou19]: two 3-vectors, Gram-Schmidt gives R_world_obj (rotation_6d.hpp), trained on a
+//          rotation distance minimised over the model's symmetries: continuous, so no jump, and the
+//          sign of psi is part of R (the sign network is not needed for the rotation).
+enum class RotationHead { euler, six_d };
+const char* rotation_head_name(RotationHead head);  // "euler", "6d"
+// Throws InvalidArgument naming `name` unless it is one of rotation_head_name's.
+RotationHead rotation_head_from_name(const std::string& name);
+
 struct RegressorConfig {
   PoseTask task = PoseTask::translation;
+  RotationHead rotation_head = RotationHead::six_d;  // task rotation only; the others ignore it
   int points = 256;           // points per object, in [16, 8192] (as ClassifierConfig::points)
   int global_features = 256;  // width g of the global feature ([PointNetGrasp]: 1024); layers are
                               // fixed fractions of it as in the classifier: a multiple of 16 in [64, 2048]
@@ -38,7 +53,10 @@ struct RegressorConfig {
 // One object's output; a network fills the fields of its task only.
 struct PoseOutput {
   Eigen::Vector3d translation_m = Eigen::Vector3d::Zero();  // translation: T_cam_obj's t, camera frame
-  Eigen::Vector3d euler_rad = Eigen::Vector3d::Zero();      // rotation: phi, theta, |psi| (radians)
+  Eigen::Vector3d euler_rad = Eigen::Vector3d::Zero();      // rotation, euler head: phi, theta, |psi| (radians)
+  // rotation, 6D head: R_world_obj in the frame the data were made in (a camera looking straight
+  // down, primitive_samples.hpp), with psi's sign; the identity for the euler head.
+  Eigen::Matrix3d rotation = Eigen::Matrix3d::Identity();
   double psi_positive = 0.5;                                // sign: P(psi > 0)
 };
 

@@ -29,7 +29,10 @@ struct TrainParams {
   // The classifier's shape; a pose network takes its points, global_features and classes (the
   // width of the one-hot class vector). classifier.points replaces data.points.
   ClassifierConfig classifier;
-  RegressionLoss loss = RegressionLoss::l1;  // translation and rotation only
+  RegressionLoss loss = RegressionLoss::l1;  // translation, and rotation with the euler head
+  // The rotation network's head (pose_regressor.hpp): six_d trains on the symmetric rotation
+  // distance (rotation_6d), euler on `loss` over (phi, theta, |psi|) as [PointNetGrasp].
+  RotationHead rotation_head = RotationHead::six_d;
   SampleSourceParams data;      // data.seed and data.threads are replaced by seed and threads
   int train_frames = 1400;      // frames of the train split (about one sample each), >= 1
   int validation_frames = 350;  // >= 1
