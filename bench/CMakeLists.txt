@@ -16,6 +16,11 @@ if(TARGET pose6d_learn)
   target_link_libraries(learn_inference PRIVATE pose6d::learn torch benchmark::benchmark)
   target_compile_options(learn_inference PRIVATE ${POSE6D_WARNINGS})
   set_target_properties(learn_inference PROPERTIES RUNTIME_OUTPUT_DIRECTORY "${CMAKE_BINARY_DIR}/bench")
+  # The rotation network's error per class on a test split, scored from the ground truth.
+  add_executable(learn_rotation_heads learn_rotation_heads.cpp)
+  target_link_libraries(learn_rotation_heads PRIVATE pose6d::learn torch CLI11::CLI11)
+  target_compile_options(learn_rotation_heads PRIVATE ${POSE6D_WARNINGS})
+  set_target_properties(learn_rotation_heads PROPERTIES RUNTIME_OUTPUT_DIRECTORY "${CMAKE_BINARY_DIR}/bench")
 endif()
 
 # Accuracy evaluations (plain programs printing a table and a JSON line): bench/eval_*.cpp.

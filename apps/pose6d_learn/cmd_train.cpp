@@ -20,7 +20,7 @@ namespace {
 struct TrainOptions {
   std::string task = "classify";
   std::string loss = "l1";
-  std::string rotation_head = "6d";
+  std::string rotation_head = "euler";  // the one that measured better (docs/learn.md)
   std::string synth = "primitives";
   std::string out;
   int epochs = 20;
@@ -160,7 +160,9 @@ void add_train_options(CLI::App* cmd) {
                   "needed for it) or euler ((phi, theta, |psi|) with --loss, [PointNetGrasp] Fig. C.2)")
       ->check(CLI::IsMember({"6d", "euler"}))
       ->capture_default_str();
-  cmd->add_option("--loss", o->loss, "translation, and rotation with --rotation-head euler: l1 or l2 ([PointNetGrasp] eqs. 3.9-3.10)")
+  cmd->add_option("--loss", o->loss,
+                  "translation and rotation: l1 or l2 ([PointNetGrasp] eqs. 3.9-3.10; the 6D head: the square root of\n"
+                  "its rotation distance, or the distance itself)")
       ->check(CLI::IsMember({"l1", "l2"}))
       ->capture_default_str();
   cmd->add_option("--synth", o->synth, "the training data: primitives ([PointNetGrasp] Tables C.1 / C.2)")

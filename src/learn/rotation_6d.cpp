@@ -15,16 +15,18 @@ torch::Tensor rotation_from_6d(const torch::Tensor& values) {
   const torch::Tensor u2 = a2 - (b1 * a2).sum(1, true) * b1;
   const torch::Tensor b2 = u2 / u2.norm(2, 1, true).clamp_min(kEps);
   const torch::Tensor b3 = torch::cross(b1, b2, 1);
-  return torch::stack({b1, b2, b3}, 2);  // the columns
+  return torch::stack({b2, b3, b1}, 2);  // the columns: z is a1's direction
 }
 
 torch::Tensor symmetric_rotation_loss(const torch::Tensor& R_pred, const torch::Tensor& R_gt,
-                                      const torch::Tensor& symmetries, const torch::Tensor& compared) {
+                                      const torch::Tensor& symmetries, const torch::Tensor& compared, bool squared) {
   // R_gt S for every S: [B, S, 3, 3]; the difference's columns projected by P.
   const torch::Tensor targets = torch::matmul(R_gt.unsqueeze(1), symmetries);
-  const torch::Tensor d = torch::matmul(R_pred.unsqueeze(1) - targets, compared.unsqueeze(1));
-  const torch::Tensor per_symmetry = d.pow(2).sum({2, 3});  // [B, S]
-  return std::get<0>(per_symmetry.min(1)).mean();
+  const torch::Tensor diff = torch::matmul(R_pred.unsqueeze(1) - targets, compared.unsqueeze(1));
+  const torch::Tensor per_symmetry = diff.pow(2).sum({2, 3});  // [B, S]
+  const torch::Tensor d = std::get<0>(per_symmetry.min(1));
+  // sqrt's gradient is infinite at 0: a tiny floor (a rotation error of about 0.001 degrees).
+  return squared ? d.mean() : (d + 1e-9).sqrt().mean();
 }
 
 }  // namespace pose6d::learn::detail

@@ -329,7 +329,7 @@ class PoseTrainee : public Trainee {
   torch::Tensor task_loss(const torch::Tensor& values, const Tensors& batch) const {
     if (six_d()) {
       return detail::symmetric_rotation_loss(detail::rotation_from_6d(values), batch.rotation, batch.symmetries,
-                                             batch.compared);
+                                             batch.compared, params_.loss == RegressionLoss::l2);
     }
     if (task_ == PoseTask::sign) {
       const torch::Tensor bce = torch::binary_cross_entropy_with_logits(values, batch.sign, batch.sign_mask, {},

@@ -105,15 +105,15 @@ TEST(PoseMetrics, RotationErrorIsModuloTheSymmetriesAndTheTargetsInvertExactly) 
 
 TEST(PoseNetworks, ATinyRunLowersEachLossAndTheFolderLoadsBack) {
   TempDir dir;
-  // The rotation network with each head: 6D (the default) into rotation/, euler into rotation_euler/.
-  TrainParams euler = tiny(dir.file("rotation_euler"), 5);
-  euler.rotation_head = RotationHead::euler;
-  const TrainSummary e = train_pose_network(PoseTask::rotation, euler);
+  // The rotation network with each head: euler (the default) into rotation_euler/, 6D into rotation/.
+  const TrainSummary e = train_pose_network(PoseTask::rotation, tiny(dir.file("rotation_euler"), 5));
   EXPECT_LT(e.epochs.back().train_loss, 0.9 * e.epochs.front().train_loss);
   EXPECT_EQ(read_model_info(dir.file("rotation_euler")).regressor.rotation_head, RotationHead::euler);
   for (PoseTask task : {PoseTask::translation, PoseTask::rotation, PoseTask::sign}) {
     const std::string name = pose_task_name(task);
-    const TrainSummary s = train_pose_network(task, tiny(dir.file(name), 5));
+    TrainParams p = tiny(dir.file(name), 5);
+    p.rotation_head = RotationHead::six_d;  // the translation and sign networks ignore it
+    const TrainSummary s = train_pose_network(task, p);
     ASSERT_EQ(s.epochs.size(), 5u) << name;
     // The mean training loss of the last epoch at least 10 % under the first's.
     EXPECT_LT(s.epochs.back().train_loss, 0.9 * s.epochs.front().train_loss) << name;
@@ -283,8 +283,9 @@ TEST(TrainCli, TrainsAllFourNetworks) {
   TempDir dir;
   const std::string args = " --points 32 --width 64 --train-frames 28 --val-frames 14 --test-frames 14 --variants 1 "
                            "--epochs 1 --batch 8 --seed 2 --threads 1 --quiet";
-  // All four networks, the rotation and translation networks with the L2 loss, fresh data each epoch.
-  const auto all = run_cli("train --task all --loss l2 --fresh-data --out " + dir.file("all") + args);
+  // All four networks, the rotation and translation networks with the L2 loss, the rotation network
+  // with the 6D head, fresh data each epoch.
+  const auto all = run_cli("train --task all --loss l2 --rotation-head 6d --fresh-data --out " + dir.file("all") + args);
   ASSERT_EQ(all.exit_code, 0) << all.output;
   for (const char* t : {"classify", "translation", "rotation", "sign"}) {
     EXPECT_TRUE(fs::is_regular_file(dir.file(std::string("all/") + t + "/model.json"))) << t;
@@ -295,6 +296,7 @@ TEST(TrainCli, TrainsAllFourNetworks) {
   expect_contains(all.output, "mean rotation error");
   expect_contains(all.output, "fresh data every epoch");
   expect_contains(read_text(dir.file("all/rotation/training.json")), "\"loss\": \"l2\"");
+  expect_contains(read_text(dir.file("all/rotation/model.json")), "\"rotation_head\": \"6d\"");
   const auto bad = run_cli("train --task rotation --loss l3 --out " + dir.file("x"));
   EXPECT_NE(bad.exit_code, 0);
   expect_contains(bad.output, "--loss");

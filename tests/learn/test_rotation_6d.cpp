@@ -27,12 +27,14 @@ torch::Tensor matrix_tensor(const Eigen::Matrix3d& R) {
   return t;
 }
 
-// The loss of one sample, its symmetries as training.cpp lays them out (the identity first).
-double loss_of(const Eigen::Matrix3d& R_pred, const Eigen::Matrix3d& R_gt, const LossSymmetries& l) {
+// The loss of one sample, its symmetries as training.cpp lays them out (the identity first); squared
+// (l2) unless asked.
+double loss_of(const Eigen::Matrix3d& R_pred, const Eigen::Matrix3d& R_gt, const LossSymmetries& l,
+               bool squared = true) {
   std::vector<torch::Tensor> s;
   for (const Eigen::Matrix3d& S : l.rotations) s.push_back(matrix_tensor(S));
   return pn::symmetric_rotation_loss(matrix_tensor(R_pred).unsqueeze(0), matrix_tensor(R_gt).unsqueeze(0),
-                                     torch::stack(s).unsqueeze(0), matrix_tensor(l.compared).unsqueeze(0))
+                                     torch::stack(s).unsqueeze(0), matrix_tensor(l.compared).unsqueeze(0), squared)
       .item<double>();
 }
 
@@ -46,15 +48,15 @@ TEST(Rotation6d, GramSchmidtGivesARotationForRandomInputs) {
   const torch::Tensor eye = torch::eye(3, torch::kFloat64).expand({1000, 3, 3});
   EXPECT_LT((torch::matmul(R.transpose(1, 2), R) - eye).abs().max().item<double>(), 1e-12);
   EXPECT_LT((torch::det(R) - 1.0).abs().max().item<double>(), 1e-12);
-  // The first column is a1's direction, the second lies in the plane of a1 and a2 on a2's side.
+  // The z column is a1's direction, the x column lies in the plane of a1 and a2 on a2's side.
   const torch::Tensor a1 = values.slice(1, 0, 3), a2 = values.slice(1, 3, 6);
-  const torch::Tensor b1 = R.select(2, 0), b2 = R.select(2, 1), b3 = R.select(2, 2);
-  EXPECT_LT((b1 - a1 / a1.norm(2, 1, true)).abs().max().item<double>(), 1e-12);
-  EXPECT_LT((b3 * a2).sum(1).abs().max().item<double>(), 1e-9);
-  EXPECT_GT((b2 * a2).sum(1).min().item<double>(), 0.0);
-  // Two columns of a rotation give that rotation back.
+  const torch::Tensor x = R.select(2, 0), y = R.select(2, 1), z = R.select(2, 2);
+  EXPECT_LT((z - a1 / a1.norm(2, 1, true)).abs().max().item<double>(), 1e-12);
+  EXPECT_LT((y * a2).sum(1).abs().max().item<double>(), 1e-9);
+  EXPECT_GT((x * a2).sum(1).min().item<double>(), 0.0);
+  // A rotation's z and x columns give that rotation back.
   const Eigen::Matrix3d Q = rotation_from_euler_xyz({0.3, -0.7, 1.1});
-  const torch::Tensor q = torch::tensor({Q(0, 0), Q(1, 0), Q(2, 0), Q(0, 1), Q(1, 1), Q(2, 1)}, torch::kFloat64);
+  const torch::Tensor q = torch::tensor({Q(0, 2), Q(1, 2), Q(2, 2), Q(0, 0), Q(1, 0), Q(2, 0)}, torch::kFloat64);
   const torch::Tensor back = pn::rotation_from_6d(q.unsqueeze(0))[0];
   for (int r = 0; r < 3; ++r) {
     for (int c = 0; c < 3; ++c) EXPECT_NEAR(back[r][c].item<double>(), Q(r, c), 1e-12);
@@ -88,6 +90,9 @@ TEST(Rotation6d, TheLossIsZeroForEverySymmetricPoseAndCostsA10DegreeError) {
     const Eigen::Matrix3d off = R_gt * Eigen::AngleAxisd(ten, Eigen::Vector3d::UnitX()).toRotationMatrix();
     EXPECT_NEAR(loss_of(off, R_gt, l), expected, 1e-4);
     EXPECT_GT(loss_of(off, R_gt, l), 0.05);
+    // The l1 form is its square root, and still about zero for a symmetric pose.
+    EXPECT_NEAR(loss_of(off, R_gt, l, false), std::sqrt(expected), 1e-4);
+    EXPECT_LT(loss_of(R_gt * m.symmetry_transforms.back().linear(), R_gt, l, false), 1e-2);
   }
   // The cylinder's turn about its own axis is free even off the discretisation's steps.
   const model::ObjectModel& cylinder = *per_class[2]->model;

@@ -40,7 +40,9 @@ RotationHead rotation_head_from_name(const std::string& name);
 
 struct RegressorConfig {
   PoseTask task = PoseTask::translation;
-  RotationHead rotation_head = RotationHead::six_d;  // task rotation only; the others ignore it
+  // Task rotation only; the others ignore it. euler: the 6D head learnt slower on the primitives
+  // (docs/learn.md "The rotation heads compared").
+  RotationHead rotation_head = RotationHead::euler;
   int points = 256;           // points per object, in [16, 8192] (as ClassifierConfig::points)
   int global_features = 256;  // width g of the global feature ([PointNetGrasp]: 1024); layers are
                               // fixed fractions of it as in the classifier: a multiple of 16 in [64, 2048]

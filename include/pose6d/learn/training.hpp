@@ -29,10 +29,12 @@ struct TrainParams {
   // The classifier's shape; a pose network takes its points, global_features and classes (the
   // width of the one-hot class vector). classifier.points replaces data.points.
   ClassifierConfig classifier;
-  RegressionLoss loss = RegressionLoss::l1;  // translation, and rotation with the euler head
+  // Translation and the euler head: on the targets; the 6D head: l2 the squared rotation distance,
+  // l1 its square root (rotation_6d.hpp).
+  RegressionLoss loss = RegressionLoss::l1;
   // The rotation network's head (pose_regressor.hpp): six_d trains on the symmetric rotation
   // distance (rotation_6d), euler on `loss` over (phi, theta, |psi|) as [PointNetGrasp].
-  RotationHead rotation_head = RotationHead::six_d;
+  RotationHead rotation_head = RotationHead::euler;  // the one that measured better (docs/learn.md)
   SampleSourceParams data;      // data.seed and data.threads are replaced by seed and threads
   int train_frames = 1400;      // frames of the train split (about one sample each), >= 1
   int validation_frames = 350;  // >= 1
