@@ -31,7 +31,11 @@
 //
 // Usage: build/bench/eval_register_clutter [--frames 100] [--seed 7] [--distractors 2]
 //            [--images-per-scene 5] [--first 0] [--write DIR] [--no-diagnose] [--rows FILE] [--verify]
-//            [--icp-score] [--hypotheses FILE]
+//            [--icp-score] [--hypotheses FILE] [--peaks N] [--peak-fraction F] [--reference-step N]
+//            [--reference-voxel R] [--cluster-rotation DEG] [--cluster-translation R] [--refine N]
+// The last seven set registration::PpfMatchParams (peaks_per_reference, peak_fraction,
+// reference_step, reference_voxel_rel, cluster_rotation_deg, cluster_translation_rel) and
+// RegisterParams::refine_hypotheses, to tune them on a tuning seed; the defaults otherwise.
 // --first K starts at frame K (to split a run); --rows FILE writes one JSON line per target (its
 // errors, time, miss class and the pose found: R row-major, t_m in metres).
 // --verify ranks the refined poses by verification (RegisterParams::verify) instead of the default;
@@ -178,6 +182,8 @@ int main(int argc, char** argv) {
   bool verify = false;  // RegisterParams::verify: rank the refined poses by rendering (off: the default)
   bool icp_score = false;  // RegisterParams::depth_score off: the ICP term alone (the score before the depth check)
   std::string write_dir, rows_path, hypotheses_path;
+  registration::PpfMatchParams match;  // the voting's parameters (flags below; the defaults otherwise)
+  int refine_hypotheses = registration::RegisterParams{}.refine_hypotheses;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     if (a == "--frames") set.frames = static_cast<int>(arg_number(i, argc, argv));
@@ -185,6 +191,13 @@ int main(int argc, char** argv) {
     else if (a == "--distractors") set.distractors = static_cast<int>(arg_number(i, argc, argv));
     else if (a == "--images-per-scene") set.images_per_scene = static_cast<int>(arg_number(i, argc, argv));
     else if (a == "--first") first = static_cast<int>(arg_number(i, argc, argv));
+    else if (a == "--peaks") match.peaks_per_reference = static_cast<int>(arg_number(i, argc, argv));
+    else if (a == "--peak-fraction") match.peak_fraction = arg_number(i, argc, argv);
+    else if (a == "--reference-step") match.reference_step = static_cast<int>(arg_number(i, argc, argv));
+    else if (a == "--reference-voxel") match.reference_voxel_rel = arg_number(i, argc, argv);
+    else if (a == "--cluster-rotation") match.cluster_rotation_deg = arg_number(i, argc, argv);
+    else if (a == "--cluster-translation") match.cluster_translation_rel = arg_number(i, argc, argv);
+    else if (a == "--refine") refine_hypotheses = static_cast<int>(arg_number(i, argc, argv));
     else if (a == "--no-diagnose") diagnose_misses = false;
     else if (a == "--verify") verify = true;
     else if (a == "--icp-score") icp_score = true;
@@ -216,6 +229,8 @@ int main(int argc, char** argv) {
   const registration::RegistrationModelParams model_params;
   const registration::SceneParams scene_params;
   registration::RegisterParams params;
+  params.match = match;
+  params.refine_hypotheses = refine_hypotheses;
   params.match.threads = 1;
   params.verify = verify;
   params.depth_score = !icp_score;

@@ -34,6 +34,12 @@ MethodInfo register_method() {
       {"distance_step", "pair distance quantisation, a fraction of the diameter", std::to_string(dm.ppf.distance_step_rel), {}},
       {"angle_step", "pair angle quantisation, degrees", std::to_string(dm.ppf.angle_step_deg), {}},
       {"reference_step", "every N-th sampled scene point is a reference point", std::to_string(ds.match.reference_step), {}},
+      {"reference_voxel", "> 0: one reference point per grid cell of this fraction of the diameter instead of every N-th (0-1)",
+       std::to_string(ds.match.reference_voxel_rel), {}},
+      {"peaks", "poses each reference point's votes give the pose clustering (1-8: its maximum, then further peaks)",
+       std::to_string(ds.match.peaks_per_reference), {}},
+      {"peak_fraction", "a further peak's votes over the reference's maximum at least (0-1]",
+       std::to_string(ds.match.peak_fraction), {}},
       {"neighbour_margin", "also vote the neighbouring feature bin within this fraction of a bin of its edge (0-0.5)",
        std::to_string(ds.match.neighbour_margin), {}},
       {"planes", "leave the frame's dominant planes (table, floor, walls) out of the point-pair search; ICP still fits them",
@@ -70,6 +76,9 @@ RegisterMethodParams register_params(const ParamValues& values) {
   real("distance_step", p.model.ppf.distance_step_rel);
   real("angle_step", p.model.ppf.angle_step_deg);
   integer("reference_step", p.search.match.reference_step);
+  real("reference_voxel", p.search.match.reference_voxel_rel);
+  integer("peaks", p.search.match.peaks_per_reference);
+  real("peak_fraction", p.search.match.peak_fraction);
   real("neighbour_margin", p.search.match.neighbour_margin);
   if (const std::string* v = get("planes")) p.scene.planes.enabled = parse_bool_param(kName, "planes", *v);
   integer("refine_hypotheses", p.search.refine_hypotheses);

@@ -7,6 +7,8 @@
 #include <limits>
 #include <string>
 #include <thread>
+#include <unordered_map>
+#include <utility>
 
 #include "pose6d/core/error.hpp"
 #include "pose6d/core/param_check.hpp"
@@ -24,6 +26,12 @@ void PpfMatchParams::validate() const {
                 "PpfMatchParams.cluster_rotation_deg", "in (0, 180]", cluster_rotation_deg);
   require_param(std::isfinite(cluster_translation_rel) && cluster_translation_rel > 0.0 && cluster_translation_rel <= 1.0,
                 "PpfMatchParams.cluster_translation_rel", "in (0, 1]", cluster_translation_rel);
+  require_param(std::isfinite(reference_voxel_rel) && reference_voxel_rel >= 0.0 && reference_voxel_rel <= 1.0,
+                "PpfMatchParams.reference_voxel_rel", "in [0, 1] (0: every reference_step-th point)", reference_voxel_rel);
+  require_param(peaks_per_reference >= 1 && peaks_per_reference <= 8, "PpfMatchParams.peaks_per_reference", "in [1, 8]",
+                peaks_per_reference);
+  require_param(std::isfinite(peak_fraction) && peak_fraction > 0.0 && peak_fraction <= 1.0,
+                "PpfMatchParams.peak_fraction", "in (0, 1]", peak_fraction);
   require_param(max_hypotheses >= 1, "PpfMatchParams.max_hypotheses", ">= 1", max_hypotheses);
   require_param(threads >= 1 && threads <= 256, "PpfMatchParams.threads", "in [1, 256]", threads);
 }
@@ -72,7 +80,7 @@ PpfScene make_ppf_scene(const PointCloud& cloud, double voxel_m, const std::vect
 
 namespace {
 
-// The peak of one reference point's accumulator.
+// One peak of one reference point's accumulator.
 struct ReferencePeak {
   std::uint32_t reference = 0;  // scene point index
   std::uint32_t model_point = 0;
@@ -160,6 +168,7 @@ struct Voter {
   std::vector<std::uint16_t> accumulator;
   std::vector<std::uint32_t> row_epoch;
   std::uint32_t epoch = 0;
+  std::vector<std::uint32_t> touched_rows;  // model points voted for by the current reference
   std::vector<std::uint32_t> flags;         // per feature key: alpha_s bins already voted
   std::vector<int> touched_keys;
   std::vector<geometry::KdTree::Neighbour> neighbours;
@@ -183,8 +192,12 @@ int dimension_bins(float value, int bins, float margin, int out[2]) {
   return 1;
 }
 
+// The accumulator's peaks of one reference, most votes first (ties: the lower cell), into
+// peaks[0 .. peaks_per_reference) (unused ones keep 0 votes): its maximum, then the best cell of each
+// other model point holding at least peak_fraction of the maximum. One cell per model point: a
+// model point's neighbouring alpha bins are the same pose split by the quantisation.
 void vote_reference(const PpfModel& model, const PpfScene& scene, const NeighbourGrid& grid, std::uint32_t r,
-                    const PpfMatchParams& params, Voter& voter, ReferencePeak& peak) {
+                    const PpfMatchParams& params, Voter& voter, ReferencePeak* peaks) {
   const PointCloud& s = scene.points;
   const Eigen::Vector3f pr(s.x[r], s.y[r], s.z[r]);
   const Eigen::Vector3f nr(s.nx[r], s.ny[r], s.nz[r]);
@@ -250,6 +263,7 @@ void vote_reference(const PpfModel& model, const PpfScene& scene, const Neighbou
               if (row_epoch[point] != epoch) {
                 row_epoch[point] = epoch;
                 std::fill(row, row + nA, std::uint16_t{0});
+                if (params.peaks_per_reference > 1) voter.touched_rows.push_back(point);
               }
               std::uint16_t& c = row[bin];
               if (c < std::numeric_limits<std::uint16_t>::max()) ++c;
@@ -264,10 +278,88 @@ void vote_reference(const PpfModel& model, const PpfScene& scene, const Neighbou
   }
   for (int key : voter.touched_keys) voter.flags[static_cast<std::size_t>(key)] = 0;
   voter.touched_keys.clear();
-  peak.reference = r;
-  peak.votes = best;
-  peak.model_point = static_cast<std::uint32_t>(best_cell / static_cast<std::size_t>(nA));
-  peak.alpha_bin = static_cast<int>(best_cell % static_cast<std::size_t>(nA));
+  const int wanted = params.peaks_per_reference;
+  for (int k = 0; k < wanted; ++k) peaks[k] = ReferencePeak{r, 0, 0, 0};
+  if (best == 0) {
+    voter.touched_rows.clear();
+    return;
+  }
+  peaks[0] = ReferencePeak{r, static_cast<std::uint32_t>(best_cell / static_cast<std::size_t>(nA)),
+                           static_cast<int>(best_cell % static_cast<std::size_t>(nA)), best};
+  if (wanted > 1) {
+    // The further peaks: each other model point's best cell, kept while among the wanted - 1 best
+    // (a small sorted insertion; wanted <= 8). The threshold is at least 1 vote.
+    const std::uint32_t floor_votes = std::max<std::uint32_t>(
+        1, static_cast<std::uint32_t>(std::ceil(params.peak_fraction * static_cast<double>(best))));
+    int found = 1;
+    for (std::uint32_t point : voter.touched_rows) {
+      if (point == peaks[0].model_point) continue;
+      const std::uint16_t* const row = acc + static_cast<std::size_t>(point) * nA;
+      int bin = 0;
+      for (int a = 1; a < nA; ++a)
+        if (row[a] > row[bin]) bin = a;
+      const std::uint32_t v = row[bin];
+      if (v < floor_votes) continue;
+      const std::size_t cell = static_cast<std::size_t>(point) * nA + static_cast<std::size_t>(bin);
+      // Insert into peaks[1 .. found) by (votes desc, cell asc), dropping the last when full.
+      auto better = [&](const ReferencePeak& p) {
+        const std::size_t pc = static_cast<std::size_t>(p.model_point) * nA + static_cast<std::size_t>(p.alpha_bin);
+        return v > p.votes || (v == p.votes && cell < pc);
+      };
+      int at = found;
+      while (at > 1 && better(peaks[at - 1])) --at;
+      if (at >= wanted) continue;
+      const int last = std::min(found, wanted - 1);
+      for (int k = last; k > at; --k) peaks[k] = peaks[k - 1];
+      peaks[at] = ReferencePeak{r, point, bin, v};
+      found = std::min(found + 1, wanted);
+    }
+  }
+  voter.touched_rows.clear();
+}
+
+// Every step-th scene point ([Drost10]): the scene's points are in voxel order, so this thins them
+// evenly on average, but a small object can fall between the chosen ones.
+std::vector<std::uint32_t> reference_points_by_step(std::size_t n, int step) {
+  std::vector<std::uint32_t> out;
+  for (std::size_t i = 0; i < n; i += static_cast<std::size_t>(step)) out.push_back(static_cast<std::uint32_t>(i));
+  return out;
+}
+
+// One reference per occupied cell of a grid of voxel_m: the scene point nearest the cell's centre
+// (ties: the lower index), the cells in key order. Even coverage whatever the points' order: every
+// surface patch a voxel wide, a small object's too, gets its reference.
+std::vector<std::uint32_t> reference_points_on_grid(const PointCloud& s, double voxel_m) {
+  struct Best {
+    std::uint32_t index;
+    double d2;
+  };
+  std::unordered_map<std::uint64_t, Best> cells;
+  const double inv = 1.0 / voxel_m;
+  // 21 bits per axis, offset so that a scene of +-1000 voxels either side of the camera fits.
+  constexpr std::int64_t kOffset = std::int64_t{1} << 20;
+  for (std::size_t i = 0; i < s.size(); ++i) {
+    const double p[3] = {s.x[i], s.y[i], s.z[i]};
+    std::uint64_t key = 0;
+    double d2 = 0.0;
+    for (int a = 0; a < 3; ++a) {
+      const double c = std::floor(p[a] * inv);
+      const double off = p[a] * inv - (c + 0.5);
+      d2 += off * off;
+      const std::int64_t q = std::clamp<std::int64_t>(static_cast<std::int64_t>(c) + kOffset, 0, 2 * kOffset - 1);
+      key = (key << 21) | static_cast<std::uint64_t>(q);
+    }
+    const auto [it, inserted] = cells.try_emplace(key, Best{static_cast<std::uint32_t>(i), d2});
+    if (!inserted && d2 < it->second.d2) it->second = Best{static_cast<std::uint32_t>(i), d2};
+  }
+  std::vector<std::pair<std::uint64_t, std::uint32_t>> keyed;
+  keyed.reserve(cells.size());
+  for (const auto& [key, best] : cells) keyed.emplace_back(key, best.index);
+  std::sort(keyed.begin(), keyed.end());
+  std::vector<std::uint32_t> out;
+  out.reserve(keyed.size());
+  for (const auto& k : keyed) out.push_back(k.second);
+  return out;
 }
 
 struct Cluster {
@@ -287,10 +379,11 @@ std::vector<PpfHypothesis> match_ppf(const PpfModel& model, const PpfScene& scen
   if (stats) *stats = PpfMatchStats{n, 0, 0, 0};
   if (n < 2 || !scene.tree) return {};
 
-  std::vector<std::uint32_t> references;
-  for (std::size_t i = 0; i < n; i += static_cast<std::size_t>(params.reference_step))
-    references.push_back(static_cast<std::uint32_t>(i));
-  std::vector<ReferencePeak> peaks(references.size());
+  const std::vector<std::uint32_t> references =
+      params.reference_voxel_rel > 0.0 ? reference_points_on_grid(scene.points, params.reference_voxel_rel * model.diameter_m())
+                                       : reference_points_by_step(n, params.reference_step);
+  const std::size_t per_reference = static_cast<std::size_t>(params.peaks_per_reference);
+  std::vector<ReferencePeak> peaks(references.size() * per_reference);
 
   // Fixed blocks of reference points, taken in turn by the workers: each peak depends on its
   // reference alone, so the thread count changes nothing.
@@ -308,7 +401,7 @@ std::vector<PpfHypothesis> match_ppf(const PpfModel& model, const PpfScene& scen
     voter.flags.assign(keys, 0);
     for (std::size_t b = next++; b < blocks; b = next++) {
       const std::size_t end = std::min(references.size(), (b + 1) * kBlock);
-      for (std::size_t k = b * kBlock; k < end; ++k) vote_reference(model, scene, grid, references[k], params, voter, peaks[k]);
+      for (std::size_t k = b * kBlock; k < end; ++k) vote_reference(model, scene, grid, references[k], params, voter, &peaks[k * per_reference]);
     }
   };
   if (workers == 1) {
@@ -324,7 +417,7 @@ std::vector<PpfHypothesis> match_ppf(const PpfModel& model, const PpfScene& scen
     for (const Voter& v : voters) stats->pairs += v.pairs, stats->votes += v.votes;
   }
 
-  // One pose per reference: T_cam_obj = T_s^-1 R_x(alpha) T_m, alpha at its bin's centre.
+  // One pose per peak (peaks_per_reference per reference): T_cam_obj = T_s^-1 R_x(alpha) T_m, alpha at its bin's centre.
   struct Candidate {
     Eigen::Isometry3d T;
     double votes;

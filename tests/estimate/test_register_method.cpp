@@ -38,6 +38,12 @@ TEST(RegisterMethod, ParametersByNameAndBadValuesNameTheParameter) {
   expect_error<InvalidArgument>([] { register_params({{"sampling", "x"}}); }, {"register", "sampling", "'x'"});
   expect_error<InvalidArgument>([] { register_params({{"neighbour_margin", "0.7"}}); },
                                 {"register", "PpfMatchParams.neighbour_margin", "[0, 0.5]"});
+  const RegisterMethodParams hyp = register_params({{"peaks", "3"}, {"peak_fraction", "0.8"}, {"reference_voxel", "0.2"}});
+  EXPECT_EQ(hyp.search.match.peaks_per_reference, 3);
+  EXPECT_DOUBLE_EQ(hyp.search.match.peak_fraction, 0.8);
+  EXPECT_DOUBLE_EQ(hyp.search.match.reference_voxel_rel, 0.2);
+  expect_error<InvalidArgument>([] { register_params({{"peaks", "9"}}); },
+                                {"register", "PpfMatchParams.peaks_per_reference", "[1, 8]"});
   expect_error<InvalidArgument>([] { register_params({{"objects", "0"}}); }, {"objects", "ids >= 1"});
   expect_error<InvalidArgument>([] { make_estimator("register", {}); }, {"register", "model database"});
 }

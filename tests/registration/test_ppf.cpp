@@ -2,6 +2,8 @@
 
 #include <cmath>
 #include <random>
+#include <set>
+#include <tuple>
 #include <vector>
 
 #include "pose6d/core/error.hpp"
@@ -215,3 +217,158 @@ TEST(PpfMatch, SameHypothesesForAnyThreadCountOnTheRealFrameWithoutItsPlanes) {
 }
 
 }  // namespace
+
+namespace {
+
+// `cloud` moved by T (points and normals).
+PointCloud moved(const PointCloud& cloud, const Eigen::Isometry3d& T) {
+  PointCloud out = cloud;
+  for (std::size_t i = 0; i < cloud.size(); ++i) {
+    const Eigen::Vector3d p = T * Eigen::Vector3d(cloud.x[i], cloud.y[i], cloud.z[i]);
+    const Eigen::Vector3d n = T.linear() * Eigen::Vector3d(cloud.nx[i], cloud.ny[i], cloud.nz[i]);
+    out.x[i] = static_cast<float>(p.x()), out.y[i] = static_cast<float>(p.y()), out.z[i] = static_cast<float>(p.z());
+    out.nx[i] = static_cast<float>(n.x()), out.ny[i] = static_cast<float>(n.y()), out.nz[i] = static_cast<float>(n.z());
+  }
+  return out;
+}
+
+void append(PointCloud& to, const PointCloud& from) {
+  for (std::size_t i = 0; i < from.size(); ++i) {
+    to.x.push_back(from.x[i]), to.y.push_back(from.y[i]), to.z.push_back(from.z[i]);
+    to.nx.push_back(from.nx[i]), to.ny.push_back(from.ny[i]), to.nz.push_back(from.nz[i]);
+  }
+  to.width = static_cast<std::uint32_t>(to.x.size());
+  to.height = 1;
+}
+
+// Whether some hypothesis puts the cube's centre within `tolerance_m` of `centre`.
+bool has_hypothesis_near(const std::vector<PpfHypothesis>& hyps, const Eigen::Vector3d& centre, double tolerance_m) {
+  for (const PpfHypothesis& h : hyps)
+    if ((h.T_cam_obj.translation() - centre).norm() < tolerance_m) return true;
+  return false;
+}
+
+int total_poses(const std::vector<PpfHypothesis>& hyps) {
+  int n = 0;
+  for (const PpfHypothesis& h : hyps) n += h.poses;
+  return n;
+}
+
+}  // namespace
+
+// Each reference gives peaks_per_reference poses to the clustering when that many model points hold
+// the fraction of its maximum: with a tiny fraction every reference of the moved cube (each has
+// partners and votes for far more than 3 model points) gives exactly 3, the clusters' poses summing
+// to 3 x the references (counted here from the scene's size and the step), against 1 x at one peak.
+TEST(PpfMatch, SeveralPeaksPerReferenceEachJoinTheClustering) {
+  const PointCloud cube = cube_points(0.1, 12);
+  const PpfModel model(cube, std::sqrt(3.0) * 0.1);
+  Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+  T.linear() = Eigen::AngleAxisd(0.4, Eigen::Vector3d(3, -1, 2).normalized()).toRotationMatrix();
+  T.translation() = Eigen::Vector3d(-0.03, 0.04, 0.7);
+  const PpfScene scene = make_ppf_scene(moved(cube, T), 0.06 * model.diameter_m());
+  PpfMatchParams one;
+  one.reference_step = 3;
+  one.max_hypotheses = 100000;
+  PpfMatchParams three = one;
+  three.peaks_per_reference = 3;
+  three.peak_fraction = 0.01;
+  const int references = static_cast<int>((scene.points.size() + 2) / 3);
+  ASSERT_GT(references, 10);
+  EXPECT_EQ(total_poses(match_ppf(model, scene, one)), references);
+  const auto hyps = match_ppf(model, scene, three);
+  EXPECT_EQ(total_poses(hyps), 3 * references);
+  // The extra poses do not displace the right one from the top: the centre within 0.1 d.
+  ASSERT_FALSE(hyps.empty());
+  EXPECT_LT((hyps[0].T_cam_obj.translation() - T.translation()).norm(), 0.1 * model.diameter_m());
+  // peak_fraction 1: only further peaks as strong as the maximum join, so never more poses than at
+  // a fraction of 0.01, never fewer than at one peak.
+  PpfMatchParams ties = three;
+  ties.peak_fraction = 1.0;
+  const int tied = total_poses(match_ppf(model, scene, ties));
+  EXPECT_GE(tied, references);
+  EXPECT_LE(tied, 3 * references);
+}
+
+// Two copies of the cube side by side, half a diameter apart (each copy's references pair with the
+// other's points): with three peaks per reference both copies' centres are among the hypotheses.
+TEST(PpfMatch, SeveralPeaksPerReferenceFindBothCopiesOfTheModel) {
+  const PointCloud cube = cube_points(0.1, 12);
+  const PpfModel model(cube, std::sqrt(3.0) * 0.1);
+  Eigen::Isometry3d A = Eigen::Isometry3d::Identity(), B = Eigen::Isometry3d::Identity();
+  A.linear() = Eigen::AngleAxisd(0.3, Eigen::Vector3d(1, 1, 0).normalized()).toRotationMatrix();
+  A.translation() = Eigen::Vector3d(-0.08, 0.0, 0.8);
+  B.linear() = Eigen::AngleAxisd(1.1, Eigen::Vector3d(0, 1, 2).normalized()).toRotationMatrix();
+  B.translation() = Eigen::Vector3d(0.08, 0.01, 0.82);
+  PointCloud two;
+  append(two, moved(cube, A));
+  append(two, moved(cube, B));
+  const PpfScene scene = make_ppf_scene(two, 0.06 * model.diameter_m());
+  PpfMatchParams params;
+  params.reference_step = 5;
+  params.peaks_per_reference = 3;
+  const auto hyps = match_ppf(model, scene, params);
+  EXPECT_TRUE(has_hypothesis_near(hyps, A.translation(), 0.1 * model.diameter_m()));
+  EXPECT_TRUE(has_hypothesis_near(hyps, B.translation(), 0.1 * model.diameter_m()));
+}
+
+// A small cube after a large floor patch in the scene's point order, with fewer points than the
+// reference step and placed between two step-th points: every step-th point leaves it without a
+// reference (no hypothesis near it: the floor is 0.5 m away, beyond the diameter), a reference
+// grid gives it its references and its pose. The grid's reference count is each occupied cell once,
+// counted here from the points.
+TEST(PpfMatch, ReferenceGridCoversASmallObjectThatEveryKthPointMisses) {
+  const PointCloud cube = cube_points(0.04, 6);
+  const double diameter = std::sqrt(3.0) * 0.04;
+  PpfModelParams mp;
+  mp.sampling_rel = 0.1;
+  const PpfModel model(cube, diameter, mp);
+  Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+  T.linear() = Eigen::AngleAxisd(0.5, Eigen::Vector3d(1, -2, 1).normalized()).toRotationMatrix();
+  T.translation() = Eigen::Vector3d(0.5, 0.0, 0.8);
+  const PointCloud object = moved(cube, T);
+  const int step = static_cast<int>(object.size()) + 1;
+  // The floor: z = 1, normals towards the camera, step x 20 + 1 points 1 cm apart (index 0, step,
+  // ..., 20 step are the floor's, the cube's points step x 20 + 1 .. are none of them).
+  PpfScene scene;
+  const int floor_points = step * 20 + 1;
+  for (int i = 0; i < floor_points; ++i) {
+    scene.points.x.push_back(-0.5f + 0.01f * static_cast<float>(i % 40));
+    scene.points.y.push_back(-0.2f + 0.01f * static_cast<float>(i / 40));
+    scene.points.z.push_back(1.0f);
+    scene.points.nx.push_back(0.0f), scene.points.ny.push_back(0.0f), scene.points.nz.push_back(-1.0f);
+  }
+  scene.points.width = static_cast<std::uint32_t>(floor_points);
+  scene.points.height = 1;
+  append(scene.points, object);
+  scene.tree = std::make_unique<geometry::KdTree>(scene.points);
+
+  PpfMatchParams by_step;
+  by_step.reference_step = step;
+  by_step.max_hypotheses = 1000;
+  EXPECT_FALSE(has_hypothesis_near(match_ppf(model, scene, by_step), T.translation(), 0.1 * diameter));
+
+  PpfMatchParams by_grid = by_step;
+  by_grid.reference_voxel_rel = 0.5;
+  PpfMatchStats stats;
+  const auto hyps = match_ppf(model, scene, by_grid, &stats);
+  EXPECT_TRUE(has_hypothesis_near(hyps, T.translation(), 0.1 * diameter));
+  const double cell = 0.5 * diameter;
+  std::set<std::tuple<long, long, long>> cells;
+  for (std::size_t i = 0; i < scene.points.size(); ++i)
+    cells.emplace(std::lround(std::floor(scene.points.x[i] / cell)), std::lround(std::floor(scene.points.y[i] / cell)),
+                  std::lround(std::floor(scene.points.z[i] / cell)));
+  EXPECT_EQ(stats.reference_points, cells.size());
+}
+
+TEST(PpfMatch, BadPeakAndReferenceGridParametersAreClearErrors) {
+  PpfMatchParams p;
+  p.peaks_per_reference = 0;
+  expect_error<InvalidArgument>([&] { p.validate(); }, {"PpfMatchParams.peaks_per_reference", "[1, 8]", "0"});
+  p = {};
+  p.peak_fraction = 0.0;
+  expect_error<InvalidArgument>([&] { p.validate(); }, {"PpfMatchParams.peak_fraction", "(0, 1]"});
+  p = {};
+  p.reference_voxel_rel = -0.1;
+  expect_error<InvalidArgument>([&] { p.validate(); }, {"PpfMatchParams.reference_voxel_rel", "[0, 1]"});
+}

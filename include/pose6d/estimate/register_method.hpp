@@ -26,7 +26,8 @@ struct RegisterMethodParams {
 };
 
 // The method's name, summary and parameters (sampling, distance_step, angle_step, reference_step,
-// neighbour_margin, planes, refine_hypotheses, instances, min_score, verify, objects, threads, cache).
+// reference_voxel, peaks, peak_fraction, neighbour_margin, planes, refine_hypotheses, instances,
+// min_score, verify, objects, threads, cache).
 MethodInfo register_method();
 
 // RegisterMethodParams from named values (defaults for the others). Throws InvalidArgument naming

@@ -13,15 +13,17 @@
 // about the x axis that brings p_j into the half plane {y > 0, z = 0} once p_i is moved to the
 // origin and n_i turned onto x ([Drost10] sec. 3.3).
 //
-// Scene side (match_ppf): every reference_step-th scene point s_r is paired with the scene points
+// Scene side (match_ppf): every reference_step-th scene point (or one per cell of a grid of
+// reference_voxel_rel x diameter) s_r is paired with the scene points
 // within the model's diameter of it ([Vidal18]'s distance bound, no pair can be a model pair beyond
 // it; found on a grid of diameter-wide cells, the 27 around s_r's own). Each pair looks its F up; every model pair (m_i, alpha_m) stored there votes for
 // (m_i, alpha = alpha_m - alpha_s) in s_r's accumulator ([Drost10]'s "alpha trick": alpha_s depends on
 // the scene pair only). [Vidal18] sec. 2.2: a pair also votes in the neighbouring feature bins when its
 // value lies within neighbour_margin of a bin edge (noise moves features across edges), and a flag
 // per (feature bin, alpha_s bin) keeps one reference point from voting twice for the same bin (on a
-// plane, many pairs of a reference have the same feature). The accumulator's peak gives one pose per
-// reference point,
+// plane, many pairs of a reference have the same feature). The accumulator's peak gives a pose per
+// reference point (peaks_per_reference > 1: also its further peaks, one per model point, holding
+// peak_fraction of its maximum),
 //     T_cam_obj = T_s^-1 R_x(alpha) T_m       ([Drost10] eq. 2)
 // with T_s, T_m moving s_r, m_i to the origin and turning their normals onto x.
 //
@@ -135,12 +137,23 @@ struct PpfMatchParams {
   // Every reference_step-th scene point is a reference point; >= 1. [Drost10]: 5 (a fifth); 10 found
   // the same LM-O objects at half the time (docs/benchmarks.md).
   int reference_step = 10;
+  // > 0: the reference points are instead one per occupied cell of a grid this fraction of the
+  // model diameter wide (the point nearest the cell's centre), an even coverage that gives each
+  // surface patch, a small object's too, its reference; [0, 1], 0 = every reference_step-th.
+  double reference_voxel_rel = 0.0;
   // A feature also votes in the neighbouring bin of a dimension when it lies within this fraction of
   // a bin of its edge; [0, 0.5] (0 = only its own bin, 0.5 = always the nearer neighbour as well).
   // [Vidal18] votes the neighbours; on the real LM-O frame 0.25 cost 2.5-4 times the votes of 0 and
   // found no further object (the eggbox and the glue stayed lost), so it is off by default.
   double neighbour_margin = 0.0;
   bool vote_flags = true;  // [Vidal18]'s flags against a reference voting twice for a bin
+  // Poses taken from each reference's accumulator into the clustering, at most; [1, 8]. 1 is
+  // [Drost10]'s maximum alone; more keeps, as [Vidal18] and Hinterstoisser et al. 2016 do, the
+  // further peaks (the best alpha of other model points) holding at least peak_fraction of the
+  // reference's maximum: a reference on a symmetric or repeated part, or in clutter whose pairs
+  // outvote the object's, still votes for the right pose.
+  int peaks_per_reference = 1;
+  double peak_fraction = 0.9;  // (0, 1]: a further peak's votes over the reference's maximum
   // Pose clustering ([Drost10]: 2 pi / 30 and a tenth of the diameter): rotation, degrees, (0, 180];
   // translation, a fraction of the diameter, (0, 1].
   double cluster_rotation_deg = 12.0;
