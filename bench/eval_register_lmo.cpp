@@ -5,8 +5,9 @@
 // POSE6D_OBJECTS=,5,8, searches only those ids; POSE6D_ALL=1 also lists every refined hypothesis
 // with its ADD(-S) (where the right pose ranks). For the speed sweep: POSE6D_PLANES=N (the scene's
 // planes left out of the PPF scene at most, 0 = none), POSE6D_SCENE_FACTOR=F (the PPF scene's voxel a
-// multiple of the model's), POSE6D_ANGLE_STEP=deg, POSE6D_SCORE_RESIDUAL=0|1. docs/benchmarks.md has
-// the figures.
+// multiple of the model's), POSE6D_ANGLE_STEP=deg, POSE6D_SCORE_RESIDUAL=0|1. For the hypotheses:
+// POSE6D_PEAKS, POSE6D_PEAK_FRACTION, POSE6D_REFERENCE_VOXEL, POSE6D_CLUSTER_ROTATION (below).
+// docs/benchmarks.md has the figures.
 #include <cstdio>
 #include <cstdlib>
 #include <fstream>
@@ -52,6 +53,12 @@ int main(int argc, char** argv) {
   // POSE6D_OUTLINE_PX=half-width.
   if (const char* t = std::getenv("POSE6D_DEPTH_TOL")) params.depth_check.min_tolerance_m = std::atof(t);
   if (const char* o = std::getenv("POSE6D_OUTLINE_PX")) params.depth_check.outline_window_px = std::atoi(o);
+  // The hypotheses (PpfMatchParams): POSE6D_PEAKS=N (peaks_per_reference), POSE6D_PEAK_FRACTION=F,
+  // POSE6D_REFERENCE_VOXEL=R (reference_voxel_rel), POSE6D_CLUSTER_ROTATION=deg.
+  if (const char* v = std::getenv("POSE6D_PEAKS")) params.match.peaks_per_reference = std::atoi(v);
+  if (const char* v = std::getenv("POSE6D_PEAK_FRACTION")) params.match.peak_fraction = std::atof(v);
+  if (const char* v = std::getenv("POSE6D_REFERENCE_VOXEL")) params.match.reference_voxel_rel = std::atof(v);
+  if (const char* v = std::getenv("POSE6D_CLUSTER_ROTATION")) params.match.cluster_rotation_deg = std::atof(v);
   const char* only = std::getenv("POSE6D_OBJECTS");
   // POSE6D_DUMP=FILE: every one of the first 20 refined hypotheses of each object, one JSON line each
   // (bench/hypothesis_dump.hpp), to choose a score.
