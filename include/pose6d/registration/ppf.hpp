@@ -139,7 +139,11 @@ struct PpfMatchParams {
   int reference_step = 10;
   // > 0: the reference points are instead one per occupied cell of a grid this fraction of the
   // model diameter wide (the point nearest the cell's centre), an even coverage that gives each
-  // surface patch, a small object's too, its reference; [0, 1], 0 = every reference_step-th.
+  // surface patch, a small object's too, its reference; [0, 1], 0 = every reference_step-th. Off:
+  // on the clutter benchmark's tuning frames 0.2 and 0.25 found as many targets as every 10th point
+  // (the right pose ranked among the refined more often, but the score did not pick it), and on the
+  // real LM-O frame 0.2 lost the duck at 1.4-1.8 times the references (docs/benchmarks.md, "The
+  // hypotheses").
   double reference_voxel_rel = 0.0;
   // A feature also votes in the neighbouring bin of a dimension when it lies within this fraction of
   // a bin of its edge; [0, 0.5] (0 = only its own bin, 0.5 = always the nearer neighbour as well).
@@ -148,14 +152,18 @@ struct PpfMatchParams {
   double neighbour_margin = 0.0;
   bool vote_flags = true;  // [Vidal18]'s flags against a reference voting twice for a bin
   // Poses taken from each reference's accumulator into the clustering, at most; [1, 8]. 1 is
-  // [Drost10]'s maximum alone; more keeps, as [Vidal18] and Hinterstoisser et al. 2016 do, the
+  // [Drost10]'s maximum alone; more keeps, as [Vidal18] and [Hinterstoisser16] do, the
   // further peaks (the best alpha of other model points) holding at least peak_fraction of the
   // reference's maximum: a reference on a symmetric or repeated part, or in clutter whose pairs
-  // outvote the object's, still votes for the right pose.
+  // outvote the object's, still votes for the right pose. 1: on the clutter benchmark's tuning frames
+  // 3 peaks (fraction 0.9) found 108 of 131 targets against 114 and 2 (0.97) 109 (the clutter's
+  // further peaks form clusters of wrong poses), and on the real LM-O frame 3 lost the duck
+  // (docs/benchmarks.md, "The hypotheses").
   int peaks_per_reference = 1;
   double peak_fraction = 0.9;  // (0, 1]: a further peak's votes over the reference's maximum
   // Pose clustering ([Drost10]: 2 pi / 30 and a tenth of the diameter): rotation, degrees, (0, 180];
-  // translation, a fraction of the diameter, (0, 1].
+  // translation, a fraction of the diameter, (0, 1]. [Vidal18] uses 0.1 d and 12-30 degrees; 20
+  // degrees found one target fewer on the clutter benchmark's tuning frames.
   double cluster_rotation_deg = 12.0;
   double cluster_translation_rel = 0.1;
   int max_hypotheses = 10;  // clusters returned at most, best first; >= 1
