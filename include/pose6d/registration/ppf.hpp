@@ -152,7 +152,8 @@ struct PpfMatchParams {
   double neighbour_margin = 0.0;
   bool vote_flags = true;  // [Vidal18]'s flags against a reference voting twice for a bin
   // Poses taken from each reference's accumulator into the clustering, at most; [1, 8]. 1 is
-  // [Drost10]'s maximum alone; more keeps, as [Vidal18] and [Hinterstoisser16] do, the
+  // [Drost10]'s maximum alone; more keeps (a common variant, not checked against [Vidal18]'s or
+  // [Hinterstoisser16]'s text) the
   // further peaks (the best alpha of other model points) holding at least peak_fraction of the
   // reference's maximum: a reference on a symmetric or repeated part, or in clutter whose pairs
   // outvote the object's, still votes for the right pose. 1: on the clutter benchmark's tuning frames
