@@ -31,24 +31,13 @@ PrimitiveKind kind_of(int label, const char* who) {
 // The size hypotheses a class starts from: Table C.1's middle for a single part (the size rounds
 // measure it afterwards), every row for a combination (its sizes are fixed by the row).
 std::vector<synth::PrimitiveShape> start_shapes(PrimitiveKind kind) {
-  const Eigen::Vector3d cm3(kCm, kCm, kCm);
   switch (kind) {
     case PrimitiveKind::cube: return {synth::make_cube(7.5 * kCm)};
     case PrimitiveKind::cuboid: return {synth::make_cuboid(4 * kCm, 8 * kCm, 6 * kCm)};
     case PrimitiveKind::cylinder: return {synth::make_cylinder(3 * kCm, 6 * kCm)};
     case PrimitiveKind::i_beam: return {synth::make_i_beam(9 * kCm, 9 * kCm, 9 * kCm, 2 * kCm, 2 * kCm)};
-    case PrimitiveKind::two_cuboids:
-      return {synth::make_two_cuboids(Eigen::Vector3d(3, 8, 5).cwiseProduct(cm3), Eigen::Vector3d(8, 10, 8).cwiseProduct(cm3)),
-              synth::make_two_cuboids(Eigen::Vector3d(4, 6, 8).cwiseProduct(cm3), Eigen::Vector3d(7, 9, 9).cwiseProduct(cm3)),
-              synth::make_two_cuboids(Eigen::Vector3d(2, 7, 3).cwiseProduct(cm3), Eigen::Vector3d(10, 7, 9).cwiseProduct(cm3))};
-    case PrimitiveKind::two_cylinders:
-      return {synth::make_two_cylinders(2 * kCm, 7 * kCm, 4 * kCm, 8 * kCm),
-              synth::make_two_cylinders(3 * kCm, 6 * kCm, 5 * kCm, 10 * kCm)};
-    case PrimitiveKind::cuboid_cylinder:
-      return {synth::make_cuboid_cylinder(2 * kCm, 7 * kCm, Eigen::Vector3d(8, 10, 8).cwiseProduct(cm3)),
-              synth::make_cuboid_cylinder(3 * kCm, 6 * kCm, Eigen::Vector3d(7, 9, 9).cwiseProduct(cm3))};
+    default: return synth::combination_rows(kind);  // Table C.1's fixed rows
   }
-  return {};
 }
 
 bool single_part(PrimitiveKind kind) {

@@ -315,10 +315,26 @@ PrimitiveShape make_cuboid_cylinder(double cylinder_radius_m, double cylinder_he
            box_part(Eigen::Vector3d(0, 0, zb), cuboid_lwh_m)}};
 }
 
+std::vector<PrimitiveShape> combination_rows(PrimitiveKind kind) {
+  const Eigen::Vector3d cm3(0.01, 0.01, 0.01);
+  switch (kind) {
+    case PrimitiveKind::two_cuboids:
+      return {make_two_cuboids(Eigen::Vector3d(3, 8, 5).cwiseProduct(cm3), Eigen::Vector3d(8, 10, 8).cwiseProduct(cm3)),
+              make_two_cuboids(Eigen::Vector3d(4, 6, 8).cwiseProduct(cm3), Eigen::Vector3d(7, 9, 9).cwiseProduct(cm3)),
+              make_two_cuboids(Eigen::Vector3d(2, 7, 3).cwiseProduct(cm3), Eigen::Vector3d(10, 7, 9).cwiseProduct(cm3))};
+    case PrimitiveKind::two_cylinders:
+      return {make_two_cylinders(2 * 0.01, 7 * 0.01, 4 * 0.01, 8 * 0.01),
+              make_two_cylinders(3 * 0.01, 6 * 0.01, 5 * 0.01, 10 * 0.01)};
+    case PrimitiveKind::cuboid_cylinder:
+      return {make_cuboid_cylinder(2 * 0.01, 7 * 0.01, Eigen::Vector3d(8, 10, 8).cwiseProduct(cm3)),
+              make_cuboid_cylinder(3 * 0.01, 6 * 0.01, Eigen::Vector3d(7, 9, 9).cwiseProduct(cm3))};
+    default: return {};
+  }
+}
+
 PrimitiveShape sample_primitive(PrimitiveKind kind, std::uint64_t seed) {
   detail::Rng rng(detail::stream_seed(seed, detail::kPurposeModels, static_cast<std::uint64_t>(kind)));
   auto cm = [&rng](double lo, double hi) { return round_to_tenth_mm(rng.uniform(lo, hi) * 0.01); };
-  const Eigen::Vector3d cm3(0.01, 0.01, 0.01);
   switch (kind) {
     case PrimitiveKind::cube: return make_cube(cm(5, 10));
     case PrimitiveKind::cuboid: {
@@ -333,25 +349,11 @@ PrimitiveShape sample_primitive(PrimitiveKind kind, std::uint64_t seed) {
       const double width = cm(8, 10), height = cm(8, 10), web = cm(1, 3), flange = cm(1, 3), length = cm(8, 10);
       return make_i_beam(length, width, height, web, flange);
     }
-    case PrimitiveKind::two_cuboids: {
-      static const std::array<std::pair<Eigen::Vector3d, Eigen::Vector3d>, 3> rows = {
-          std::pair{Eigen::Vector3d(3, 8, 5), Eigen::Vector3d(8, 10, 8)},
-          std::pair{Eigen::Vector3d(4, 6, 8), Eigen::Vector3d(7, 9, 9)},
-          std::pair{Eigen::Vector3d(2, 7, 3), Eigen::Vector3d(10, 7, 9)}};
-      const auto& row = rows[rng.below(rows.size())];
-      return make_two_cuboids(row.first.cwiseProduct(cm3), row.second.cwiseProduct(cm3));
-    }
-    case PrimitiveKind::two_cylinders: {
-      static const std::array<std::array<double, 4>, 2> rows = {{{2, 7, 4, 8}, {3, 6, 5, 10}}};
-      const auto& row = rows[rng.below(rows.size())];
-      return make_two_cylinders(row[0] * 0.01, row[1] * 0.01, row[2] * 0.01, row[3] * 0.01);
-    }
+    case PrimitiveKind::two_cuboids:
+    case PrimitiveKind::two_cylinders:
     case PrimitiveKind::cuboid_cylinder: {
-      static const std::array<std::pair<Eigen::Vector2d, Eigen::Vector3d>, 2> rows = {
-          std::pair{Eigen::Vector2d(2, 7), Eigen::Vector3d(8, 10, 8)},
-          std::pair{Eigen::Vector2d(3, 6), Eigen::Vector3d(7, 9, 9)}};
-      const auto& row = rows[rng.below(rows.size())];
-      return make_cuboid_cylinder(row.first.x() * 0.01, row.first.y() * 0.01, row.second.cwiseProduct(cm3));
+      const std::vector<PrimitiveShape> rows = combination_rows(kind);
+      return rows[rng.below(rows.size())];
     }
   }
   throw InvalidArgument("sample_primitive: unknown kind");

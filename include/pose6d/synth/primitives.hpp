@@ -85,6 +85,10 @@ PrimitiveShape make_cuboid_cylinder(double cylinder_radius_m, double cylinder_he
 // Continuous sizes are rounded to 0.1 mm so that the model files read well.
 PrimitiveShape sample_primitive(PrimitiveKind kind, std::uint64_t seed);
 
+// Table C.1's rows of a combination (two cuboids: 3, two cylinders: 2, cuboid + cylinder: 2), in
+// the table's order, as sample_primitive draws them; empty for a single part (its sizes are ranges).
+std::vector<PrimitiveShape> combination_rows(PrimitiveKind kind);
+
 struct PrimitiveMeshParams {
   int cylinder_segments = 64;  // sides of the polygon approximating a circle (>= 8, a multiple of 4
                                // so that the mesh keeps the 90-degree symmetries of its shape);
