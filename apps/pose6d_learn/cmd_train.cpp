@@ -32,6 +32,8 @@ struct TrainOptions {
   int test_frames = 0;
   int variants = 16;
   double learning_rate = 1e-3;
+  double lr_decay = 0.7;
+  int lr_decay_epochs = 20;
   std::uint64_t seed = 0;
   int threads = 1;
   bool resume = false;
@@ -70,6 +72,8 @@ void train_one(const TrainOptions& o, const std::string& task, const std::string
   params.epochs = o.epochs;
   params.batch = o.batch;
   params.learning_rate = o.learning_rate;
+  params.lr_decay = o.lr_decay;
+  params.lr_decay_epochs = o.lr_decay_epochs;
   params.seed = o.seed;
   params.threads = o.threads;
   params.out_dir = out;
@@ -183,6 +187,11 @@ void add_train_options(CLI::App* cmd) {
       ->capture_default_str();
   cmd->add_option("--variants", o->variants, "models per class, each with its own Table C.1 sizes")->capture_default_str();
   cmd->add_option("--learning-rate", o->learning_rate, "Adam's step size at epoch 1")->capture_default_str();
+  // The step schedule of [PointNet]'s script by default; a long run wants a slower one (docs/learn.md).
+  cmd->add_option("--lr-decay", o->lr_decay, "the step size is multiplied by this every --lr-decay-epochs epochs, in (0, 1]")
+      ->capture_default_str();
+  cmd->add_option("--lr-decay-epochs", o->lr_decay_epochs, "epochs between two decays of the step size (>= 1)")
+      ->capture_default_str();
   cmd->add_option("--seed", o->seed, "the splits' data, the initial weights, the shuffles")->capture_default_str();
   cmd->add_option("--threads", o->threads, "torch and data threads")->check(CLI::Range(1, 256))->capture_default_str();
   cmd->add_flag("--resume", o->resume, "go on from the model folder's last checkpoint (the same options but --epochs)");

@@ -2,6 +2,7 @@
 #include <gtest/gtest.h>
 
 #include <filesystem>
+#include <fstream>
 
 #include "pose6d/core/error.hpp"
 #include "pose6d/io/image_io.hpp"
@@ -103,6 +104,28 @@ TEST(TrainCli, TrainsWithProgressAndWritesTheModelFolder) {
   const auto task = run_cli("train --task yaw --out " + dir.file("r"));
   EXPECT_NE(task.exit_code, 0);
   expect_contains(task.output, "--task");
+}
+
+// --lr-decay and --lr-decay-epochs set the step schedule: the log's learning_rate column is the
+// schedule lr * decay^floor((epoch - 1) / decay_epochs), and a decay outside (0, 1] is refused by name.
+TEST(TrainCli, TheLearningRateScheduleComesFromTheCommandLine) {
+  TempDir dir;
+  const std::string args = " --points 32 --width 64 --train-frames 16 --val-frames 8 --variants 1 --epochs 3 --batch 8 "
+                           "--seed 2 --threads 1 --quiet --learning-rate 0.002";
+  const auto r = run_cli("train --task classify --out " + dir.file("m") + args + " --lr-decay 0.5 --lr-decay-epochs 2");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  std::ifstream log(dir.file("m/training_log.csv"));
+  std::string line;
+  std::getline(log, line);  // the header
+  std::vector<double> rates;
+  while (std::getline(log, line)) rates.push_back(std::stod(line.substr(line.find(',') + 1)));
+  ASSERT_EQ(rates.size(), 3u);
+  EXPECT_DOUBLE_EQ(rates[0], 0.002);
+  EXPECT_DOUBLE_EQ(rates[1], 0.002);
+  EXPECT_DOUBLE_EQ(rates[2], 0.001);
+  const auto bad = run_cli("train --task classify --out " + dir.file("b") + args + " --lr-decay 0");
+  EXPECT_EQ(bad.exit_code, 1) << bad.output;
+  expect_contains(bad.output, "lr_decay");
 }
 
 TEST(Training, TheConfusionMatrixCountsEachSampleOnceAtItsTrueAndPredictedClass) {
