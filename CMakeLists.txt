@@ -22,6 +22,26 @@ set(POSE6D_SHARED_DATA "${CMAKE_SOURCE_DIR}/../shared/data" CACHE PATH
 # Warnings are errors, for our code only (third-party headers are included as SYSTEM).
 set(POSE6D_WARNINGS -Wall -Wextra -Wpedantic -Wshadow -Wnon-virtual-dtor -Werror)
 
+# Unity build: each target's sources compiled eight to a translation unit, so that the heavy headers
+# (Eigen, GoogleTest, OpenCV, libtorch) are parsed and their templates instantiated once per eight
+# files instead of once per file. On the 2-core CI machine this is what keeps a fresh clone's
+# `.ci/run` inside its budget (docs/reliability.md has the figures). The price: the names in each
+# file's anonymous namespace share a translation unit with seven other files, so they must not
+# collide (shared helpers live in one internal header per stage: src/io/text_tokens.hpp,
+# src/synth/require.hpp, tests/synth/synth_fixtures.hpp). OFF gives the one-file-per-unit build,
+# which also checks that every file includes what it uses.
+option(POSE6D_UNITY_BUILD "Compile the sources in batches of eight (CMake's unity build)" ON)
+if(POSE6D_UNITY_BUILD)
+  set(CMAKE_UNITY_BUILD ON)
+  set(CMAKE_UNITY_BUILD_BATCH_SIZE 8)
+  # GCC warns when a class in an included file has a member or base from an anonymous namespace
+  # (-Wsubobject-linkage), which a unity build turns every .cpp into: the warning is about headers
+  # shared between translation units, which these files are not.
+  if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
+    list(APPEND POSE6D_WARNINGS -Wno-subobject-linkage)
+  endif()
+endif()
+
 # Sanitizers (scripts/sanitize.sh, docs/reliability.md): POSE6D_SANITIZE=address,undefined or thread instruments
 # everything defined below (library, CLI, tests, benchmarks), compile and link. A UB finding aborts
 # (-fno-sanitize-recover) so that it fails the test that hit it, as ASan and TSan findings do.

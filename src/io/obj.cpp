@@ -17,24 +17,12 @@
 #include <vector>
 
 #include "pose6d/core/error.hpp"
+#include "text_tokens.hpp"
 
 namespace pose6d::io {
 namespace {
 
-bool is_space(char c) { return c == ' ' || c == '\t' || c == '\r' || c == '\v' || c == '\f'; }
-
-std::vector<std::string_view> split(std::string_view line) {
-  std::vector<std::string_view> tokens;
-  std::size_t pos = 0;
-  while (true) {
-    while (pos < line.size() && is_space(line[pos])) ++pos;
-    if (pos == line.size()) return tokens;
-    const std::size_t begin = pos;
-    while (pos < line.size() && !is_space(line[pos])) ++pos;
-    tokens.push_back(line.substr(begin, pos - begin));
-  }
-}
-
+using text::split;
 
 // True when the whole token is the number (std::from_chars alone accepts a numeric prefix).
 template <class T>

@@ -29,6 +29,7 @@
 #include <vector>
 
 #include "pose6d/core/error.hpp"
+#include "text_tokens.hpp"
 
 namespace pose6d::io {
 namespace {
@@ -51,27 +52,13 @@ bool next_line(std::string_view text, std::size_t& pos, std::string_view& line) 
   return true;
 }
 
-bool is_space(char c) { return c == ' ' || c == '\t' || c == '\r' || c == '\v' || c == '\f'; }
-
-// Returns the next whitespace-separated token of `line` from `pos`, or an empty view at its end.
-std::string_view next_token(std::string_view line, std::size_t& pos) {
-  while (pos < line.size() && is_space(line[pos])) ++pos;
-  const std::size_t begin = pos;
-  while (pos < line.size() && !is_space(line[pos])) ++pos;
-  return line.substr(begin, pos - begin);
-}
+using text::is_space;
+using text::next_token;
+using text::split;
 
 bool is_blank(std::string_view line) { return std::all_of(line.begin(), line.end(), is_space); }
 
-std::vector<std::string_view> split(std::string_view line) {
-  std::vector<std::string_view> tokens;
-  std::size_t pos = 0;
-  for (std::string_view t = next_token(line, pos); !t.empty(); t = next_token(line, pos)) tokens.push_back(t);
-  return tokens;
-}
-
-
-std::string read_whole_file(const std::string& path) {
+std::string read_ply_file(const std::string& path) {
   std::error_code ec;
   if (!std::filesystem::exists(path, ec)) throw IoError(path, "no such file");
   if (std::filesystem::is_directory(path, ec)) throw IoError(path, "is a directory, not a PLY file");
@@ -157,7 +144,7 @@ struct Element {
 
 enum class Format { ascii, binary_little_endian, binary_big_endian };
 
-struct Header {
+struct PlyHeader {
   Format format = Format::ascii;
   std::vector<Element> elements;
   std::size_t body_offset = 0;  // the first byte after the end_header line
@@ -218,8 +205,8 @@ Property parse_property(const std::vector<std::string_view>& tokens, const std::
   return property;
 }
 
-Header parse_header(const std::string& path, std::string_view text) {
-  Header header;
+PlyHeader parse_ply_header(const std::string& path, std::string_view text) {
+  PlyHeader header;
   std::size_t pos = 0;
   std::string_view line;
   if (!next_line(text, pos, line) || split(line) != std::vector<std::string_view>{"ply"}) {
@@ -615,7 +602,7 @@ const Property& face_indices(const std::string& path, const Element& face) {
 }
 
 template <class Body>
-PlyData read_body(Body& body, const Header& header, double scale, bool want_faces, const std::string& path) {
+PlyData read_body(Body& body, const PlyHeader& header, double scale, bool want_faces, const std::string& path) {
   const Element* vertex = header.find("vertex");
   if (vertex == nullptr) throw FormatError(path, "the header declares no element vertex");
 
@@ -647,7 +634,7 @@ PlyData read_body(Body& body, const Header& header, double scale, bool want_face
 }
 
 PlyData read_ply(std::string_view content, const std::string& path, double scale, bool want_faces) {
-  const Header header = parse_header(path, content);
+  const PlyHeader header = parse_ply_header(path, content);
   const std::string_view body_bytes = content.substr(header.body_offset);
   if (header.format == Format::ascii) {
     AsciiBody body(path, body_bytes, header.line_count);
@@ -775,11 +762,11 @@ void check_writable(const std::string& path, const PointCloud& cloud) {
 }  // namespace
 
 TriangleMesh read_ply_mesh(const std::string& path, double scale) {
-  return read_ply_mesh_from_memory(read_whole_file(path), path, scale);
+  return read_ply_mesh_from_memory(read_ply_file(path), path, scale);
 }
 
 PointCloud read_ply_cloud(const std::string& path, double scale) {
-  return read_ply_cloud_from_memory(read_whole_file(path), path, scale);
+  return read_ply_cloud_from_memory(read_ply_file(path), path, scale);
 }
 
 TriangleMesh read_ply_mesh_from_memory(std::string_view bytes, const std::string& source, double scale) {

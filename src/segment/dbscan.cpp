@@ -8,7 +8,7 @@
 namespace pose6d::segment {
 namespace {
 
-constexpr std::size_t kPointsPerChunk = 4096;
+constexpr std::size_t kDbscanPointsPerChunk = 4096;
 
 // Collects the labelled input positions into clusters (dropping those below min_cluster_points),
 // sorts them and reports noise.
@@ -67,7 +67,7 @@ void dbscan_organised(const PointCloud& cloud, const Indices& indices, const Dbs
   const float eps2 = static_cast<float>(params.eps_m * params.eps_m);
   const auto min_pts = static_cast<std::size_t>(params.min_points);
   std::uint8_t* core = scratch::bytes(0, n).data();
-  const std::size_t chunks = detail::chunk_count(n, kPointsPerChunk);
+  const std::size_t chunks = detail::chunk_count(n, kDbscanPointsPerChunk);
   const detail::PixelOf pixel(cloud.width);
   // The positions of the window's neighbours of pixel i (-1: none), bounds-checked only near the
   // image border.
@@ -88,7 +88,7 @@ void dbscan_organised(const PointCloud& cloud, const Indices& indices, const Dbs
 
   // Core points: at least min_points points (itself included) within eps in the window.
   detail::parallel_chunks(chunks, params.threads, [&](std::size_t c) {
-    const std::size_t from = c * kPointsPerChunk, to = std::min(n, from + kPointsPerChunk);
+    const std::size_t from = c * kDbscanPointsPerChunk, to = std::min(n, from + kDbscanPointsPerChunk);
     std::int32_t nq[detail::kMaxWindowOffsets];
     for (std::size_t p = from; p < to; ++p) {
       const std::uint32_t i = I[p];
@@ -147,7 +147,7 @@ void dbscan_organised(const PointCloud& cloud, const Indices& indices, const Dbs
 
   // Border points: the cluster of the nearest core point within eps (ties: the smaller position).
   detail::parallel_chunks(chunks, params.threads, [&](std::size_t c) {
-    const std::size_t from = c * kPointsPerChunk, to = std::min(n, from + kPointsPerChunk);
+    const std::size_t from = c * kDbscanPointsPerChunk, to = std::min(n, from + kDbscanPointsPerChunk);
     std::int32_t nq[detail::kMaxWindowOffsets];
     for (std::size_t p = from; p < to; ++p) {
       const std::uint32_t i = I[p];
@@ -209,8 +209,8 @@ void dbscan_grid(const PointCloud& cloud, const Indices& indices, const DbscanPa
         }
   };
 
-  detail::parallel_chunks(detail::chunk_count(nv, kPointsPerChunk), params.threads, [&](std::size_t ch) {
-    const std::size_t from = ch * kPointsPerChunk, to = std::min(nv, from + kPointsPerChunk);
+  detail::parallel_chunks(detail::chunk_count(nv, kDbscanPointsPerChunk), params.threads, [&](std::size_t ch) {
+    const std::size_t from = ch * kDbscanPointsPerChunk, to = std::min(nv, from + kDbscanPointsPerChunk);
     for (std::size_t k = from; k < to; ++k) {
       const std::size_t c = cell_of[k];
       if (grid.end(c) - grid.begin(c) >= min_pts) {
@@ -266,8 +266,8 @@ void dbscan_grid(const PointCloud& cloud, const Indices& indices, const DbscanPa
     label[vpos[k]] = root_label[r];
   }
   // Border points: the nearest core point within eps (ties: the earlier input position).
-  detail::parallel_chunks(detail::chunk_count(nv, kPointsPerChunk), params.threads, [&](std::size_t ch) {
-    const std::size_t from = ch * kPointsPerChunk, to = std::min(nv, from + kPointsPerChunk);
+  detail::parallel_chunks(detail::chunk_count(nv, kDbscanPointsPerChunk), params.threads, [&](std::size_t ch) {
+    const std::size_t from = ch * kDbscanPointsPerChunk, to = std::min(nv, from + kDbscanPointsPerChunk);
     for (std::size_t k = from; k < to; ++k) {
       if (core[k]) continue;
       const std::uint32_t i = valid[k];

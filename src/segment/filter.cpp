@@ -6,7 +6,7 @@
 namespace pose6d::segment {
 namespace {
 
-constexpr std::size_t kPointsPerChunk = 4096;
+constexpr std::size_t kFilterPointsPerChunk = 4096;
 
 }  // namespace
 
@@ -45,8 +45,8 @@ void radius_filter(const PointCloud& cloud, const Indices& indices, const Radius
     detail::WindowOffsets win;
     win.build(cap);
     const int W = static_cast<int>(cloud.width), H = static_cast<int>(cloud.height);
-    detail::parallel_chunks(detail::chunk_count(n, kPointsPerChunk), params.threads, [&](std::size_t c) {
-      const std::size_t from = c * kPointsPerChunk, to = std::min(n, from + kPointsPerChunk);
+    detail::parallel_chunks(detail::chunk_count(n, kFilterPointsPerChunk), params.threads, [&](std::size_t c) {
+      const std::size_t from = c * kFilterPointsPerChunk, to = std::min(n, from + kFilterPointsPerChunk);
       for (std::size_t p = from; p < to; ++p) {
         const std::uint32_t i = indices[p];
         if (!member[i]) {
@@ -88,8 +88,8 @@ void radius_filter(const PointCloud& cloud, const Indices& indices, const Radius
     detail::HashGrid grid;
     grid.build(cloud, valid, static_cast<float>(params.radius_m));
     const std::size_t nv = valid.size();
-    detail::parallel_chunks(detail::chunk_count(nv, kPointsPerChunk), params.threads, [&](std::size_t c) {
-      const std::size_t from = c * kPointsPerChunk, to = std::min(nv, from + kPointsPerChunk);
+    detail::parallel_chunks(detail::chunk_count(nv, kFilterPointsPerChunk), params.threads, [&](std::size_t c) {
+      const std::size_t from = c * kFilterPointsPerChunk, to = std::min(nv, from + kFilterPointsPerChunk);
       for (std::size_t k = from; k < to; ++k) {
         const std::uint32_t i = valid[k];
         std::size_t count = 0;

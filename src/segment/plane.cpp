@@ -9,7 +9,7 @@ namespace pose6d::segment {
 namespace {
 
 constexpr std::size_t kIterationsPerChunk = 16;
-constexpr std::size_t kPointsPerChunk = 1u << 15;
+constexpr std::size_t kPlanePointsPerChunk = 1u << 15;
 constexpr std::uint64_t kStreamSubset = 1, kStreamHypotheses = 2, kStreamRefit = 3;
 // The bail-out test of the scoring ([Capel05]): a hypothesis is first counted on this many points
 // of the random subset (a multiple of the vector width) and dropped when its count there is more
@@ -86,7 +86,7 @@ struct Moments {
 
 Moments inlier_moments(const PointCloud& cloud, const std::uint32_t* idx, std::size_t n, const Plane& h, float t,
                        const Eigen::Vector3f& origin, int threads) {
-  const std::size_t chunks = detail::chunk_count(n, kPointsPerChunk);
+  const std::size_t chunks = detail::chunk_count(n, kPlanePointsPerChunk);
   std::vector<Moments> parts(chunks);
   const float* X = cloud.x.data();
   const float* Y = cloud.y.data();
@@ -94,7 +94,7 @@ Moments inlier_moments(const PointCloud& cloud, const std::uint32_t* idx, std::s
   const float nx = h.normal.x(), ny = h.normal.y(), nz = h.normal.z(), d = h.d;
   const float ox = origin.x(), oy = origin.y(), oz = origin.z();
   detail::parallel_chunks(chunks, threads, [&](std::size_t c) {
-    const std::size_t from = c * kPointsPerChunk, to = std::min(n, from + kPointsPerChunk);
+    const std::size_t from = c * kPlanePointsPerChunk, to = std::min(n, from + kPlanePointsPerChunk);
     // Float sums over blocks of 256 points, then doubles: fast and accurate enough (centred data).
     Moments m;
     for (std::size_t b = from; b < to; b += 256) {
@@ -521,7 +521,7 @@ void split(const PointCloud& cloud, const std::uint32_t* idx, std::size_t n, con
       }
     }
   };
-  const std::size_t chunks = detail::chunk_count(n, kPointsPerChunk);
+  const std::size_t chunks = detail::chunk_count(n, kPlanePointsPerChunk);
   // Classified into scratch buffers that only ever grow (resizing the outputs up to n every frame
   // would zero-fill them), then copied out: the copies are only as long as the results.
   Indices& on_buf = scratch::indices(3);
@@ -535,7 +535,7 @@ void split(const PointCloud& cloud, const std::uint32_t* idx, std::size_t n, con
     // Each chunk classifies into its own slice of the outputs; the slices are then packed in order.
     std::vector<std::size_t> con(chunks), crest(chunks), cvalid(chunks);
     detail::parallel_chunks(chunks, p.threads, [&](std::size_t c) {
-      const std::size_t from = c * kPointsPerChunk, to = std::min(n, from + kPointsPerChunk);
+      const std::size_t from = c * kPlanePointsPerChunk, to = std::min(n, from + kPlanePointsPerChunk);
       std::size_t a = 0, b = 0, e = 0;
       classify(from, to, on_buf.data() + from, rest_buf.data() + from, a, b, e);
       con[c] = a;
@@ -544,7 +544,7 @@ void split(const PointCloud& cloud, const std::uint32_t* idx, std::size_t n, con
     });
     for (std::size_t c = 0; c < chunks; ++c) valid += cvalid[c];
     for (std::size_t c = 0; c < chunks; ++c) {
-      const std::size_t from = c * kPointsPerChunk;
+      const std::size_t from = c * kPlanePointsPerChunk;
       std::copy_n(on_buf.begin() + static_cast<std::ptrdiff_t>(from), con[c], on_buf.begin() + static_cast<std::ptrdiff_t>(kon));
       std::copy_n(rest_buf.begin() + static_cast<std::ptrdiff_t>(from), crest[c], rest_buf.begin() + static_cast<std::ptrdiff_t>(krest));
       kon += con[c];

@@ -7,7 +7,7 @@
 namespace pose6d::segment {
 namespace {
 
-constexpr std::size_t kPointsPerChunk = 8192;
+constexpr std::size_t kSamplingPointsPerChunk = 8192;
 // The distance of a selected point: below every real distance (>= 0) and below Best's start (-1),
 // so that a point is never selected twice. Without it, once every remaining point coincides with a
 // selected one (duplicate points: all distances 0) the earliest position was selected again and
@@ -97,7 +97,7 @@ void farthest_point_sampling(const PointCloud& cloud, const Indices& indices, co
   out.indices.reserve(count);
   std::uint64_t s = detail::stream_seed(params.seed, 11, 0);
   std::size_t current = static_cast<std::size_t>(detail::splitmix64(s) % n);
-  const std::size_t chunks = detail::chunk_count(n, kPointsPerChunk);
+  const std::size_t chunks = detail::chunk_count(n, kSamplingPointsPerChunk);
   std::vector<Best> chunk_best(chunks);
   const auto reduce = [&] {
     Best b;
@@ -107,14 +107,14 @@ void farthest_point_sampling(const PointCloud& cloud, const Indices& indices, co
   };
   const std::size_t workers = std::min<std::size_t>(chunks, static_cast<std::size_t>(params.threads));
   // Threads pay only when a pass is long enough to hide the per-iteration synchronisation.
-  if (workers <= 1 || n < 4 * kPointsPerChunk) {
+  if (workers <= 1 || n < 4 * kSamplingPointsPerChunk) {
     for (std::size_t it = 0; it < count; ++it) {
       out.indices.push_back(src[current]);
       mind[current] = kSelected;
       if (it + 1 == count) break;
       for (std::size_t c = 0; c < chunks; ++c)
-        chunk_best[c] = update_chunk(x.data(), y.data(), z.data(), mind.data(), c * kPointsPerChunk,
-                                     std::min(n, (c + 1) * kPointsPerChunk), x[current], y[current], z[current]);
+        chunk_best[c] = update_chunk(x.data(), y.data(), z.data(), mind.data(), c * kSamplingPointsPerChunk,
+                                     std::min(n, (c + 1) * kSamplingPointsPerChunk), x[current], y[current], z[current]);
       const Best b = reduce();
       out.last_distance_m = std::sqrt(b.distance);
       current = b.position;
@@ -126,8 +126,8 @@ void farthest_point_sampling(const PointCloud& cloud, const Indices& indices, co
     const auto work = [&](std::size_t w) {
       const std::size_t cur = selected.load(std::memory_order_acquire);
       for (std::size_t c = w; c < chunks; c += workers)
-        chunk_best[c] = update_chunk(x.data(), y.data(), z.data(), mind.data(), c * kPointsPerChunk,
-                                     std::min(n, (c + 1) * kPointsPerChunk), x[cur], y[cur], z[cur]);
+        chunk_best[c] = update_chunk(x.data(), y.data(), z.data(), mind.data(), c * kSamplingPointsPerChunk,
+                                     std::min(n, (c + 1) * kSamplingPointsPerChunk), x[cur], y[cur], z[cur]);
     };
     std::vector<std::thread> pool;
     for (std::size_t w = 1; w < workers; ++w) {

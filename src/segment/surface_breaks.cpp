@@ -30,7 +30,7 @@
 namespace pose6d::segment {
 namespace {
 
-constexpr std::size_t kPointsPerChunk = 4096;
+constexpr std::size_t kBreaksPointsPerChunk = 4096;
 constexpr int kMaxNormalStep = 8;  // pixels
 
 // The organised split of `clusters` (lists of pixels of `cloud`) into pieces, appended to `result`
@@ -93,9 +93,9 @@ void split_organised(const PointCloud& cloud, const std::vector<Indices>& cluste
   // Normals towards the sensor (NaN without support) and their steps.
   std::vector<std::uint8_t>& step = scratch::bytes(2, n);
   std::vector<float>& normals = scratch::floats(0, 3 * n);
-  const std::size_t chunks = detail::chunk_count(n, kPointsPerChunk);
+  const std::size_t chunks = detail::chunk_count(n, kBreaksPointsPerChunk);
   detail::parallel_chunks(chunks, params.threads, [&](std::size_t ch) {
-    const std::size_t from = ch * kPointsPerChunk, to = std::min(n, from + kPointsPerChunk);
+    const std::size_t from = ch * kBreaksPointsPerChunk, to = std::min(n, from + kBreaksPointsPerChunk);
     for (std::size_t p = from; p < to; ++p) {
       const std::int32_t k = PC[p];
       const int u = UV[2 * p], v = UV[2 * p + 1];
@@ -171,7 +171,7 @@ void split_organised(const PointCloud& cloud, const std::vector<Indices>& cluste
   };
   std::vector<std::uint8_t>& cut = scratch::bytes(3, n);
   detail::parallel_chunks(chunks, params.threads, [&](std::size_t ch) {
-    const std::size_t from = ch * kPointsPerChunk, to = std::min(n, from + kPointsPerChunk);
+    const std::size_t from = ch * kBreaksPointsPerChunk, to = std::min(n, from + kBreaksPointsPerChunk);
     for (std::size_t p = from; p < to; ++p)
       cut[p] = static_cast<std::uint8_t>((is_cut(p, 1, 0) ? 1u : 0u) | (is_cut(p, 0, 1) ? 2u : 0u));
   });

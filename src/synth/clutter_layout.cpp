@@ -7,12 +7,12 @@
 #include "geometry2d.hpp"
 #include "pose6d/core/error.hpp"
 #include "pose6d/core/param_check.hpp"
+#include "pose6d/core/rotation.hpp"
 #include "random.hpp"
 
 namespace pose6d::synth {
 
 namespace {
-constexpr double kPi = 3.14159265358979323846;
 constexpr double kMarchStepM = 0.005;   // the inward march's step, metres
 constexpr double kContactStepM = 0.0005;  // the bisection stops when the bracket is this narrow
 }  // namespace

@@ -16,6 +16,7 @@
 #include "pose6d/io/json_file.hpp"
 #include "pose6d/io/ply.hpp"
 #include "random.hpp"
+#include "require.hpp"
 
 namespace pose6d::synth {
 
@@ -23,9 +24,7 @@ namespace fs = std::filesystem;
 
 namespace {
 
-void require(bool ok, const std::string& what) {
-  if (!ok) throw InvalidArgument(what);
-}
+using detail::require;
 
 void validate(const std::vector<SynthObject>& models, const SynthParams& p) {
   require(!models.empty(), "synth: no object models");

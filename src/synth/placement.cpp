@@ -4,10 +4,10 @@
 #include <cmath>
 
 #include "geometry2d.hpp"
+#include "pose6d/core/rotation.hpp"
 
 namespace pose6d::synth::detail {
 namespace {
-constexpr double kPi = 3.14159265358979323846;
 
 bool inside_rectangle(const Polygon& outline, const Eigen::Vector2d& at, double half_x, double half_y) {
   for (const Eigen::Vector2d& p : outline) {

@@ -7,13 +7,13 @@
 
 #include "pose6d/core/error.hpp"
 #include "pose6d/core/param_check.hpp"
+#include "pose6d/core/rotation.hpp"
 #include "random.hpp"
 
 namespace pose6d::synth {
 
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
 constexpr double kDeg = kPi / 180.0;
 // Two parts are the same when centres and sizes agree to this (metres): far below any size here,
 // far above the rounding of the arithmetic that produced them.

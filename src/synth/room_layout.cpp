@@ -7,17 +7,16 @@
 #include "placement.hpp"
 #include "pose6d/core/error.hpp"
 #include "pose6d/core/param_check.hpp"
+#include "pose6d/core/rotation.hpp"
 #include "random.hpp"
+#include "require.hpp"
 
 namespace pose6d::synth {
 
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
 
-void require(bool ok, const std::string& what) {
-  if (!ok) throw InvalidArgument(what);
-}
+using detail::require;
 
 void require_range(const char* min_field, const char* max_field, double min, double max) {
   require_param(std::isfinite(min) && min > 0.0, min_field, "finite and > 0", min);

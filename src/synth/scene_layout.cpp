@@ -9,16 +9,13 @@
 #include "pose6d/core/param_check.hpp"
 #include "pose6d/core/rotation.hpp"
 #include "random.hpp"
+#include "require.hpp"
 
 namespace pose6d::synth {
 
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
-
-void require(bool ok, const std::string& what) {
-  if (!ok) throw InvalidArgument(what);
-}
+using detail::require;
 
 // A range [min, max] of finite values: `max_field` must be finite and >= the (already checked) min.
 void require_max(const char* max_field, const char* min_name, double min, double max) {

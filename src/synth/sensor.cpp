@@ -13,6 +13,7 @@
 #include "pose6d/geometry/ray_table.hpp"
 #include "pose6d/core/param_check.hpp"
 #include "random.hpp"
+#include "require.hpp"
 
 namespace pose6d::synth {
 
@@ -20,9 +21,7 @@ namespace {
 
 constexpr double kHalfPi = 1.57079632679489661923;
 
-void require(bool ok, const std::string& what) {
-  if (!ok) throw InvalidArgument(what);
-}
+using detail::require;
 
 bool finite_positive(double v) { return std::isfinite(v) && v > 0.0; }
 bool finite_non_negative(double v) { return std::isfinite(v) && v >= 0.0; }

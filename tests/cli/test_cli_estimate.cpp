@@ -67,7 +67,9 @@ TEST_F(EstimateCli, SynthEstimateEvalEndToEnd) {
     EXPECT_GT(rows[i].score, 0.0);
     EXPECT_LE(rows[i].score, 1.0);
     EXPECT_GT(rows[i].time_s, 0.0);
-    EXPECT_LT(rows[i].time_s, 1.0);
+    // Seconds, not milliseconds (a frame takes tens of them): a sanity bound, not a speed target
+    // (those live in bench/), loose enough for the sanitized build on a loaded machine.
+    EXPECT_LT(rows[i].time_s, 30.0);
     EXPECT_GT(rows[i].t_mm.z(), 300.0);  // millimetres, in front of the camera
     EXPECT_NEAR(rows[i].R.determinant(), 1.0, 1e-6);
   }

@@ -22,7 +22,7 @@ using pose6d::test::expect_error;
 
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
+using pose6d::kPi;
 constexpr double kDeg = 180.0 / kPi;
 
 Eigen::Matrix3d rot(const Eigen::Vector3d& axis, double a) { return Eigen::AngleAxisd(a, axis).toRotationMatrix(); }

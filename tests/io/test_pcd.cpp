@@ -124,12 +124,12 @@ TEST(PcdReal, MosdTest0IsOrganisedWithLabelsAndNaNForLabelZero) {
 
 TEST(PcdReal, EveryMosdSceneReads) {
   POSE6D_REQUIRE_DATA();
-  struct Expected {
+  struct SceneCounts {
     std::uint32_t width, height;
     std::size_t valid;
   };
   // test43 is the exception: unorganised (170986 x 1), its invalid points already removed.
-  const std::map<std::string, Expected> expected = {
+  const std::map<std::string, SceneCounts> expected = {
       {"test0.pcd", {640, 480, 189198}},  {"test16.pcd", {640, 480, 187775}},  {"test24.pcd", {640, 480, 185257}},
       {"test31.pcd", {640, 480, 170909}}, {"test43.pcd", {170986, 1, 170986}}, {"test55.pcd", {640, 480, 175178}}};
   std::set<std::string> seen;
@@ -139,7 +139,7 @@ TEST(PcdReal, EveryMosdSceneReads) {
     seen.insert(name);
     ASSERT_EQ(expected.count(name), 1u) << "unexpected file " << name;
     const PointCloud cloud = read_pcd(entry.path().string());
-    const Expected& e = expected.at(name);
+    const SceneCounts& e = expected.at(name);
     EXPECT_EQ(cloud.width, e.width) << name;
     EXPECT_EQ(cloud.height, e.height) << name;
     EXPECT_EQ(cloud.count_valid(), e.valid) << name;

@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "pose6d/core/error.hpp"
+#include "pose6d/core/rotation.hpp"
 #include "pose6d/segment/segment.hpp"
 #include "test_support.hpp"
 
@@ -19,9 +20,9 @@ using namespace pose6d::segment;
 
 namespace {
 
-constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
-constexpr double kInf = std::numeric_limits<double>::infinity();
-constexpr double kPi = 3.14159265358979323846;
+constexpr double kNaNd = std::numeric_limits<double>::quiet_NaN();
+constexpr double kInfd = std::numeric_limits<double>::infinity();
+using pose6d::kPi;
 
 // One bad value of one field and the whole message validate() must give for it.
 template <class P>
@@ -67,7 +68,7 @@ PointCloud patch() {
   return c;
 }
 
-Indices all_of(const PointCloud& c) {
+Indices indices_of_all(const PointCloud& c) {
   Indices idx(c.size());
   for (std::uint32_t i = 0; i < idx.size(); ++i) idx[i] = i;
   return idx;
@@ -81,9 +82,9 @@ TEST(SegmentParams, NeighbourhoodParamsNamesEachField) {
       {[](auto& p) { p.max_window_px = 16; }, "NeighbourhoodParams.max_window_px must be in [1, 15], got 16"},
       {[](auto& p) { p.focal_px = -1.0; },
        "NeighbourhoodParams.focal_px must be finite and >= 0 (0 = estimate), got -1"},
-      {[](auto& p) { p.focal_px = kNaN; },
+      {[](auto& p) { p.focal_px = kNaNd; },
        "NeighbourhoodParams.focal_px must be finite and >= 0 (0 = estimate), got nan"},
-      {[](auto& p) { p.focal_px = kInf; },
+      {[](auto& p) { p.focal_px = kInfd; },
        "NeighbourhoodParams.focal_px must be finite and >= 0 (0 = estimate), got inf"},
   });
   expect_accepted<NeighbourhoodParams>({
@@ -101,8 +102,8 @@ TEST(SegmentParams, NeighbourhoodParamsNamesEachField) {
 
 TEST(SegmentParams, ZClipParamsNamesEachField) {
   expect_messages<ZClipParams>({
-      {[](auto& p) { p.min_z_m = kNaN; }, "ZClipParams.min_z_m must be a number (not NaN), got nan"},
-      {[](auto& p) { p.max_z_m = kNaN; }, "ZClipParams.max_z_m must be a number (not NaN), got nan"},
+      {[](auto& p) { p.min_z_m = kNaNd; }, "ZClipParams.min_z_m must be a number (not NaN), got nan"},
+      {[](auto& p) { p.max_z_m = kNaNd; }, "ZClipParams.max_z_m must be a number (not NaN), got nan"},
       {[](auto& p) {
          p.min_z_m = 2.0;
          p.max_z_m = 1.5;
@@ -110,7 +111,7 @@ TEST(SegmentParams, ZClipParamsNamesEachField) {
        "ZClipParams.min_z_m must be <= max_z_m (1.5), got 2"},
   });
   expect_accepted<ZClipParams>({
-      [](auto& p) { p.min_z_m = -kInf; },
+      [](auto& p) { p.min_z_m = -kInfd; },
       [](auto& p) { p.min_z_m = p.max_z_m = 0.8; },  // an empty range is not an error
       [](auto& p) {
         p.roi_width = 10;  // any roi: whether it fits is a question of the cloud
@@ -123,13 +124,13 @@ TEST(SegmentParams, PlaneFitParamsNamesEachField) {
   expect_messages<PlaneFitParams>({
       {[](auto& p) { p.distance_threshold_m = 0.0; },
        "PlaneFitParams.distance_threshold_m must be finite and > 0, got 0"},
-      {[](auto& p) { p.distance_threshold_m = kInf; },
+      {[](auto& p) { p.distance_threshold_m = kInfd; },
        "PlaneFitParams.distance_threshold_m must be finite and > 0, got inf"},
       {[](auto& p) { p.max_iterations = 0; }, "PlaneFitParams.max_iterations must be >= 1, got 0"},
       {[](auto& p) { p.min_iterations = -1; }, "PlaneFitParams.min_iterations must be >= 0, got -1"},
       {[](auto& p) { p.confidence = 0.0; },
        "PlaneFitParams.confidence must be > 0 (>= 1 disables adaptive stopping), got 0"},
-      {[](auto& p) { p.confidence = kNaN; },
+      {[](auto& p) { p.confidence = kNaNd; },
        "PlaneFitParams.confidence must be > 0 (>= 1 disables adaptive stopping), got nan"},
       {[](auto& p) { p.refit_rounds = -2; }, "PlaneFitParams.refit_rounds must be >= 0, got -2"},
       {[](auto& p) { p.min_inlier_fraction = 1.5; }, "PlaneFitParams.min_inlier_fraction must be in [0, 1], got 1.5"},
@@ -137,14 +138,14 @@ TEST(SegmentParams, PlaneFitParamsNamesEachField) {
        "PlaneFitParams.min_inlier_fraction must be in [0, 1], got -0.1"},
       {[](auto& p) { p.axis = Eigen::Vector3f(0.0f, std::nanf(""), 1.0f); },
        "PlaneFitParams.axis must be finite, got (0, nan, 1)"},
-      {[](auto& p) { p.max_axis_angle_rad = kNaN; },
+      {[](auto& p) { p.max_axis_angle_rad = kNaNd; },
        "PlaneFitParams.max_axis_angle_rad must be a number (not NaN), got nan"},
       {[](auto& p) { p.threads = 0; }, "PlaneFitParams.threads must be >= 1, got 0"},
   });
   expect_accepted<PlaneFitParams>({
       [](auto& p) { p.max_iterations = 1; },
       [](auto& p) { p.min_iterations = 0; },
-      [](auto& p) { p.confidence = kInf; },  // like every confidence >= 1: no adaptive stop
+      [](auto& p) { p.confidence = kInfd; },  // like every confidence >= 1: no adaptive stop
       [](auto& p) { p.refit_rounds = 0; },
       [](auto& p) { p.min_inlier_fraction = 0.0; },
       [](auto& p) { p.min_inlier_fraction = 1.0; },
@@ -156,10 +157,10 @@ TEST(SegmentParams, PlaneFitParamsNamesEachField) {
 TEST(SegmentParams, PlaneRemovalParamsNamesEachField) {
   expect_messages<PlaneRemovalParams>({
       {[](auto& p) { p.distance_m = -0.01; }, "PlaneRemovalParams.distance_m must be finite and >= 0, got -0.01"},
-      {[](auto& p) { p.distance_m = kNaN; }, "PlaneRemovalParams.distance_m must be finite and >= 0, got nan"},
+      {[](auto& p) { p.distance_m = kNaNd; }, "PlaneRemovalParams.distance_m must be finite and >= 0, got nan"},
       {[](auto& p) { p.max_height_m = 0.005; },
        "PlaneRemovalParams.max_height_m must be >= distance_m (0.01), got 0.005"},
-      {[](auto& p) { p.max_height_m = kNaN; },
+      {[](auto& p) { p.max_height_m = kNaNd; },
        "PlaneRemovalParams.max_height_m must be >= distance_m (0.01), got nan"},
       {[](auto& p) { p.threads = -1; }, "PlaneRemovalParams.threads must be >= 1, got -1"},
   });
@@ -173,7 +174,7 @@ TEST(SegmentParams, PlaneRemovalParamsNamesEachField) {
 TEST(SegmentParams, RadiusFilterParamsNamesEachField) {
   expect_messages<RadiusFilterParams>({
       {[](auto& p) { p.radius_m = 0.0; }, "RadiusFilterParams.radius_m must be finite and > 0, got 0"},
-      {[](auto& p) { p.radius_m = kNaN; }, "RadiusFilterParams.radius_m must be finite and > 0, got nan"},
+      {[](auto& p) { p.radius_m = kNaNd; }, "RadiusFilterParams.radius_m must be finite and > 0, got nan"},
       {[](auto& p) { p.min_neighbours = -1; }, "RadiusFilterParams.min_neighbours must be >= 0, got -1"},
       {[](auto& p) { p.neighbourhood.max_window_px = 0; },
        "RadiusFilterParams.neighbourhood.max_window_px must be in [1, 15], got 0"},
@@ -187,11 +188,11 @@ TEST(SegmentParams, RadiusFilterParamsNamesEachField) {
 TEST(SegmentParams, DbscanParamsNamesEachField) {
   expect_messages<DbscanParams>({
       {[](auto& p) { p.eps_m = -0.01; }, "DbscanParams.eps_m must be finite and > 0, got -0.01"},
-      {[](auto& p) { p.eps_m = kInf; }, "DbscanParams.eps_m must be finite and > 0, got inf"},
+      {[](auto& p) { p.eps_m = kInfd; }, "DbscanParams.eps_m must be finite and > 0, got inf"},
       {[](auto& p) { p.min_points = 0; }, "DbscanParams.min_points must be >= 1, got 0"},
       {[](auto& p) { p.neighbourhood.max_window_px = 16; },
        "DbscanParams.neighbourhood.max_window_px must be in [1, 15], got 16"},
-      {[](auto& p) { p.neighbourhood.focal_px = kNaN; },
+      {[](auto& p) { p.neighbourhood.focal_px = kNaNd; },
        "DbscanParams.neighbourhood.focal_px must be finite and >= 0 (0 = estimate), got nan"},
       {[](auto& p) { p.threads = 0; }, "DbscanParams.threads must be >= 1, got 0"},
   });
@@ -203,7 +204,7 @@ TEST(SegmentParams, DbscanParamsNamesEachField) {
 
 TEST(SegmentParams, SurfaceBreakParamsNamesEachField) {
   expect_messages<SurfaceBreakParams>({
-      {[](auto& p) { p.normal_radius_m = kNaN; },
+      {[](auto& p) { p.normal_radius_m = kNaNd; },
        "SurfaceBreakParams.normal_radius_m must be finite and > 0, got nan"},
       {[](auto& p) { p.concave_angle_rad = 0.0; }, "SurfaceBreakParams.concave_angle_rad must be in (0, pi], got 0"},
       {[](auto& p) { p.concave_angle_rad = 3.5; }, "SurfaceBreakParams.concave_angle_rad must be in (0, pi], got 3.5"},
@@ -222,7 +223,7 @@ TEST(SegmentParams, OcclusionMergeParamsNamesEachField) {
   expect_messages<OcclusionMergeParams>({
       {[](auto& p) { p.plane_distance_m = 0.0; },
        "OcclusionMergeParams.plane_distance_m must be finite and > 0, got 0"},
-      {[](auto& p) { p.occluder_margin_m = kInf; },
+      {[](auto& p) { p.occluder_margin_m = kInfd; },
        "OcclusionMergeParams.occluder_margin_m must be finite and > 0, got inf"},
       {[](auto& p) { p.neighbourhood.max_window_px = 0; },
        "OcclusionMergeParams.neighbourhood.max_window_px must be in [1, 15], got 0"},
@@ -252,7 +253,7 @@ TEST(SegmentParams, StageFunctionsReportTheStructsMessage) {
   const PointCloud c = patch();
   const Indices none;
   ZClipParams clip;
-  clip.max_z_m = kNaN;
+  clip.max_z_m = kNaNd;
   ZClipResult clipped;
   EXPECT_EQ(test::message_of<InvalidArgument>([&] { clip_z(c, none, clip, clipped); }),
             "ZClipParams.max_z_m must be a number (not NaN), got nan");
@@ -270,14 +271,14 @@ TEST(SegmentParams, StageFunctionsReportTheStructsMessage) {
             "RadiusFilterParams.radius_m must be finite and > 0, got -1");
   DbscanParams db;
   db.neighbourhood.max_window_px = 0;
-  EXPECT_EQ(test::message_of<InvalidArgument>([&] { dbscan(c, all_of(c), db); }),
+  EXPECT_EQ(test::message_of<InvalidArgument>([&] { dbscan(c, indices_of_all(c), db); }),
             "DbscanParams.neighbourhood.max_window_px must be in [1, 15], got 0");
   SurfaceBreakParams breaks;
   breaks.max_gap_m = 0.0;
   EXPECT_EQ(test::message_of<InvalidArgument>([&] { split_surface_breaks(c, Clusters{}, breaks); }),
             "SurfaceBreakParams.max_gap_m must be finite and > 0, got 0");
   OcclusionMergeParams merge;
-  merge.plane_distance_m = kNaN;
+  merge.plane_distance_m = kNaNd;
   Clusters merged;
   EXPECT_EQ(test::message_of<InvalidArgument>([&] { merge_occluded_parts(c, Clusters{}, merge, merged); }),
             "OcclusionMergeParams.plane_distance_m must be finite and > 0, got nan");
@@ -288,6 +289,6 @@ TEST(SegmentParams, StageFunctionsReportTheStructsMessage) {
             "ProjectionParams.pixel_density must be finite and > 0, got -2");
   FarthestPointParams fps;
   fps.count = 0;
-  EXPECT_EQ(test::message_of<InvalidArgument>([&] { farthest_point_sampling(c, all_of(c), fps); }),
+  EXPECT_EQ(test::message_of<InvalidArgument>([&] { farthest_point_sampling(c, indices_of_all(c), fps); }),
             "FarthestPointParams.count must be >= 1, got 0");
 }

@@ -49,7 +49,7 @@ Plane table_plane(const test::Scene& s) {
   return p;
 }
 
-double angle_deg(const Eigen::Vector3f& a, const Eigen::Vector3f& b) {
+double axis_angle_deg(const Eigen::Vector3f& a, const Eigen::Vector3f& b) {
   return std::acos(std::min(1.0f, std::abs(a.dot(b)))) * 180.0 / M_PI;
 }
 
@@ -68,9 +68,9 @@ TEST(PlaneSet, FindsTheFloorFirstAndTheTableTopSecond) {
   ASSERT_TRUE(set.ok()) << set.message;
   ASSERT_GE(set.planes.size(), 2u);
   const Plane table = table_plane(s);
-  EXPECT_LT(angle_deg(set.planes[0].plane.normal, s.floor_normal_cam.cast<float>()), 0.2);
+  EXPECT_LT(axis_angle_deg(set.planes[0].plane.normal, s.floor_normal_cam.cast<float>()), 0.2);
   EXPECT_NEAR(set.planes[0].plane.d, s.floor_d, 0.003);
-  EXPECT_LT(angle_deg(set.planes[1].plane.normal, table.normal), 0.3);
+  EXPECT_LT(axis_angle_deg(set.planes[1].plane.normal, table.normal), 0.3);
   EXPECT_NEAR(set.planes[1].plane.d, table.d, 0.003);
   // The table plane's inliers are the table top's pixels: precision and recall against the truth.
   std::size_t on_top = 0;
@@ -152,7 +152,7 @@ TEST(PlaneSet, RefitOnTheTopsPieceKeepsTheTop) {
   refit_support_plane(s.cloud, WorkspaceParams{}, 0.01, 0.01, choice.index, set);
   const FoundPlane& top = set.planes[choice.index];
   const Plane table = table_plane(s);
-  EXPECT_LT(angle_deg(top.plane.normal, table.normal), 0.2);
+  EXPECT_LT(axis_angle_deg(top.plane.normal, table.normal), 0.2);
   EXPECT_NEAR(top.plane.d, table.d, 0.002);
   EXPECT_NEAR(top.extent.area_m2(), 0.30, 0.03);
   std::size_t on_top = 0;
@@ -177,10 +177,10 @@ TEST(PlaneSet, RefitOnTheCoarseGridAgreesWithEveryPoint) {
   const FoundPlane& b = fine.planes[choice.index];
   const Plane table = table_plane(s);
   for (const FoundPlane* f : {&a, &b}) {
-    EXPECT_LT(angle_deg(f->plane.normal, table.normal), 0.2);
+    EXPECT_LT(axis_angle_deg(f->plane.normal, table.normal), 0.2);
     EXPECT_NEAR(f->plane.d, table.d, 0.002);
   }
-  EXPECT_LT(angle_deg(a.plane.normal, b.plane.normal), 0.05);
+  EXPECT_LT(axis_angle_deg(a.plane.normal, b.plane.normal), 0.05);
   EXPECT_NEAR(a.plane.d, b.plane.d, 0.0003);
   EXPECT_NEAR(static_cast<double>(a.inliers.size()), static_cast<double>(b.inliers.size()), 0.01 * b.inliers.size());
   EXPECT_NEAR(a.extent.area_m2(), b.extent.area_m2(), 0.02 * b.extent.area_m2());

@@ -14,6 +14,7 @@
 #include "pose6d/synth/clutter_layout.hpp"
 #include "pose6d/synth/dataset.hpp"
 #include "pose6d/synth/synth_object.hpp"
+#include "synth_fixtures.hpp"
 #include "test_support.hpp"
 
 using namespace pose6d;
@@ -21,11 +22,6 @@ using namespace pose6d::synth;
 using pose6d::test::expect_error;
 
 namespace {
-
-const std::vector<SynthObject>& primitives() {
-  static const std::vector<SynthObject> models = make_primitive_objects(5);
-  return models;
-}
 
 const std::vector<SynthObject>& lmo_objects() {
   static const std::vector<SynthObject> models = make_synth_objects(model::load_bop_models(test::shared_data("lmo")));
@@ -128,7 +124,7 @@ double outline_distance(const std::vector<Eigen::Vector2d>& a, const std::vector
 }
 
 TEST(Clutter, GroupsTouchRestOnTheTableAndDoNotInterpenetrate) {
-  const std::vector<SynthObject>& models = primitives();
+  const std::vector<SynthObject>& models = test::primitive_models(5);
   ClutterParams params;
   params.distractors = 2;
   const std::vector<SynthObject> distractors = make_primitive_objects(11);
@@ -274,7 +270,7 @@ TEST(Clutter, BadParametersNameTheField) {
   expect_error<InvalidArgument>([&] { p.validate(); }, {"ClutterParams.pitch_max_rad"});
   p = {};
   p.distractors = 2;
-  expect_error<InvalidArgument>([&] { make_clutter_scene(primitives(), {}, p, 0, 0); }, {"2 distractor(s)", "no distractor models"});
+  expect_error<InvalidArgument>([&] { make_clutter_scene(test::primitive_models(5), {}, p, 0, 0); }, {"2 distractor(s)", "no distractor models"});
   expect_error<InvalidArgument>([&] { make_clutter_scene({}, {}, ClutterParams{}, 0, 0); }, {"no models"});
   SynthParams sp;
   sp.layout = LayoutKind::clutter;

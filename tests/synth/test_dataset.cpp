@@ -16,6 +16,7 @@
 #include "pose6d/io/ply.hpp"
 #include "pose6d/synth/bop_render.hpp"
 #include "pose6d/synth/dataset.hpp"
+#include "synth_fixtures.hpp"
 #include "test_support.hpp"
 
 using namespace pose6d;
@@ -28,11 +29,6 @@ using pose6d::test::TempDir;
 namespace fs = std::filesystem;
 
 namespace {
-
-const std::vector<SynthObject>& primitives() {
-  static const std::vector<SynthObject> models = make_primitive_objects(1);
-  return models;
-}
 
 SynthParams small(SensorKind sensor, std::uint64_t seed) {
   SynthParams p;
@@ -63,7 +59,7 @@ int nonzero(const ColorImage& rgb_mask) {
 TEST(Dataset, EveryFileReadsBackWithTheBopReaders) {
   TempDir dir;
   const std::string root = dir.file("ds");
-  const SynthSummary summary = write_synthetic_dataset(root, primitives(), small(SensorKind::d435, 5));
+  const SynthSummary summary = write_synthetic_dataset(root, test::primitive_models(1), small(SensorKind::d435, 5));
   EXPECT_EQ(summary.images, 4);
   EXPECT_EQ(summary.instances, 4 * 5);
   const io::BopDataset ds(root);
@@ -81,7 +77,7 @@ TEST(Dataset, EveryFileReadsBackWithTheBopReaders) {
   EXPECT_EQ(io::read_models_info(ds.models_info_path(true)).size(), 7u);
   for (int id = 1; id <= 7; ++id)
     EXPECT_EQ(fs::file_size(ds.model_path(id, true)), fs::file_size(ds.model_path(id))) << id;
-  for (const SynthObject& o : primitives()) {
+  for (const SynthObject& o : test::primitive_models(1)) {
     const model::ObjectModel& m = *o.model;
     const io::ModelInfo& info = models_info.at(m.obj_id);
     EXPECT_NEAR(info.diameter, m.diameter_m, 1e-9);
@@ -121,7 +117,7 @@ TEST(Dataset, EveryFileReadsBackWithTheBopReaders) {
         const Eigen::Isometry3d T_world_obj = T_world_cam * g.T_cam_obj;
         // Resting on the table z = 0 of the world frame the camera poses are given in.
         double lowest = INFINITY;
-        for (const Eigen::Vector3f& v : primitives()[static_cast<std::size_t>(g.obj_id - 1)].model->mesh.vertices) {
+        for (const Eigen::Vector3f& v : test::primitive_models(1)[static_cast<std::size_t>(g.obj_id - 1)].model->mesh.vertices) {
           lowest = std::min(lowest, (T_world_obj * v.cast<double>()).z());
         }
         EXPECT_NEAR(lowest, 0.0, 1e-4);
@@ -150,9 +146,9 @@ TEST(Dataset, EveryFileReadsBackWithTheBopReaders) {
 
 TEST(Dataset, SameSeedByteIdenticalOtherSeedDifferent) {
   TempDir dir;
-  write_synthetic_dataset(dir.file("a"), primitives(), small(SensorKind::d435, 21));
-  write_synthetic_dataset(dir.file("b"), primitives(), small(SensorKind::d435, 21));
-  write_synthetic_dataset(dir.file("c"), primitives(), small(SensorKind::d435, 22));
+  write_synthetic_dataset(dir.file("a"), test::primitive_models(1), small(SensorKind::d435, 21));
+  write_synthetic_dataset(dir.file("b"), test::primitive_models(1), small(SensorKind::d435, 21));
+  write_synthetic_dataset(dir.file("c"), test::primitive_models(1), small(SensorKind::d435, 22));
   const auto a = snapshot(dir.file("a")), b = snapshot(dir.file("b")), c = snapshot(dir.file("c"));
   ASSERT_GT(a.size(), 40u);
   EXPECT_EQ(a, b);
@@ -168,7 +164,7 @@ TEST(Dataset, ExactDepthEqualsTheGroundTruthRenderedBackFromTheFiles) {
   // with the stored models (mm) and camera must give the same depth.
   TempDir dir;
   const std::string root = dir.file("ds");
-  write_synthetic_dataset(root, primitives(), small(SensorKind::none, 8));
+  write_synthetic_dataset(root, test::primitive_models(1), small(SensorKind::none, 8));
   const io::BopDataset ds(root);
   for (int scene : {0, 1}) {
     for (int im : {0, 1}) {
@@ -190,7 +186,7 @@ TEST(Dataset, SingleLayoutShowsEachModelInTurn) {
   p.images_per_scene = 9;
   p.seed = 3;
   p.sensor.kind = SensorKind::kinect;
-  const SynthSummary s = write_synthetic_dataset(dir.file("ds"), primitives(), p);
+  const SynthSummary s = write_synthetic_dataset(dir.file("ds"), test::primitive_models(1), p);
   EXPECT_EQ(s.instances, 9);
   const io::BopDataset ds(dir.file("ds"));
   const auto gt = io::read_scene_gt(ds.scene_gt_path("test", 0));
@@ -237,15 +233,15 @@ TEST(Dataset, ModelFolderObjectsKeepTheirIdsAndSymmetries) {
 TEST(Dataset, RefusesANonEmptyFolderAndBadParameters) {
   TempDir dir;
   pose6d::test::write_text(dir.file("keep.txt"), "user data");
-  expect_error<InvalidArgument>([&] { write_synthetic_dataset(dir.path().string(), primitives(), small(SensorKind::none, 0)); },
+  expect_error<InvalidArgument>([&] { write_synthetic_dataset(dir.path().string(), test::primitive_models(1), small(SensorKind::none, 0)); },
                                 {"not empty"});
   EXPECT_TRUE(fs::is_regular_file(dir.file("keep.txt")));
   SynthParams p = small(SensorKind::none, 0);
   p.scenes = 0;
-  expect_error<InvalidArgument>([&] { write_synthetic_dataset(dir.file("new"), primitives(), p); }, {"scenes"});
+  expect_error<InvalidArgument>([&] { write_synthetic_dataset(dir.file("new"), test::primitive_models(1), p); }, {"scenes"});
   p = small(SensorKind::none, 0);
   p.split = "../x";
-  expect_error<InvalidArgument>([&] { write_synthetic_dataset(dir.file("new"), primitives(), p); }, {"split"});
+  expect_error<InvalidArgument>([&] { write_synthetic_dataset(dir.file("new"), test::primitive_models(1), p); }, {"split"});
   expect_error<InvalidArgument>([&] { write_synthetic_dataset(dir.file("new"), {}, small(SensorKind::none, 0)); }, {"no object models"});
   expect_error<IoError>([] { model::load_model_directory("/nonexistent/models"); }, {"/nonexistent/models"});
 }

@@ -12,6 +12,7 @@
 #include "pose6d/synth/dataset.hpp"
 #include "pose6d/synth/synth_object.hpp"
 #include "pose6d/synth/scene_layout.hpp"
+#include "synth_fixtures.hpp"
 
 using namespace pose6d;
 using namespace pose6d::synth;
@@ -20,11 +21,6 @@ namespace {
 
 bool same_bits(const Eigen::Isometry3d& a, const Eigen::Isometry3d& b) {
   return std::memcmp(a.matrix().data(), b.matrix().data(), 16 * sizeof(double)) == 0;
-}
-
-const std::vector<SynthObject>& primitives() {
-  static const std::vector<SynthObject> models = make_primitive_objects(3);
-  return models;
 }
 
 SynthParams d435_tabletop(std::uint64_t seed) {
@@ -56,7 +52,7 @@ TEST(DeterminismSynth, PrimitiveModelsSameSeedSameMeshesOtherSeedOtherSizes) {
 
 TEST(DeterminismSynth, TabletopCameraAndSinglePoseSameSeedSameBitsOtherSeedOther) {
   const TabletopParams params;
-  const TabletopScene scene = make_tabletop_scene(primitives(), params, 5, 2);
+  const TabletopScene scene = make_tabletop_scene(test::primitive_models(3), params, 5, 2);
   const Eigen::Isometry3d a = sample_tabletop_camera(scene, params, 5, 2, 7);
   EXPECT_TRUE(same_bits(a, sample_tabletop_camera(scene, params, 5, 2, 7)));
   EXPECT_FALSE(same_bits(a, sample_tabletop_camera(scene, params, 6, 2, 7)));
@@ -64,16 +60,16 @@ TEST(DeterminismSynth, TabletopCameraAndSinglePoseSameSeedSameBitsOtherSeedOther
 
   const SingleParams single;
   const CameraIntrinsics camera;
-  const Eigen::Isometry3d s = sample_single_pose(primitives()[1], camera, single, 9, 0, 3);
-  EXPECT_TRUE(same_bits(s, sample_single_pose(primitives()[1], camera, single, 9, 0, 3)));
-  EXPECT_FALSE(same_bits(s, sample_single_pose(primitives()[1], camera, single, 10, 0, 3)));
+  const Eigen::Isometry3d s = sample_single_pose(test::primitive_models(3)[1], camera, single, 9, 0, 3);
+  EXPECT_TRUE(same_bits(s, sample_single_pose(test::primitive_models(3)[1], camera, single, 9, 0, 3)));
+  EXPECT_FALSE(same_bits(s, sample_single_pose(test::primitive_models(3)[1], camera, single, 10, 0, 3)));
 }
 
 TEST(DeterminismSynth, AFrameIsTheSameWhateverWasMadeBeforeAndAnotherSeedDiffers) {
   // Frame (1, 2) from a fresh generator and from one that made other frames (of another scene too)
   // first: the same layout, camera, exact depth and noisy depth, bit for bit.
-  FrameGenerator fresh(primitives(), d435_tabletop(8));
-  FrameGenerator used(primitives(), d435_tabletop(8));
+  FrameGenerator fresh(test::primitive_models(3), d435_tabletop(8));
+  FrameGenerator used(test::primitive_models(3), d435_tabletop(8));
   SynthFrame a, b, scratch;
   used.make(0, 0, scratch, false);
   used.make(1, 5, scratch, true);
@@ -91,7 +87,7 @@ TEST(DeterminismSynth, AFrameIsTheSameWhateverWasMadeBeforeAndAnotherSeedDiffers
   ASSERT_EQ(a.info.size(), b.info.size());
   for (std::size_t k = 0; k < a.info.size(); ++k) EXPECT_EQ(a.info[k].px_count_visib, b.info[k].px_count_visib) << k;
 
-  FrameGenerator other(primitives(), d435_tabletop(9));
+  FrameGenerator other(test::primitive_models(3), d435_tabletop(9));
   SynthFrame c;
   other.make(1, 2, c, false);
   EXPECT_FALSE(same_bits(a.T_world_cam, c.T_world_cam));

@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "pose6d/core/error.hpp"
+#include "pose6d/core/rotation.hpp"
 #include "pose6d/io/bop.hpp"
 #include "pose6d/model/model_database.hpp"
 #include "pose6d/synth/synth_object.hpp"
@@ -23,7 +24,7 @@ using pose6d::test::shared_data;
 
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
+using pose6d::kPi;
 
 struct Box3 {
   Eigen::Vector3d lo, hi;

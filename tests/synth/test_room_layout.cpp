@@ -14,6 +14,7 @@
 #include "pose6d/synth/dataset.hpp"
 #include "pose6d/synth/room_layout.hpp"
 #include "pose6d/synth/synth_object.hpp"
+#include "synth_fixtures.hpp"
 #include "test_support.hpp"
 
 using namespace pose6d;
@@ -22,12 +23,7 @@ using pose6d::test::expect_error;
 
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
-
-const std::vector<SynthObject>& primitives() {
-  static const std::vector<SynthObject> models = make_primitive_objects(3);
-  return models;
-}
+using pose6d::kPi;
 
 std::vector<Eigen::Vector2d> xy_of(const std::vector<Eigen::Vector3d>& pts) {
   std::vector<Eigen::Vector2d> out;
@@ -71,7 +67,7 @@ TEST(Room, TableObjectsLegsClutterAndWallsWhereTheyBelong) {
   const RoomParams params;
   int objects = 0, clutter = 0, walls = 0;
   for (int scene_id = 0; scene_id < 20; ++scene_id) {
-    const RoomScene s = make_room_scene(primitives(), params, 5, scene_id);
+    const RoomScene s = make_room_scene(test::primitive_models(3), params, 5, scene_id);
     const RoomTable& t = s.table;
     EXPECT_GE(t.length_m, params.table_length_min_m);
     EXPECT_LE(t.length_m, params.table_length_max_m);
@@ -86,7 +82,7 @@ TEST(Room, TableObjectsLegsClutterAndWallsWhereTheyBelong) {
     std::vector<std::vector<Eigen::Vector2d>> outlines;
     for (const PlacedObject& o : s.objects) {
       EXPECT_TRUE(is_rotation(o.T_world_obj.linear(), 1e-9));
-      const std::vector<Eigen::Vector3d> v = world_vertices(primitives()[o.model], o.T_world_obj);
+      const std::vector<Eigen::Vector3d> v = world_vertices(test::primitive_models(3)[o.model], o.T_world_obj);
       double lowest = INFINITY;
       for (const Eigen::Vector3d& p : v) {
         lowest = std::min(lowest, p.z());
@@ -168,7 +164,7 @@ TEST(Room, TableObjectsLegsClutterAndWallsWhereTheyBelong) {
 TEST(Room, CamerasInFrontOfTheTableWithinTheirRanges) {
   const RoomParams params;
   for (int scene_id = 0; scene_id < 5; ++scene_id) {
-    const RoomScene s = make_room_scene(primitives(), params, 9, scene_id);
+    const RoomScene s = make_room_scene(test::primitive_models(3), params, 9, scene_id);
     for (int im = 0; im < 10; ++im) {
       const Eigen::Isometry3d T = sample_room_camera(s, params, 9, scene_id, im);
       EXPECT_TRUE(is_rotation(T.linear(), 1e-9));
@@ -192,7 +188,7 @@ TEST(Room, RenderedFrameShowsTopFloorAndObjectsWithConsistentTruth) {
   sp.layout = LayoutKind::room;
   sp.seed = 3;
   sp.render.shade = false;
-  FrameGenerator generator(primitives(), sp);
+  FrameGenerator generator(test::primitive_models(3), sp);
   SynthFrame frame;
   for (int scene_id = 0; scene_id < 20; ++scene_id) {  // the room benchmark's frames, at a small scale
     generator.make(scene_id, 0, frame, true);
@@ -245,8 +241,8 @@ TEST(Room, RenderedFrameShowsTopFloorAndObjectsWithConsistentTruth) {
 
 TEST(Room, DeterministicPerSeed) {
   const RoomParams params;
-  const RoomScene a = make_room_scene(primitives(), params, 11, 2), b = make_room_scene(primitives(), params, 11, 2);
-  const RoomScene c = make_room_scene(primitives(), params, 12, 2);
+  const RoomScene a = make_room_scene(test::primitive_models(3), params, 11, 2), b = make_room_scene(test::primitive_models(3), params, 11, 2);
+  const RoomScene c = make_room_scene(test::primitive_models(3), params, 12, 2);
   ASSERT_EQ(a.boxes.size(), b.boxes.size());
   for (std::size_t k = 0; k < a.boxes.size(); ++k) EXPECT_TRUE(a.boxes[k].T_world_box.matrix() == b.boxes[k].T_world_box.matrix());
   EXPECT_NE(a.table.length_m, c.table.length_m);
@@ -255,7 +251,7 @@ TEST(Room, DeterministicPerSeed) {
   sp.layout = LayoutKind::room;
   sp.sensor.kind = SensorKind::d435;
   sp.seed = 11;
-  FrameGenerator g1(primitives(), sp), g2(primitives(), sp);
+  FrameGenerator g1(test::primitive_models(3), sp), g2(test::primitive_models(3), sp);
   SynthFrame f1, f2, other;
   g1.make(1, 2, f1, false);
   g1.make(0, 0, other, false);  // what was made before changes nothing
@@ -273,10 +269,10 @@ TEST(Room, DatasetWritesSceneRoomJsonAndTheCamera) {
   sp.seed = 4;
   sp.render.shade = false;
   sp.write_masks = false;
-  const SynthSummary summary = write_synthetic_dataset(dir.file("ds"), primitives(), sp);
+  const SynthSummary summary = write_synthetic_dataset(dir.file("ds"), test::primitive_models(3), sp);
   EXPECT_EQ(summary.images, 2);
   const nlohmann::json room = io::read_json_file(dir.file("ds/test/000000/scene_room.json"));
-  FrameGenerator generator(primitives(), sp);
+  FrameGenerator generator(test::primitive_models(3), sp);
   const RoomScene& s = generator.room_scene(0);
   EXPECT_NEAR(room["table"]["height_mm"].get<double>(), s.table.height_m * 1e3, 1e-9);
   EXPECT_EQ(room["boxes"].size(), s.boxes.size());
@@ -310,7 +306,7 @@ TEST(Room, BadParametersNameTheField) {
   expect_error<InvalidArgument>([&] { p.validate(); }, {"RoomParams.pitch_max_rad", "got 2"});
   p = {};
   p.objects = 0;
-  expect_error<InvalidArgument>([&] { make_room_scene(primitives(), p, 0, 0); }, {"RoomParams.objects", ">= 1", "got 0"});
+  expect_error<InvalidArgument>([&] { make_room_scene(test::primitive_models(3), p, 0, 0); }, {"RoomParams.objects", ">= 1", "got 0"});
   expect_error<InvalidArgument>([&] { make_room_scene({}, RoomParams{}, 0, 0); }, {"room: no models"});
   SynthParams sp;
   sp.layout = LayoutKind::room;

@@ -9,6 +9,7 @@
 #include "pose6d/core/rotation.hpp"
 #include "pose6d/synth/synth_object.hpp"
 #include "pose6d/synth/scene_layout.hpp"
+#include "synth_fixtures.hpp"
 #include "test_support.hpp"
 
 using namespace pose6d;
@@ -17,12 +18,7 @@ using pose6d::test::expect_error;
 
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
-
-const std::vector<SynthObject>& primitives() {
-  static const std::vector<SynthObject> models = make_primitive_objects(3);
-  return models;
-}
+using pose6d::kPi;
 
 // Is p (model frame) inside the solid of the shape? Exact: the parts are boxes and true cylinders
 // (the meshes are inscribed in them, so this over-approximates the mesh by at most 0.12 % of a
@@ -60,7 +56,7 @@ std::vector<Eigen::Vector3d> fill(const PrimitiveShape& shape, int n) {
 }  // namespace
 
 TEST(Tabletop, ObjectsRestOnTheTableOnAFacetWithoutInterpenetrating) {
-  const std::vector<SynthObject>& models = primitives();
+  const std::vector<SynthObject>& models = test::primitive_models(3);
   TabletopParams params;
   params.objects = 7;
   params.area_half_extent_m = 0.14;  // crowded: 7 objects of 9-17 cm
@@ -109,7 +105,7 @@ TEST(Tabletop, ObjectsRestOnTheTableOnAFacetWithoutInterpenetrating) {
 }
 
 TEST(Tabletop, ArrangementsAreSeededAndUseDistinctModelsFirst) {
-  const std::vector<SynthObject>& models = primitives();
+  const std::vector<SynthObject>& models = test::primitive_models(3);
   TabletopParams params;
   const TabletopScene a = make_tabletop_scene(models, params, 5, 0);
   const TabletopScene b = make_tabletop_scene(models, params, 5, 0);
@@ -129,7 +125,7 @@ TEST(Tabletop, ArrangementsAreSeededAndUseDistinctModelsFirst) {
 }
 
 TEST(Tabletop, CameraLooksAtTheObjectsFromTheSampledDistanceAndPitch) {
-  const std::vector<SynthObject>& models = primitives();
+  const std::vector<SynthObject>& models = test::primitive_models(3);
   TabletopParams params;
   const TabletopScene scene = make_tabletop_scene(models, params, 9, 0);
   Eigen::Vector3d mean = Eigen::Vector3d::Zero();
@@ -170,7 +166,7 @@ TEST(Tabletop, CameraLooksAtTheObjectsFromTheSampledDistanceAndPitch) {
 }
 
 TEST(SingleLayout, PosesFollowPointNetGraspRangesAndTableC2) {
-  const std::vector<SynthObject>& models = primitives();
+  const std::vector<SynthObject>& models = test::primitive_models(3);
   const CameraIntrinsics camera;
   SingleParams params;
   for (const SynthObject& m : models) {
@@ -198,7 +194,7 @@ TEST(SingleLayout, PosesFollowPointNetGraspRangesAndTableC2) {
 }
 
 TEST(SingleLayout, TheTopViewLooksDownAtTheObjectWithTableC2AnglesInTheWorld) {
-  const std::vector<SynthObject>& models = primitives();
+  const std::vector<SynthObject>& models = test::primitive_models(3);
   SingleParams params;
   params.top_view = true;
   const Eigen::Matrix3d Rx_pi = Eigen::Vector3d(1, -1, -1).asDiagonal();
@@ -226,7 +222,7 @@ TEST(SingleLayout, TheTopViewLooksDownAtTheObjectWithTableC2AnglesInTheWorld) {
 }
 
 TEST(SingleLayout, AModelThatIsNoPrimitiveGetsAnyRotation) {
-  SynthObject m = primitives()[0];
+  SynthObject m = test::primitive_models(3)[0];
   m.primitive.reset();
   double max_angle = 0.0;
   for (int im = 0; im < 100; ++im) {
@@ -237,7 +233,7 @@ TEST(SingleLayout, AModelThatIsNoPrimitiveGetsAnyRotation) {
 }
 
 TEST(Layout, BadParametersAreNamedInvalidArguments) {
-  const std::vector<SynthObject>& models = primitives();
+  const std::vector<SynthObject>& models = test::primitive_models(3);
   TabletopParams p;
   p.objects = 0;
   expect_error<InvalidArgument>([&] { make_tabletop_scene(models, p, 0, 0); }, {"objects"});

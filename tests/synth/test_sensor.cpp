@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "pose6d/core/error.hpp"
+#include "pose6d/core/rotation.hpp"
 #include "pose6d/synth/sensor.hpp"
 #include "test_support.hpp"
 
@@ -17,7 +18,7 @@ using pose6d::test::expect_error;
 
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
+using pose6d::kPi;
 
 Image<float> flat(double z_m, const CameraIntrinsics& c = {}) { return Image<float>(c.width, c.height, 1, static_cast<float>(z_m)); }
 

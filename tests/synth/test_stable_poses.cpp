@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "pose6d/core/error.hpp"
+#include "pose6d/core/rotation.hpp"
 #include "pose6d/io/cloud_io.hpp"
 #include "pose6d/synth/primitives.hpp"
 #include "pose6d/synth/stable_poses.hpp"
@@ -19,7 +20,7 @@ using pose6d::test::shared_data;
 
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
+using pose6d::kPi;
 
 // A closed prism (counter-clockwise faces seen from outside) over the polygon `base` (counter-
 // clockwise in x-y) from z = 0 to `height`, its top face shifted by `shear` along x.

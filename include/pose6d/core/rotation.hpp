@@ -6,6 +6,9 @@
 
 namespace pose6d {
 
+// pi to double precision (C++17 has no std::numbers::pi).
+inline constexpr double kPi = 3.14159265358979323846;
+
 struct EulerXYZ {
   double phi = 0.0;    // about x, radians
   double theta = 0.0;  // about y, radians, in [-pi/2, pi/2]
