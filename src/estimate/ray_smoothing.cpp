@@ -29,7 +29,34 @@ struct InverseDepthGrid {
   std::uint32_t u0 = 0, v0 = 0;
   std::size_t w = 0, h = 0;
   std::vector<float> count, inverse_z;
+  // Summed-area tables ((w + 1) x (h + 1), row 0 and column 0 zero) of the cells holding exactly one
+  // point and of inverse_z, so that a full window inside a face is four lookups instead of a
+  // 25-cell sum (the smoothing was an eighth of a real frame's instructions). In double the table
+  // is exact: each cell is a float (24 significant bits), one object's 1/z differ by far less than
+  // a factor of 2^10, and its rectangle has fewer than 2^19 cells, so every partial sum fits in
+  // 24 + 10 + 19 = 53 bits. A window's sum is then the direct sum to the bit, and so is the smoothed
+  // point. Empty when not built.
+  std::vector<std::uint32_t> single_table;
+  std::vector<double> inverse_table;
 };
+
+// Builds the summed-area tables of g (see InverseDepthGrid).
+void build_window_tables(InverseDepthGrid& g) {
+  const std::size_t stride = g.w + 1;
+  g.single_table.assign(stride * (g.h + 1), 0u);
+  g.inverse_table.assign(stride * (g.h + 1), 0.0);
+  for (std::size_t y = 0; y < g.h; ++y) {
+    std::uint32_t row_single = 0;
+    double row_inverse = 0;
+    const std::size_t cell = y * g.w, above = y * stride, here = (y + 1) * stride;
+    for (std::size_t x = 0; x < g.w; ++x) {
+      row_single += g.count[cell + x] == 1.0f ? 1u : 0u;
+      row_inverse += g.inverse_z[cell + x];
+      g.single_table[here + x + 1] = g.single_table[above + x + 1] + row_single;
+      g.inverse_table[here + x + 1] = g.inverse_table[above + x + 1] + row_inverse;
+    }
+  }
+}
 
 InverseDepthGrid make_grid(const std::vector<std::uint32_t>& pixels, std::uint32_t width,
                            const std::vector<Eigen::Vector3f>& points) {
@@ -65,7 +92,19 @@ Eigen::Vector3f smoothed_point(const InverseDepthGrid& g, std::uint32_t pixel, s
   // Inside a face every pixel of the window holds one point: the moments of the pixel offsets are
   // then symmetric (sx = sy = sxy = 0), and the plane's value at the centre is the window's mean.
   // Most points are such, and this sum is all they need.
-  if (xb - xa == 2 * r && yb - ya == 2 * r) {
+  if (xb - xa == 2 * r && yb - ya == 2 * r && !g.inverse_table.empty()) {
+    const std::size_t stride = g.w + 1;
+    const std::size_t a = static_cast<std::size_t>(ya) * stride + static_cast<std::size_t>(xa);
+    const std::size_t b = static_cast<std::size_t>(ya) * stride + static_cast<std::size_t>(xb + 1);
+    const std::size_t c = static_cast<std::size_t>(yb + 1) * stride + static_cast<std::size_t>(xa);
+    const std::size_t d = static_cast<std::size_t>(yb + 1) * stride + static_cast<std::size_t>(xb + 1);
+    const std::uint32_t singles = g.single_table[d] - g.single_table[b] - g.single_table[c] + g.single_table[a];
+    if (singles == static_cast<std::uint32_t>((2 * r + 1) * (2 * r + 1))) {
+      const double sum = g.inverse_table[d] - g.inverse_table[b] - g.inverse_table[c] + g.inverse_table[a];
+      const double iw = sum / static_cast<double>(singles);
+      return iw > 0 ? Eigen::Vector3f(p * (static_cast<float>(1.0 / iw) / p.z())) : p;
+    }
+  } else if (xb - xa == 2 * r && yb - ya == 2 * r) {
     double ones = 0, sum = 0;
     bool single = true;
     for (std::ptrdiff_t yy = ya; yy <= yb; ++yy) {
@@ -114,7 +153,8 @@ void smooth_along_rays(const std::vector<std::uint32_t>& pixels, std::uint32_t w
                        std::vector<Eigen::Vector3f>& points) {
   check_inputs(pixels, width, radius_px, points);
   if (radius_px == 0 || points.empty()) return;
-  const InverseDepthGrid g = make_grid(pixels, width, points);
+  InverseDepthGrid g = make_grid(pixels, width, points);
+  build_window_tables(g);
   // The grid holds the points as given, so every fit sees them unmoved.
   for (std::size_t k = 0; k < points.size(); ++k) points[k] = smoothed_point(g, pixels[k], width, radius_px, points[k]);
 }
@@ -135,7 +175,11 @@ std::vector<Eigen::Vector3f> smoothed_along_rays(const std::vector<std::uint32_t
     for (std::size_t k : selected) out.push_back(points[k]);
     return out;
   }
-  const InverseDepthGrid g = make_grid(pixels, width, points);
+  InverseDepthGrid g = make_grid(pixels, width, points);
+  // The tables cost two passes over the bounding rectangle; they pay once the selected points'
+  // windows cover it a few times over (the locator smooths up to max_pose_points of an object).
+  const std::size_t window = static_cast<std::size_t>(2 * radius_px + 1) * static_cast<std::size_t>(2 * radius_px + 1);
+  if (selected.size() * window >= 4 * g.w * g.h) build_window_tables(g);
   for (std::size_t k : selected) out.push_back(smoothed_point(g, pixels[k], width, radius_px, points[k]));
   return out;
 }

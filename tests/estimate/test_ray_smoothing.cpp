@@ -258,3 +258,26 @@ TEST(RaySmoothing, TheYawIsMeasuredOnThePointsAsTheyAre) {
   }
   EXPECT_EQ(extents_differ, 4);
 }
+
+// Inside a face the fit is the window's mean, which the code reads from summed-area tables when
+// many points are smoothed and sums directly when few are: both must give the mean computed here,
+// and the same floats as each other (the tables are exact in double).
+TEST(RaySmoothing, WindowTablesGiveTheDirectMeans) {
+  Patch p = tilted_patch(200, 100, 60, 40, 0.004);
+  p.noisy[5 * 60 + 30] = Eigen::Vector3f::Constant(std::numeric_limits<float>::quiet_NaN());  // a hole
+  const int radius = 2;
+  std::vector<Eigen::Vector3f> all = p.noisy;
+  smooth_along_rays(p.pixels, kWidth, radius, all);  // every point: the tables
+  const std::vector<std::size_t> few = {20 * 60 + 30, 10 * 60 + 10, 5 * 60 + 32, 0};  // direct sums
+  const std::vector<Eigen::Vector3f> out = smoothed_along_rays(p.pixels, kWidth, radius, p.noisy, few);
+  for (std::size_t j = 0; j < few.size(); ++j) EXPECT_EQ(out[j], all[few[j]]) << few[j];
+  // The interior point's window holds 25 points: its smoothed depth is 1 / their mean 1/z.
+  const std::size_t k = few[0];
+  double sum = 0;
+  for (int dv = -radius; dv <= radius; ++dv) {
+    for (int du = -radius; du <= radius; ++du) sum += 1.0 / static_cast<double>(p.noisy[k + dv * 60 + du].z());
+  }
+  EXPECT_NEAR(all[k].z(), 25.0 / sum, 1e-6);
+  // Next to the hole the window is not full: the plane fit, still away from the raw depth.
+  EXPECT_NE(all[5 * 60 + 32].z(), p.noisy[5 * 60 + 32].z());
+}
