@@ -5,6 +5,7 @@
 #include <algorithm>
 
 #include <cmath>
+#include <limits>
 #include <random>
 
 #include "pose6d/core/error.hpp"
@@ -138,4 +139,52 @@ TEST(FootprintWithSize, SweepParametersAreNamed) {
   p = YawSweepParams{};
   p.search_centre_rad = std::nanf("");
   EXPECT_THROW(p.validate(), InvalidArgument);
+}
+
+// The rotating calipers against the definition, computed here without a hull: the minimum-area
+// rectangle has a side along a hull edge, so it is the smallest of the rectangles aligned with the
+// direction of some pair of the points ([FreemanShapira]); each is measured over every point.
+TEST(FootprintMinArea, CalipersMatchEveryPairOfPointsDirections) {
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<float> yaw(0.0f, 3.14159f);
+  for (int trial = 0; trial < 12; ++trial) {
+    // Noisy boxes, slivers and near-discs (a many-sided hull).
+    const float length = 0.05f + 0.05f * static_cast<float>(trial % 4), width = trial % 3 == 0 ? 0.01f : 0.04f;
+    std::vector<Eigen::Vector2f> pts = rectangle(length, width, yaw(rng), {0.3f, -0.2f}, 150, 0.002f, 40u + trial);
+    if (trial % 4 == 3) {
+      for (int k = 0; k < 150; ++k) {
+        const float a = 0.0419f * static_cast<float>(k);
+        pts.emplace_back(0.1f * std::cos(a), 0.1f * std::sin(a) + 0.01f * std::sin(7.0f * a));
+      }
+    }
+    float best = std::numeric_limits<float>::infinity(), best_length = 0, best_width = 0;
+    for (std::size_t i = 0; i < pts.size(); ++i) {
+      for (std::size_t j = i + 1; j < pts.size(); ++j) {
+        const Eigen::Vector2f d = pts[j] - pts[i];
+        if (d.norm() < 1e-6f) continue;
+        const Eigen::Vector2f a = d.normalized(), b(-a.y(), a.x());
+        float lo_a = 1e9f, hi_a = -1e9f, lo_b = 1e9f, hi_b = -1e9f;
+        for (const auto& p : pts) {
+          lo_a = std::min(lo_a, p.dot(a)), hi_a = std::max(hi_a, p.dot(a));
+          lo_b = std::min(lo_b, p.dot(b)), hi_b = std::max(hi_b, p.dot(b));
+        }
+        if ((hi_a - lo_a) * (hi_b - lo_b) < best) {
+          best = (hi_a - lo_a) * (hi_b - lo_b);
+          best_length = std::max(hi_a - lo_a, hi_b - lo_b);
+          best_width = std::min(hi_a - lo_a, hi_b - lo_b);
+        }
+      }
+    }
+    const Footprint f = fit_footprint_min_area(pts);
+    EXPECT_NEAR(f.length * f.width, best, 1e-4f * best) << "trial " << trial;
+    EXPECT_NEAR(f.length, best_length, 1e-5f) << "trial " << trial;
+    EXPECT_NEAR(f.width, best_width, 1e-5f) << "trial " << trial;
+    // Every point inside the rectangle (up to float rounding).
+    const float c = std::cos(f.yaw), s = std::sin(f.yaw);
+    for (const auto& p : pts) {
+      const Eigen::Vector2f q = p - f.centre;
+      EXPECT_LE(std::abs(c * q.x() + s * q.y()), f.length / 2 + 1e-5f);
+      EXPECT_LE(std::abs(-s * q.x() + c * q.y()), f.width / 2 + 1e-5f);
+    }
+  }
 }
