@@ -276,35 +276,18 @@ Footprint fit_footprint_min_area(const std::vector<Eigen::Vector2f>& points) {
     best.yaw = wrap_half_turn(std::atan2(d.y(), d.x()));
     return best;
   }
-  // The minimum-area rectangle has a side along one hull edge ([FreemanShapira]): try each edge
-  // direction and measure the hull's extent along it and across it. Rotating calipers
-  // ([Toussaint83]): as the edge turns counter-clockwise, the vertices extreme along it and across it only
-  // move forward round the hull, so all edges cost O(h) rather than a pass over the hull each
-  // (O(h^2): 5 % of a real frame's instructions, at a few hundred vertices per large object).
-  const std::size_t h = hull.size();
-  const auto at = [&](std::size_t i) -> const Eigen::Vector2f& { return hull[i % h]; };
-  // Advances i while the next vertex is at least as far along `axis` (sign +1: the maximum, -1:
-  // the minimum); at most one lap, so rounding on a near-flat stretch cannot loop.
-  const auto advance = [&](std::size_t i, const Eigen::Vector2f& axis, float sign) {
-    for (std::size_t steps = 0; steps < h && sign * at(i + 1).dot(axis) >= sign * at(i).dot(axis); ++steps) ++i;
-    return i;
-  };
-  std::size_t far = 0, right = 0, left = 0;  // farthest across the edge, last along it, first along it
+  // The minimum-area rectangle has a side along one hull edge (Freeman & Shapira): try each edge
+  // direction and measure the hull's extent along it and across it.
   float best_area = std::numeric_limits<float>::infinity();
-  for (std::size_t e = 0; e < h; ++e) {
-    const Eigen::Vector2f dir = (at(e + 1) - hull[e]).normalized();
-    const Eigen::Vector2f normal(-dir.y(), dir.x());  // into the hull (counter-clockwise)
-    if (e == 0) {
-      far = advance(1, normal, 1.0f);
-      right = advance(1, dir, 1.0f);
-      left = advance(far, dir, -1.0f);
-    } else {
-      far = advance(std::max(far, e + 1), normal, 1.0f);
-      right = advance(std::max(right, e + 1), dir, 1.0f);
-      left = advance(std::max(left, far), dir, -1.0f);
+  for (std::size_t e = 0; e < hull.size(); ++e) {
+    const Eigen::Vector2f dir = (hull[(e + 1) % hull.size()] - hull[e]).normalized();
+    const Eigen::Vector2f normal(-dir.y(), dir.x());
+    float lo_u = std::numeric_limits<float>::infinity(), hi_u = -lo_u, lo_v = lo_u, hi_v = -lo_u;
+    for (const auto& p : hull) {
+      const float u = p.dot(dir), v = p.dot(normal);
+      lo_u = std::min(lo_u, u), hi_u = std::max(hi_u, u);
+      lo_v = std::min(lo_v, v), hi_v = std::max(hi_v, v);
     }
-    const float lo_u = at(left).dot(dir), hi_u = at(right).dot(dir);
-    const float lo_v = std::min(hull[e].dot(normal), at(e + 1).dot(normal)), hi_v = at(far).dot(normal);
     const float area = (hi_u - lo_u) * (hi_v - lo_v);
     if (area < best_area) {
       best_area = area;

@@ -176,10 +176,11 @@ std::vector<Eigen::Vector3f> smoothed_along_rays(const std::vector<std::uint32_t
     return out;
   }
   InverseDepthGrid g = make_grid(pixels, width, points);
-  // The tables cost two passes over the bounding rectangle; they pay once the selected points'
-  // windows cover it a few times over (the locator smooths up to max_pose_points of an object).
+  // The tables cost a pass over the bounding rectangle at about a tenth of a window sum per cell;
+  // they pay once the selected points' windows cover it twice (the locator smooths up to
+  // max_pose_points of an object, every few pixels of a large one).
   const std::size_t window = static_cast<std::size_t>(2 * radius_px + 1) * static_cast<std::size_t>(2 * radius_px + 1);
-  if (selected.size() * window >= 4 * g.w * g.h) build_window_tables(g);
+  if (selected.size() * window >= 2 * g.w * g.h) build_window_tables(g);
   for (std::size_t k : selected) out.push_back(smoothed_point(g, pixels[k], width, radius_px, points[k]));
   return out;
 }
