@@ -31,18 +31,25 @@ struct SweepScratch {
 // The most values inside any window of `length`, on a histogram of `bin` metres: O(n + bins)
 // instead of find_segment's sort, which matters when the sweep evaluates a few hundred angles.
 // Binning moves a window end by at most one bin, below the sensor noise at the default 0.1 mm.
+// One sliding sum over the histogram gives each window's count (the same counts as differences of
+// its prefix sums, with one pass over the bins instead of two: the sweep's histograms have more
+// bins than points).
 std::size_t best_window_count(const std::vector<float>& values, float length, float bin,
-                              std::vector<std::uint32_t>& prefix) {
+                              std::vector<std::uint32_t>& histogram) {
   const auto [lo_it, hi_it] = std::minmax_element(values.begin(), values.end());
-  const float lo = *lo_it;
-  const std::size_t bins = static_cast<std::size_t>((*hi_it - lo) / bin) + 2;
-  prefix.assign(bins + 1, 0);
-  for (float x : values) ++prefix[static_cast<std::size_t>((x - lo) / bin) + 1];
-  for (std::size_t b = 1; b <= bins; ++b) prefix[b] += prefix[b - 1];
+  const float lo = *lo_it, hi = *hi_it;
+  const std::size_t bins = static_cast<std::size_t>((hi - lo) / bin) + 2;
   const std::size_t span = std::max<std::size_t>(1, static_cast<std::size_t>(length / bin));
   if (span >= bins) return values.size();
-  std::uint32_t best = 0;
-  for (std::size_t b = 0; b + span <= bins; ++b) best = std::max(best, prefix[b + span] - prefix[b]);
+  histogram.assign(bins, 0);
+  for (float x : values) ++histogram[static_cast<std::size_t>((x - lo) / bin)];
+  std::uint32_t window = 0;
+  for (std::size_t b = 0; b < span; ++b) window += histogram[b];
+  std::uint32_t best = window;
+  for (std::size_t b = span; b < bins; ++b) {
+    window += histogram[b] - histogram[b - span];
+    best = std::max(best, window);
+  }
   return best;
 }
 
@@ -128,16 +135,26 @@ std::vector<Eigen::Vector2f> drop_interior(const std::vector<Eigen::Vector2f>& p
     if (octagon.empty() || p[e] != octagon.back()) octagon.push_back(p[e]);
   while (octagon.size() > 1 && octagon.back() == octagon.front()) octagon.pop_back();
   if (octagon.size() < 3) return p;
-  std::vector<Eigen::Vector2f> kept;
-  for (const auto& q : p) {
-    bool inside = true;
-    for (std::size_t k = 0; k < octagon.size() && inside; ++k) {
-      const Eigen::Vector2f& a = octagon[k];
-      const Eigen::Vector2f& b = octagon[(k + 1) % octagon.size()];
-      inside = (b.x() - a.x()) * (q.y() - a.y()) - (b.y() - a.y()) * (q.x() - a.x()) > 0;
-    }
-    if (!inside) kept.push_back(q);
+  // Strictly left of every edge: inside. Most points are, so the test runs on all eight edges of
+  // every point without a branch (an octagon of fewer vertices repeats its first edge, which
+  // changes nothing), and the few outside are packed in a second pass.
+  std::array<float, 8> ax{}, ay{}, ex{}, ey{};
+  for (std::size_t k = 0; k < 8; ++k) {
+    const std::size_t e = k < octagon.size() ? k : 0;
+    const Eigen::Vector2f& a = octagon[e];
+    const Eigen::Vector2f& b = octagon[(e + 1) % octagon.size()];
+    ax[k] = a.x(), ay[k] = a.y(), ex[k] = b.x() - a.x(), ey[k] = b.y() - a.y();
   }
+  std::vector<std::uint8_t> outside(p.size());
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    const float qx = p[i].x(), qy = p[i].y();
+    bool inside = true;
+    for (std::size_t k = 0; k < 8; ++k) inside &= ex[k] * (qy - ay[k]) - ey[k] * (qx - ax[k]) > 0;
+    outside[i] = inside ? 0 : 1;
+  }
+  std::vector<Eigen::Vector2f> kept;
+  for (std::size_t i = 0; i < p.size(); ++i)
+    if (outside[i] != 0) kept.push_back(p[i]);
   return kept;
 }
 
