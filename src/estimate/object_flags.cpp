@@ -49,6 +49,12 @@ std::vector<ObjectFlags> object_flags(const std::vector<const std::vector<std::u
     for (std::uint32_t i : *objects[k]) {
       const std::uint32_t u = i % width, v = i / width;
       if (u < m || v < m || u + m >= width || v + m >= height) f.truncated = true;
+      // Inside the object (its four neighbours its own, none off the image): nothing to probe.
+      // Most of an object's pixels are, and this is four lookups without the bounds arithmetic.
+      if (u > 0 && v > 0 && u + 1 < width && v + 1 < height && owner[i - 1] == id && owner[i + 1] == id &&
+          owner[i - width] == id && owner[i + width] == id) {
+        continue;
+      }
       bool silhouette = false, hidden = false, unknown = false;
       // The pixel's own point is read only at the silhouette: most of an object's pixels are
       // inside it, and the read is a call through PointAt.

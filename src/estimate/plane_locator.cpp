@@ -110,6 +110,25 @@ class CloudFrame {
     p = {cloud_.x[i], cloud_.y[i], cloud_.z[i]};
     return std::isfinite(p.x()) && std::isfinite(p.y()) && std::isfinite(p.z());
   }
+  // Every point within distance_m of the plane, in pixel order, branch-free as DepthFrame's: a
+  // point with a NaN or infinite coordinate has a non-finite distance, which fails the test, so
+  // validity needs no test of its own.
+  void plane_points(const segment::Plane& plane, double distance_m, segment::Indices& out) const {
+    const std::size_t n = cloud_.size();
+    out.resize(n);
+    const float t = static_cast<float>(distance_m), d = plane.d;
+    const float nx = plane.normal.x(), ny = plane.normal.y(), nz = plane.normal.z();
+    const float* X = cloud_.x.data();
+    const float* Y = cloud_.y.data();
+    const float* Z = cloud_.z.data();
+    std::uint32_t* o = out.data();
+    std::size_t k = 0;
+    for (std::size_t i = 0; i < n; ++i) {
+      o[k] = static_cast<std::uint32_t>(i);
+      k += std::fabs(nx * X[i] + ny * Y[i] + nz * Z[i] + d) <= t ? 1u : 0u;
+    }
+    out.resize(k);
+  }
 
  private:
   const PointCloud& cloud_;
@@ -198,17 +217,8 @@ void full_resolution_plane_points(const DepthFrame& full, const segment::Plane& 
   full.plane_points(plane, distance_m, out);
 }
 
-template <class Pixels>
-void full_resolution_plane_points(const Pixels& full, const segment::Plane& plane, double distance_m, segment::Indices& out) {
-  out.clear();
-  out.reserve(static_cast<std::size_t>(full.width()) * full.height());
-  const auto dist = static_cast<float>(distance_m);
-  for (std::uint32_t v = 0; v < full.height(); ++v) {
-    for (std::uint32_t u = 0; u < full.width(); ++u) {
-      Eigen::Vector3f p;
-      if (full.point(u, v, p) && std::abs(plane.normal.dot(p) + plane.d) <= dist) out.push_back(v * full.width() + u);
-    }
-  }
+void full_resolution_plane_points(const CloudFrame& full, const segment::Plane& plane, double distance_m, segment::Indices& out) {
+  full.plane_points(plane, distance_m, out);
 }
 
 // Applies relate_containers to the located objects (largest first): pieces' pixels go to their
