@@ -1,9 +1,12 @@
-// The whole locate of one 640x480 frame (the locator's speed target: median <= 2 ms on one core), with the
-// per-stage times averaged over the iterations as counters. Frames: a synthetic D435 tabletop (one
-// box of [PointNetGrasp]'s sizes, the D435 noise model), the analytic demo box on a floor (noise-free),
-// and, when ../shared/data is there, the mOSD tabletop scene test0 (a real Kinect cloud, organised).
-// Each benchmark keeps one PlaneLocator and one LocateResult, as a frame loop would.
+// The whole locate of one 640x480 frame (the locator's speed target: median <= 2 ms on one core on
+// the synthetic frames, <= 3 ms on the real ones), with the per-stage times averaged over the
+// iterations as counters. Frames: a synthetic D435 tabletop (one box of [PointNetGrasp]'s sizes, the
+// D435 noise model), the analytic demo box on a floor (noise-free), and, when ../shared/data is
+// there, mOSD test0 (BM_LocateMosdTest0) and the nine real frames of docs/benchmarks.md: the three RealSense frames of uoc (depth PNG
+// and camera_params.json) and the six mOSD Kinect clouds (test43 is unorganised). Each benchmark
+// keeps one PlaneLocator and one LocateResult, as a frame loop would (file reading is not timed).
 // Run: taskset -c 1 build/bench/bench_locate --benchmark_repetitions=5 --benchmark_report_aggregates_only=true
+//      (--benchmark_filter=Real for the nine real frames)
 #include <benchmark/benchmark.h>
 
 #include "bench_data.hpp"
@@ -11,6 +14,8 @@
 #include <filesystem>
 
 #include "pose6d/estimate/plane_locator.hpp"
+#include "pose6d/io/camera_json.hpp"
+#include "pose6d/io/image_io.hpp"
 #include "pose6d/io/pcd.hpp"
 #include "pose6d/synth/box_scene.hpp"
 #include "pose6d/synth/dataset.hpp"
@@ -115,6 +120,46 @@ void BM_LocateMosdTest0(benchmark::State& state) {
   report(state, sums, r);
 }
 BENCHMARK(BM_LocateMosdTest0)->Unit(benchmark::kMillisecond);
+
+// The nine real frames, by index: 0-2 the uoc RealSense depth frames 000000, 000005, 000007, 3-8
+// the mOSD clouds test0, test16, test24, test31, test43, test55 (standard preset, no T_world_cam,
+// as `pose6d locate` runs them).
+const char* const kRealFrameNames[] = {"uoc/000000", "uoc/000005", "uoc/000007", "mosd/test0",  "mosd/test16",
+                                       "mosd/test24", "mosd/test31", "mosd/test43", "mosd/test55"};
+
+void BM_LocateRealFrame(benchmark::State& state) {
+  const auto k = static_cast<std::size_t>(state.range(0));
+  const std::string name = kRealFrameNames[k];
+  state.SetLabel(name);
+  const bool uoc = k < 3;
+  const std::string path = uoc ? pose6d::bench::shared_data(name + "-depth.png")
+                               : pose6d::bench::shared_data("mosd/test/" + name.substr(5) + ".pcd");
+  if (!std::filesystem::is_regular_file(path)) {
+    state.SkipWithError((path + " not found").c_str());
+    return;
+  }
+  pose6d::estimate::PlaneLocator locator;
+  pose6d::estimate::LocateResult r;
+  StageSums sums;
+  if (uoc) {
+    const pose6d::DepthImage depth = pose6d::io::read_depth(path);
+    const pose6d::CameraIntrinsics camera = pose6d::io::read_camera_json(pose6d::bench::shared_data("uoc/camera_params.json"));
+    for (auto _ : state) {
+      locator.locate(depth, camera, std::nullopt, {}, r);
+      sums.add(r.timings);
+      benchmark::DoNotOptimize(r.objects.data());
+    }
+  } else {
+    const pose6d::PointCloud cloud = pose6d::io::read_pcd(path);
+    for (auto _ : state) {
+      locator.locate(cloud, std::nullopt, {}, r);
+      sums.add(r.timings);
+      benchmark::DoNotOptimize(r.objects.data());
+    }
+  }
+  report(state, sums, r);
+}
+BENCHMARK(BM_LocateRealFrame)->DenseRange(0, 8)->ArgName("frame")->Unit(benchmark::kMillisecond);
 
 }  // namespace
 
