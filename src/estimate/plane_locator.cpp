@@ -110,22 +110,27 @@ class CloudFrame {
     p = {cloud_.x[i], cloud_.y[i], cloud_.z[i]};
     return std::isfinite(p.x()) && std::isfinite(p.y()) && std::isfinite(p.z());
   }
-  // Every point within distance_m of the plane, in pixel order, branch-free as DepthFrame's: a
-  // point with a NaN or infinite coordinate has a non-finite distance, which fails the test, so
-  // validity needs no test of its own.
+  // Every point within distance_m of the plane, in pixel order, as DepthFrame's: per row a
+  // vectorised test, then the packing. A point with a NaN or infinite coordinate has a non-finite
+  // distance, which fails the test, so validity needs no test of its own.
   void plane_points(const segment::Plane& plane, double distance_m, segment::Indices& out) const {
-    const std::size_t n = cloud_.size();
-    out.resize(n);
+    out.resize(cloud_.size());
     const float t = static_cast<float>(distance_m), d = plane.d;
     const float nx = plane.normal.x(), ny = plane.normal.y(), nz = plane.normal.z();
-    const float* X = cloud_.x.data();
-    const float* Y = cloud_.y.data();
-    const float* Z = cloud_.z.data();
-    std::uint32_t* o = out.data();
+    const std::size_t w = cloud_.width;
+    std::vector<std::uint8_t> hit(w);
     std::size_t k = 0;
-    for (std::size_t i = 0; i < n; ++i) {
-      o[k] = static_cast<std::uint32_t>(i);
-      k += std::fabs(nx * X[i] + ny * Y[i] + nz * Z[i] + d) <= t ? 1u : 0u;
+    for (std::size_t row = 0; row < cloud_.height; ++row) {
+      const float* X = cloud_.x.data() + row * w;
+      const float* Y = cloud_.y.data() + row * w;
+      const float* Z = cloud_.z.data() + row * w;
+      std::uint8_t* h = hit.data();
+      for (std::size_t u = 0; u < w; ++u) h[u] = std::fabs(nx * X[u] + ny * Y[u] + nz * Z[u] + d) <= t ? 1 : 0;
+      std::uint32_t* o = out.data();
+      for (std::size_t u = 0; u < w; ++u) {
+        o[k] = static_cast<std::uint32_t>(row * w + u);
+        k += h[u];
+      }
     }
     out.resize(k);
   }
