@@ -5,7 +5,8 @@
 // 0.70-0.78 m high, on a floor, walls behind and to the left (70 % each), 2-6 pieces of furniture
 // and boxes on the floor, five of [PointNetGrasp]'s primitives on the top, a 640x480 D435 1.2-2.0 m
 // from them at a pitch of 25-40 degrees, with the D435 noise model. The locator: the standard preset,
-// one thread, no size given, no T_world_cam. Per frame:
+// one thread, no size given, no T_world_cam, the rendered colour image registered to the depth (as a
+// D435 gives it; --no-rgb: depth only). Per frame:
 //   top found      the locator's plane is the table top: normal within 2 degrees and offset d within
 //                  1 cm of the truth (the top z = 0 of the world in the camera frame)
 //   precision      reported objects whose box centre is within 2 cm of a true object's centre
@@ -21,10 +22,11 @@
 //   time           LocateResult::timings.total_ms, wall clock, second and later frames (warm buffers):
 //                  run it on an idle core (taskset -c 1)
 //
-// Usage: build/bench/eval_locate_rooms [--frames 200] [--seed 1] [--verbose] [--no-noise]
+// Usage: build/bench/eval_locate_rooms [--frames 200] [--seed 1] [--verbose] [--no-noise] [--no-rgb]
 //        [--param name=value ...]
 // --param: a `pose6d locate` parameter by name (estimate::locate_params, e.g. ray_smoothing=0);
-// --no-noise: no sensor model (what the geometry alone costs); --verbose: each frame's planes, the
+// --no-noise: no sensor model (what the geometry alone costs); --no-rgb: no colour image (the
+// locator's colour rules off: what the depth alone gives); --verbose: each frame's planes, the
 // false positives, the large yaw errors, and the boxes' edges against the true objects' along the
 // view, per primitive kind. Prints a Markdown table, then one JSON line with every figure.
 #include <algorithm>
@@ -130,7 +132,7 @@ constexpr const char* kFalsePositiveNames[kFalsePositiveKinds] = {"below the top
 int main(int argc, char** argv) {
   int frames = 200;
   std::uint64_t seed = 1;
-  bool verbose = false, no_noise = false;
+  bool verbose = false, no_noise = false, no_rgb = false;
   std::map<std::string, std::string> values;  // --param name=value: the locate method's parameters by name
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
@@ -138,6 +140,7 @@ int main(int argc, char** argv) {
     else if (a == "--seed" && i + 1 < argc) seed = std::strtoull(argv[++i], nullptr, 10);
     else if (a == "--verbose") verbose = true;
     else if (a == "--no-noise") no_noise = true;
+    else if (a == "--no-rgb") no_rgb = true;
     else if (a == "--param" && i + 1 < argc) {
       const std::string nv = argv[++i];
       const std::size_t eq = nv.find('=');
@@ -148,7 +151,8 @@ int main(int argc, char** argv) {
       values[nv.substr(0, eq)] = nv.substr(eq + 1);
     }
     else {
-      std::fprintf(stderr, "usage: %s [--frames N] [--seed S] [--verbose]\n", argv[0]);
+      std::fprintf(stderr, "usage: %s [--frames N] [--seed S] [--verbose] [--no-noise] [--no-rgb] [--param name=value]\n",
+                   argv[0]);
       return 2;
     }
   }
@@ -160,7 +164,7 @@ int main(int argc, char** argv) {
   synth::SynthParams sp;
   sp.layout = synth::LayoutKind::room;
   sp.sensor.kind = no_noise ? synth::SensorKind::none : synth::SensorKind::d435;
-  sp.render.shade = false;
+  sp.render.shade = !no_rgb;  // the colour image, shaded (renderer.hpp)
   sp.write_masks = false;
   sp.seed = seed;
   const std::vector<synth::SynthObject> models = synth::make_primitive_objects(seed);
@@ -176,7 +180,7 @@ int main(int argc, char** argv) {
   EdgeErrors edges[8];
   for (int f = 0; f < frames; ++f) {
     generator.make(f, 0, frame, true);  // with gt_info: which objects are targets
-    locator.locate(frame.depth, sp.camera, std::nullopt, {}, r);
+    locator.locate(frame.depth, sp.camera, std::nullopt, {}, no_rgb ? nullptr : &frame.render.color, r);
     if (f > 0) time_ms.push_back(r.timings.total_ms);
 
     // The truth: the top z = 0 in the camera frame (normal towards the camera, which is above it).
@@ -286,8 +290,8 @@ int main(int argc, char** argv) {
   const double top_fraction = static_cast<double>(top_found) / frames;
   const double precision = reported > 0 ? static_cast<double>(true_positive) / reported : std::nan("");
   const double recall = targets > 0 ? static_cast<double>(found) / targets : std::nan("");
-  std::printf("%d synthetic D435 room frames, seed %llu, standard preset, 1 thread\n\n", frames,
-              static_cast<unsigned long long>(seed));
+  std::printf("%d synthetic D435 room frames, seed %llu, standard preset, 1 thread, %s\n\n", frames,
+              static_cast<unsigned long long>(seed), no_rgb ? "depth only" : "depth and colour");
   std::printf("| figure | value |\n|---|---|\n");
   std::printf("| frames with a plane | %d |\n", with_plane);
   std::printf("| plane is the table top (2 deg, 1 cm) | %d (%.1f %%) |\n", top_found, 100.0 * top_fraction);

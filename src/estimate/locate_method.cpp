@@ -27,6 +27,9 @@ MethodInfo locate_method() {
       {"surface_breaks", "split clusters at concave creases (stacked, touching objects) (on/off) [preset: on, fast off]", "", {}},
       {"colour_breaks", "with a colour image (--rgb), also split clusters at colour edges where the depth breaks a "
                         "little (on/off) [preset: off]", "", {}},
+      {"colour_join", "with a colour image (--rgb), join again the parts the surface-break split cut apart when their "
+                      "colours either side of the cut agree (one object of one colour, not two stacked) (on/off) "
+                      "[preset: on]", "", {}},
       {"occlusion_merge", "join the parts of a surface cut in two by an occluder (on/off) [preset: on, fast off]", "", {}},
       {"containers", "an object whose footprint holds a smaller one standing lower than its rim is a container: "
                      "its pieces joined, the smaller ones reported as held by it (on/off) [preset: on]", "", {}},
@@ -93,6 +96,9 @@ LocateParams locate_params(const ParamValues& values) {
   if (const std::string* v = get("radius_filter")) p.segment.use_radius_filter = parse_bool_param(kName, "radius_filter", *v);
   if (const std::string* v = get("surface_breaks")) p.segment.use_surface_breaks = parse_bool_param(kName, "surface_breaks", *v);
   if (const std::string* v = get("colour_breaks")) p.segment.breaks.use_colour = parse_bool_param(kName, "colour_breaks", *v);
+  if (const std::string* v = get("colour_join")) {
+    p.segment.breaks.join_same_colour = parse_bool_param(kName, "colour_join", *v);
+  }
   if (const std::string* v = get("occlusion_merge")) p.segment.use_occlusion_merge = parse_bool_param(kName, "occlusion_merge", *v);
   if (const std::string* v = get("containers")) p.containers.enabled = parse_bool_param(kName, "containers", *v);
   const auto non_negative = [&](const char* name, double v) {

@@ -295,8 +295,11 @@ segment::PreprocessParams LocateParams::default_segment() {
   p.plane.refit_sample_size = 20000;
   p.use_radius_filter = false;
   p.use_plane_set = true;
-  // The colour term stays off: on the uoc rooms it split more than it joined (docs/benchmarks.md,
-  // "Clutter"); `colour_breaks on` turns it on.
+  // The colour cut stays off: on the uoc rooms it split more than it joined (docs/benchmarks.md,
+  // "Clutter"); `colour_breaks on` turns it on. The colour join is on: a composite of one colour
+  // cut at its crease is one object again, two stacked objects of different colours stay two
+  // (docs/benchmarks.md, "In rooms: colour across the crease"). Both need a colour image.
+  p.breaks.join_same_colour = true;
   return p;
 }
 

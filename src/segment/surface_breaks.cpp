@@ -18,10 +18,14 @@
 //
 // With colour (SurfaceBreakParams::use_colour), the same judging pair also decides a colour cut: a
 // large colour difference between a and b, with a weaker crease or a step between them.
+// With colour and SurfaceBreakParams::join_same_colour, pieces of one cluster whose colours agree
+// on either side of their shared boundary are joined again last (colour_join.cpp): one object of one
+// material cut at the crease where one part stands on another.
 #include <Eigen/Geometry>
 #include <cmath>
 #include <deque>
 
+#include "colour_join.hpp"
 #include "detail.hpp"
 #include "pose6d/segment/cluster.hpp"
 #include "scratch.hpp"
@@ -241,12 +245,26 @@ void split_organised(const PointCloud& cloud, const std::vector<Indices>& cluste
       fallback_size[c] = large ? size : 0;
     }
   }
+  for (std::size_t p = 0; p < n; ++p) {
+    if (owner[p] < 0) owner[p] = fallback[static_cast<std::size_t>(pos_cluster[p])];
+  }
+  // Pieces whose colours agree across their boundary are one object again (join_same_colour).
+  if (params.join_same_colour && cloud.has_color()) {
+    detail::PieceGrid grid;
+    grid.position_at = POS;
+    grid.cluster = PC;
+    grid.point = PTS;
+    grid.uv = UV;
+    grid.xyz = XYZ;
+    grid.width = W;
+    grid.height = H;
+    grid.count = n;
+    grid.max_gap2_m2 = gap2;
+    detail::join_pieces_by_colour(cloud, grid, params, piece_size.size(), owner);
+  }
   const std::size_t base = result.size();
   result.resize(base + piece_size.size());
-  for (std::size_t p = 0; p < n; ++p) {
-    const std::int32_t o = owner[p] >= 0 ? owner[p] : fallback[static_cast<std::size_t>(pos_cluster[p])];
-    result[base + static_cast<std::size_t>(o)].push_back(pts[p]);
-  }
+  for (std::size_t p = 0; p < n; ++p) result[base + static_cast<std::size_t>(owner[p])].push_back(pts[p]);
   for (std::uint32_t i : pts) pos_of[i] = -1;
 }
 
@@ -280,6 +298,15 @@ void SurfaceBreakParams::validate(const std::string& path) const {
     detail::check_field(std::isfinite(colour_crease_rad) && colour_crease_rad > 0.0 && colour_crease_rad <= 3.14159266,
                         path, "colour_crease_rad", "in (0, pi]", detail::num(colour_crease_rad));
     detail::check_finite_positive(colour_step_m, path, "colour_step_m");
+  }
+  if (join_same_colour) {
+    detail::check_field(std::isfinite(join_max_colour_angle_rad) && join_max_colour_angle_rad >= 0.0 &&
+                            join_max_colour_angle_rad <= 3.14159266,
+                        path, "join_max_colour_angle_rad", "in [0, pi]", detail::num(join_max_colour_angle_rad));
+    detail::check_field(std::isfinite(join_max_brightness_ratio) && join_max_brightness_ratio >= 1.0, path,
+                        "join_max_brightness_ratio", "finite and >= 1", detail::num(join_max_brightness_ratio));
+    detail::check_field(join_band_px >= 1 && join_band_px <= 16, path, "join_band_px", "in [1, 16]",
+                        std::to_string(join_band_px));
   }
   neighbourhood.validate(path + ".neighbourhood");
   detail::check_threads(threads, path);

@@ -36,18 +36,22 @@ struct RenderedScene {
   DepthImage depth;     // the sensor's raw units (camera.depth_scale)
   LabelImage instance;  // 0 = nothing, k + 1 = pieces[k], synth::kPlaneInstanceId = the floor
   Image<float> exact_m; // the rendered depth before the sensor, metres (0 = nothing)
+  ColorImage color;     // the shaded colour image (empty unless asked for)
 };
 
-// With `floor`, the plane z = 0 of the world is drawn too.
+// With `floor`, the plane z = 0 of the world is drawn too. With `colours` (one per piece), the colour
+// image is made too: each piece's flat colour under the renderer's Lambert shading.
 inline RenderedScene render_scene(const std::vector<ScenePiece>& pieces, const Eigen::Isometry3d& T_world_cam,
                                   const CameraIntrinsics& camera, synth::SensorKind sensor, std::uint64_t seed,
-                                  bool floor) {
+                                  bool floor, const std::vector<synth::Rgb>& colours = {}) {
+  const bool shade = !colours.empty();
   std::vector<synth::RenderObject> objects;
   for (const ScenePiece& p : pieces) {
     synth::RenderObject r;
     r.mesh = &p.mesh;
     r.T_cam_obj = T_world_cam.inverse() * p.T_world_obj;
     r.closed = is_closed_outward(p.mesh);
+    if (shade) r.color = colours.at(objects.size());
     objects.push_back(r);
   }
   std::optional<synth::SupportPlane> plane;
@@ -58,7 +62,7 @@ inline RenderedScene render_scene(const std::vector<ScenePiece>& pieces, const E
     plane = s;
   }
   synth::RenderParams rp;
-  rp.shade = false;
+  rp.shade = shade;
   synth::Renderer renderer(rp);
   synth::RenderedFrame frame;
   renderer.render(camera, objects, plane, frame);
@@ -69,6 +73,7 @@ inline RenderedScene render_scene(const std::vector<ScenePiece>& pieces, const E
   simulator.simulate(frame.depth, camera, seed, out.depth);
   out.instance = std::move(frame.instance);
   out.exact_m = std::move(frame.depth);
+  if (shade) out.color = std::move(frame.color);
   return out;
 }
 

@@ -212,9 +212,10 @@ class PlaneLocator {
   void locate(const PointCloud& cloud, const std::optional<Eigen::Isometry3d>& T_world_cam, const Region& region,
               LocateResult& out);
   // With the colour image registered to the depth (the same size; null = none): the surface-break
-  // split can also cut at colour edges where the geometry breaks a little
-  // (segment::SurfaceBreakParams::use_colour; off in default_segment(), see docs/benchmarks.md). A cloud's own rgba is used
-  // by the cloud overloads.
+  // split joins the pieces it cut apart again where their colours either side of the cut agree
+  // (segment::SurfaceBreakParams::join_same_colour; on in default_segment()), and can also cut at
+  // colour edges where the geometry breaks a little (SurfaceBreakParams::use_colour; off in
+  // default_segment()); see docs/benchmarks.md. A cloud's own rgba is used by the cloud overloads.
   void locate(const DepthImage& depth, const CameraIntrinsics& camera, const std::optional<Eigen::Isometry3d>& T_world_cam,
               const Region& region, const ColorImage* color, LocateResult& out);
 

@@ -85,6 +85,26 @@ struct SurfaceBreakParams {
   double min_colour_difference = 60.0;
   double colour_crease_rad = 0.17453292519943295;  // 10 degrees
   double colour_step_m = 0.004;
+  // Colour as evidence against a cut (join_same_colour): where the cloud has colour, two pieces of
+  // one cluster that the crease cut apart are joined again when the colours on either side of their
+  // shared boundary agree. A composite of one material (a cylinder standing on a cylinder, the two
+  // cuboids of [PointNetGrasp] Table C.1) is one colour; two objects stacked usually are not, and
+  // geometry alone cannot tell the two apart. Each side's colour is the per-channel median of the
+  // pixels 1 to join_band_px grid pixels from the boundary, straight across it (the boundary pixels
+  // themselves are left out: a real camera's colour is registered to its depth to a pixel or so).
+  // They agree when the angle between the two medians as RGB vectors is at most
+  // join_max_colour_angle_rad (a hue and saturation test: shading multiplies every channel by the
+  // same gain, so the top face and the side faces of one object differ in brightness, not in angle;
+  // the seven primitive colours of the synthetic scenes are 9.7 to 70.7 degrees apart) and the
+  // brighter median is at most join_max_brightness_ratio times the darker (a dark object on a pale
+  // one of the same hue stays cut). A side darker than 24 of 255 in every channel has no reliable
+  // hue and never joins. Off by default here (the full-resolution chain of the mOSD tests keeps its
+  // cuts); on in the plane locator (estimate::LocateParams::default_segment, docs/benchmarks.md
+  // "In rooms: colour across the crease"). Without colour it changes nothing.
+  bool join_same_colour = false;
+  double join_max_colour_angle_rad = 0.10471975511965977;  // 6 degrees
+  double join_max_brightness_ratio = 2.0;
+  int join_band_px = 3;
   NeighbourhoodParams neighbourhood;
   int threads = 1;
 
@@ -92,7 +112,8 @@ struct SurfaceBreakParams {
   // unless normal_radius_m and max_gap_m are finite and > 0, concave_angle_rad is in (0, pi],
   // neighbourhood is valid ("SurfaceBreakParams.neighbourhood.<field>") and threads >= 1; with
   // use_colour, min_colour_difference >= 0, colour_crease_rad in (0, pi] and colour_step_m finite
-  // and > 0. min_piece_points takes any value.
+  // and > 0; with join_same_colour, join_max_colour_angle_rad in [0, pi], join_max_brightness_ratio
+  // finite and >= 1 and join_band_px in [1, 16]. min_piece_points takes any value.
   void validate() const;
   void validate(const std::string& path) const;
 };
