@@ -25,11 +25,13 @@ struct RoomFigures {
   std::vector<double> centre_mm;
 };
 
-RoomFigures run_rooms(int frames, std::uint64_t seed) {
+// With `colour`, the locator also gets the rendered colour image (as bench/eval_locate_rooms does
+// by default, and a D435 gives it).
+RoomFigures run_rooms(int frames, std::uint64_t seed, bool colour) {
   synth::SynthParams sp;
   sp.layout = synth::LayoutKind::room;
   sp.sensor.kind = synth::SensorKind::d435;
-  sp.render.shade = false;
+  sp.render.shade = colour;
   sp.write_masks = false;
   sp.seed = seed;
   const std::vector<synth::SynthObject> models = synth::make_primitive_objects(seed);
@@ -41,7 +43,7 @@ RoomFigures run_rooms(int frames, std::uint64_t seed) {
   fig.frames = frames;
   for (int f = 0; f < frames; ++f) {
     generator.make(f, 0, frame, true);
-    locator.locate(frame.depth, sp.camera, std::nullopt, {}, r);
+    locator.locate(frame.depth, sp.camera, std::nullopt, {}, colour ? &frame.render.color : nullptr, r);
     // The top z = 0 in the camera frame: normal R^T e_z, offset the camera's height.
     const Eigen::Vector3d up = frame.T_world_cam.linear().transpose() * Eigen::Vector3d::UnitZ();
     const double d_true = frame.T_world_cam.translation().z();
@@ -122,7 +124,7 @@ TEST(Rooms, AWallFacingTheCameraIsNotTheSupport) {
   EXPECT_LT(chosen.offset_m, 0.01);
 }
 
-// 30 frames of seed 2 (the defaults were set on seed 1), about 2 s. Measured: the top in 26 of 30
+// 30 frames of seed 2 (the defaults were set on seed 1), depth only, about 2 s. Measured: the top in 26 of 30
 // frames, precision 0.574 (109 / 190), recall 0.727 (109 / 150), centre median 7.14 mm; the guard
 // sits one frame, about 1.3 points and 0.55 mm below that. Before the points were smoothed along
 // their rays (LocateParams::ray_smoothing_px) and the top taken as the highest surface
@@ -130,7 +132,7 @@ TEST(Rooms, AWallFacingTheCameraIsNotTheSupport) {
 // (refit_support_plane) and the image's up the top was found in 18, at the same precision and
 // recall: the 2 cm centre criterion, not the plane, holds them back (docs/benchmarks.md).
 TEST(Rooms, TheTableTopAndItsObjectsAreFound) {
-  const RoomFigures fig = run_rooms(30, 2);
+  const RoomFigures fig = run_rooms(30, 2, false);
   ASSERT_GT(fig.reported, 0);
   ASSERT_GT(fig.targets, 0);
   const double precision = static_cast<double>(fig.true_positives) / fig.reported;
@@ -141,5 +143,25 @@ TEST(Rooms, TheTableTopAndItsObjectsAreFound) {
   EXPECT_GE(fig.top_found, 25);
   EXPECT_GE(precision, 0.56);
   EXPECT_GE(recall, 0.715);
+  EXPECT_LE(median(fig.centre_mm), 7.7);
+}
+
+// The same 30 frames with their colour image: the colour join (segment::SurfaceBreakParams::
+// join_same_colour) makes the composites cut at their crease one object again. Measured: the top
+// in 26 of 30 (the plane does not use colour), precision 0.711 (118 / 166), recall 0.787 (118 / 150),
+// centre median 7.45 mm (depth only: 0.574, 0.727, 7.14 mm); the guard sits one frame and about 3 %
+// below that.
+TEST(Rooms, WithColourTheCompositesAreWhole) {
+  const RoomFigures fig = run_rooms(30, 2, true);
+  ASSERT_GT(fig.reported, 0);
+  ASSERT_GT(fig.targets, 0);
+  const double precision = static_cast<double>(fig.true_positives) / fig.reported;
+  const double recall = static_cast<double>(fig.targets_found) / fig.targets;
+  std::printf("top %d / %d, precision %.3f (%d / %d), recall %.3f (%d / %d), centre median %.2f mm\n", fig.top_found,
+              fig.frames, precision, fig.true_positives, fig.reported, recall, fig.targets_found, fig.targets,
+              median(fig.centre_mm));
+  EXPECT_GE(fig.top_found, 25);
+  EXPECT_GE(precision, 0.69);
+  EXPECT_GE(recall, 0.765);
   EXPECT_LE(median(fig.centre_mm), 7.7);
 }

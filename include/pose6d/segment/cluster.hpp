@@ -92,17 +92,21 @@ struct SurfaceBreakParams {
   // geometry alone cannot tell the two apart. Each side's colour is the per-channel median of the
   // pixels 1 to join_band_px grid pixels from the boundary, straight across it (the boundary pixels
   // themselves are left out: a real camera's colour is registered to its depth to a pixel or so).
-  // They agree when the angle between the two medians as RGB vectors is at most
-  // join_max_colour_angle_rad (a hue and saturation test: shading multiplies every channel by the
-  // same gain, so the top face and the side faces of one object differ in brightness, not in angle;
-  // the seven primitive colours of the synthetic scenes are 9.7 to 70.7 degrees apart) and the
-  // brighter median is at most join_max_brightness_ratio times the darker (a dark object on a pale
-  // one of the same hue stays cut). A side darker than 24 of 255 in every channel has no reliable
-  // hue and never joins. Off by default here (the full-resolution chain of the mOSD tests keeps its
-  // cuts); on in the plane locator (estimate::LocateParams::default_segment, docs/benchmarks.md
-  // "In rooms: colour across the crease"). Without colour it changes nothing.
+  // They agree when
+  // - the angle between the two medians as RGB vectors is at most join_max_colour_angle_rad: a hue
+  //   and saturation test, since shading multiplies every channel by the same gain, so the top and
+  //   the side faces of one object differ in brightness, not in angle. The seven primitive colours
+  //   of the synthetic scenes are 9.7-70.7 degrees apart and the pieces of one rendered primitive
+  //   within 0.4 degree; the one join of two real objects on the mOSD frames (two bluish-grey boxes
+  //   of test55) was at 5.5 degrees;
+  // - the brighter median is at most join_max_brightness_ratio times the darker (a dark object on a
+  //   pale one of the same hue stays cut; shading gave up to 1.5 on the rendered rooms);
+  // - both sides are brighter than 24 of 255 in some channel (below, the hue is noise).
+  // Off by default here (the full-resolution chain of the mOSD tests keeps its cuts); on in the
+  // plane locator (estimate::LocateParams::default_segment; docs/benchmarks.md "In rooms: colour
+  // across the crease"). Without colour it changes nothing.
   bool join_same_colour = false;
-  double join_max_colour_angle_rad = 0.10471975511965977;  // 6 degrees
+  double join_max_colour_angle_rad = 0.06981317007977318;  // 4 degrees
   double join_max_brightness_ratio = 2.0;
   int join_band_px = 3;
   NeighbourhoodParams neighbourhood;
