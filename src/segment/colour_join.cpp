@@ -2,9 +2,13 @@
 // (colour_join.hpp; SurfaceBreakParams::join_same_colour says why and with which defaults).
 //
 // Every 4-adjacent pair of pixels of one cluster whose pieces differ, and which touch (within
-// max_gap), is a boundary edge. From each such edge the pixels 1..join_band_px away, straight across
-// the boundary, give colour samples to their own piece's side of that pair of pieces, as long as
-// they stay in that piece. Per pair, each side's per-channel median is its colour; the pair is
+// max_gap), is a boundary edge; so is a pair of clustered pixels of different pieces (of any
+// cluster) on one row or column with only pixels without depth between them, at most join_hole_px
+// of them, within join_max_hole_m in space: the D435 leaves such a hole beside every occluding edge
+// (the far side of a small cylinder standing on a larger one, the channel of an I-beam lying on its
+// side), which DBSCAN does not bridge. From each such edge the pixels 1..join_band_px away,
+// straight across the boundary, give colour samples to their own piece's side of that pair of
+// pieces, as long as they stay in that piece. Per pair, each side's per-channel median is its colour; the pair is
 // joined when both medians are bright enough to have a hue, the angle between them as RGB vectors
 // is small (shading scales all three channels alike) and their brightness ratio is bounded.
 // Joins are transitive (a union-find over the pieces).
@@ -16,6 +20,7 @@
 #include <map>
 #include <utility>
 
+#include "detail.hpp"
 #include "union_find.hpp"
 
 namespace pose6d::segment::detail {
@@ -68,11 +73,12 @@ void join_pieces_by_colour(const PointCloud& cloud, const PieceGrid& grid, const
     if (u < 0 || v < 0 || u >= grid.width || v >= grid.height) return -1;
     return grid.position_at[static_cast<std::ptrdiff_t>(v) * grid.width + u];
   };
-  const auto touching = [&grid](std::size_t p, std::size_t q) {
+  const auto distance2 = [&grid](std::size_t p, std::size_t q) {
     const float dx = grid.xyz[3 * p] - grid.xyz[3 * q], dy = grid.xyz[3 * p + 1] - grid.xyz[3 * q + 1];
     const float dz = grid.xyz[3 * p + 2] - grid.xyz[3 * q + 2];
-    return dx * dx + dy * dy + dz * dz <= grid.max_gap2_m2;
+    return dx * dx + dy * dy + dz * dz;
   };
+  const auto touching = [&](std::size_t p, std::size_t q) { return distance2(p, q) <= grid.max_gap2_m2; };
   // Samples of one side: from position `from` (in piece `own`) onwards along (du, dv), pixels
   // 1..band away, while they stay in the piece.
   const int band = params.join_band_px;
@@ -86,14 +92,33 @@ void join_pieces_by_colour(const PointCloud& cloud, const PieceGrid& grid, const
     }
   };
 
+  // The clustered point across a hole from position p along (du, dv): past 1 to join_hole_px
+  // pixels without depth, within join_max_hole_m of p; -1 for none.
+  const float hole2 = static_cast<float>(params.join_max_hole_m * params.join_max_hole_m);
+  const auto across_hole = [&](std::size_t p, int du, int dv) -> std::int32_t {
+    const int u = grid.uv[2 * p], v = grid.uv[2 * p + 1];
+    for (int j = 1; j <= params.join_hole_px + 1; ++j) {
+      const int x = u + du * j, y = v + dv * j;
+      if (x >= grid.width || y >= grid.height) return -1;
+      const std::int32_t r = at(x, y);
+      if (r >= 0) return j > 1 && distance2(p, static_cast<std::size_t>(r)) <= hole2 ? r : -1;
+      if (valid_point(cloud, static_cast<std::uint32_t>(y * grid.width + x))) return -1;  // a measured surface
+    }
+    return -1;
+  };
   std::map<std::pair<std::int32_t, std::int32_t>, BoundarySamples> boundaries;
   for (std::size_t p = 0; p < grid.count; ++p) {
     const int u = grid.uv[2 * p], v = grid.uv[2 * p + 1];
     for (int e = 0; e < 2; ++e) {
       const int du = e == 0 ? 1 : 0, dv = e == 0 ? 0 : 1;
-      const std::int32_t q = at(u + du, v + dv);
-      if (q < 0 || grid.cluster[q] != grid.cluster[p] || piece[static_cast<std::size_t>(q)] == piece[p]) continue;
-      if (!touching(p, static_cast<std::size_t>(q))) continue;
+      std::int32_t q = at(u + du, v + dv);
+      if (q >= 0) {  // a neighbour: another piece of the same cluster, touching
+        if (grid.cluster[q] != grid.cluster[p] || piece[static_cast<std::size_t>(q)] == piece[p]) continue;
+        if (!touching(p, static_cast<std::size_t>(q))) continue;
+      } else {  // a hole or another surface: across a hole only, to a piece of any cluster
+        q = across_hole(p, du, dv);
+        if (q < 0 || piece[static_cast<std::size_t>(q)] == piece[p]) continue;
+      }
       const std::int32_t a = piece[p], b = piece[static_cast<std::size_t>(q)];
       BoundarySamples& s = boundaries[{std::min(a, b), std::max(a, b)}];
       // p's side looks back (-e), q's side onwards (+e).

@@ -26,7 +26,8 @@ struct PieceGrid {
 
 // Joins pieces whose colours agree across their boundary (SurfaceBreakParams, join_*): `piece`
 // holds each position's piece in [0, piece_count) and on return the smallest piece id of its
-// joined set. Only pieces of one cluster that touch (4-adjacent pixels within max_gap) are judged.
+// joined set. Only pieces of one cluster that touch (4-adjacent pixels within max_gap), and pieces
+// across a hole in the depth (join_hole_px, join_max_hole_m), are judged.
 // Needs cloud.has_color(); the caller checks.
 void join_pieces_by_colour(const PointCloud& cloud, const PieceGrid& grid, const SurfaceBreakParams& params,
                            std::size_t piece_count, std::vector<std::int32_t>& piece);

@@ -307,6 +307,9 @@ void SurfaceBreakParams::validate(const std::string& path) const {
                         "join_max_brightness_ratio", "finite and >= 1", detail::num(join_max_brightness_ratio));
     detail::check_field(join_band_px >= 1 && join_band_px <= 16, path, "join_band_px", "in [1, 16]",
                         std::to_string(join_band_px));
+    detail::check_field(join_hole_px >= 0 && join_hole_px <= 16, path, "join_hole_px", "in [0, 16]",
+                        std::to_string(join_hole_px));
+    detail::check_finite_positive(join_max_hole_m, path, "join_max_hole_m");
   }
   neighbourhood.validate(path + ".neighbourhood");
   detail::check_threads(threads, path);

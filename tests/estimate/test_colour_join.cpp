@@ -159,6 +159,13 @@ TEST(ColourJoin, BadParametersAreNamed) {
   p.join_same_colour = true;
   p.join_band_px = 0;
   test::expect_error<InvalidArgument>([&] { p.validate(); }, {"SurfaceBreakParams.join_band_px", "[1, 16]"});
+  p.join_band_px = 3;
+  p.join_hole_px = -1;
+  test::expect_error<InvalidArgument>([&] { p.validate(); }, {"SurfaceBreakParams.join_hole_px", "[0, 16]"});
+  p.join_hole_px = 0;  // touching pieces only
+  EXPECT_NO_THROW(p.validate());
+  p.join_max_hole_m = 0;
+  test::expect_error<InvalidArgument>([&] { p.validate(); }, {"SurfaceBreakParams.join_max_hole_m", "> 0"});
   p.join_same_colour = false;  // not read when off
   EXPECT_NO_THROW(p.validate());
   LocateParams locate = LocateParams::standard();

@@ -37,7 +37,8 @@ TEST(Estimator, MethodsAreFoundByNameAndListTheirParameters) {
   EXPECT_EQ(locate.name, "locate");
   EXPECT_FALSE(locate.needs_models);
   for (const char* p : {"preset", "size", "plane_threshold", "max_iterations", "eps", "min_object_points", "decimation",
-                        "radius_filter", "surface_breaks", "occlusion_merge", "containers", "ray_smoothing", "threads", "seed"}) {
+                        "radius_filter", "surface_breaks", "colour_join", "occlusion_merge", "containers", "ray_smoothing",
+                        "threads", "seed"}) {
     EXPECT_TRUE(std::any_of(locate.params.begin(), locate.params.end(), [&](const ParamSpec& s) { return s.name == p; })) << p;
   }
   expect_error<InvalidArgument>([] { find_method("icp"); }, {"unknown method 'icp'", "locate"});
@@ -79,7 +80,7 @@ TEST(Estimator, NamedValuesSetTheFieldsTheyName) {
   const LocateParams p = locate_params({{"preset", "fast"}, {"eps", "0.015"}, {"min_object_points", "80"},
                                         {"max_iterations", "300"}, {"plane_threshold", "0.008"}, {"size", "0.2,0.12"},
                                         {"radius_filter", "on"}, {"occlusion_merge", "off"}, {"decimation", "3"},
-                                        {"threads", "2"}, {"seed", "9"}, {"containers", "off"}});
+                                        {"threads", "2"}, {"seed", "9"}, {"containers", "off"}, {"colour_join", "off"}});
   const LocateParams fast = LocateParams::fast();
   EXPECT_EQ(p.segment.plane.sample_size, fast.segment.plane.sample_size);  // the preset underneath
   EXPECT_DOUBLE_EQ(p.segment.dbscan.eps_m, 0.015);
@@ -96,12 +97,15 @@ TEST(Estimator, NamedValuesSetTheFieldsTheyName) {
   EXPECT_EQ(p.threads, 2);
   EXPECT_EQ(p.segment.seed, 9u);
   EXPECT_FALSE(p.containers.enabled);
+  EXPECT_FALSE(p.segment.breaks.join_same_colour);
   // The defaults: the standard preset, with the occlusion merge on and the radius filter off.
   const LocateParams d = locate_params({});
   EXPECT_EQ(d.decimation, 2);
   EXPECT_TRUE(d.segment.use_occlusion_merge);
   EXPECT_FALSE(d.segment.use_radius_filter);
   EXPECT_TRUE(d.containers.enabled);
+  EXPECT_TRUE(d.segment.breaks.join_same_colour);  // only where a colour image is given
+  EXPECT_FALSE(d.segment.breaks.use_colour);
   EXPECT_FALSE(d.segment.use_clip);
 
   expect_error<InvalidArgument>([] { locate_params({{"eps", "-1"}}); }, {"locate: eps must be > 0"});

@@ -102,6 +102,13 @@ struct SurfaceBreakParams {
   // - the brighter median is at most join_max_brightness_ratio times the darker (a dark object on a
   //   pale one of the same hue stays cut; shading gave up to 1.5 on the rendered rooms);
   // - both sides are brighter than 24 of 255 in some channel (below, the hue is noise).
+  // Pieces also face each other across a hole in the depth: at most join_hole_px grid pixels
+  // without depth between them on a row or column, and at most join_max_hole_m apart in space (of
+  // any clusters: the D435 leaves a hole beside every occluding edge, such as the far side of a small
+  // cylinder standing on a larger one, and DBSCAN does not bridge it; 0 pixels: touching pieces
+  // only). Set on the rooms' seed 1 (precision / recall: touching pieces only 0.723 / 0.802, holes
+  // of 2 cm 0.734 / 0.805, 3 cm 0.746 / 0.810, 5 cm 0.781 / 0.825, 8 cm 0.817 / 0.841), kept at 5 cm
+  // because at 8 cm two real objects of the mOSD frame test55 were joined.
   // Off by default here (the full-resolution chain of the mOSD tests keeps its cuts); on in the
   // plane locator (estimate::LocateParams::default_segment; docs/benchmarks.md "In rooms: colour
   // across the crease"). Without colour it changes nothing.
@@ -109,6 +116,8 @@ struct SurfaceBreakParams {
   double join_max_colour_angle_rad = 0.06981317007977318;  // 4 degrees
   double join_max_brightness_ratio = 2.0;
   int join_band_px = 3;
+  int join_hole_px = 3;
+  double join_max_hole_m = 0.05;
   NeighbourhoodParams neighbourhood;
   int threads = 1;
 
@@ -117,7 +126,8 @@ struct SurfaceBreakParams {
   // neighbourhood is valid ("SurfaceBreakParams.neighbourhood.<field>") and threads >= 1; with
   // use_colour, min_colour_difference >= 0, colour_crease_rad in (0, pi] and colour_step_m finite
   // and > 0; with join_same_colour, join_max_colour_angle_rad in [0, pi], join_max_brightness_ratio
-  // finite and >= 1 and join_band_px in [1, 16]. min_piece_points takes any value.
+  // finite and >= 1, join_band_px in [1, 16], join_hole_px in [0, 16] and join_max_hole_m finite and
+  // > 0. min_piece_points takes any value.
   void validate() const;
   void validate(const std::string& path) const;
 };
