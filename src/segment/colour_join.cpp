@@ -137,7 +137,9 @@ void join_pieces_by_colour(const PointCloud& cloud, const PieceGrid& grid, const
     }
   }
   if (!joined) return;
-  for (std::size_t p = 0; p < grid.count; ++p) piece[p] = static_cast<std::int32_t>(sets.find(static_cast<std::uint32_t>(piece[p])));
+  for (std::size_t p = 0; p < grid.count; ++p) {
+    piece[p] = static_cast<std::int32_t>(sets.find(static_cast<std::uint32_t>(piece[p])));
+  }
 }
 
 }  // namespace pose6d::segment::detail

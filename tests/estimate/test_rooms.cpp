@@ -148,8 +148,8 @@ TEST(Rooms, TheTableTopAndItsObjectsAreFound) {
 
 // The same 30 frames with their colour image: the colour join (segment::SurfaceBreakParams::
 // join_same_colour) makes the composites cut at their crease one object again. Measured: the top
-// in 26 of 30 (the plane does not use colour), precision 0.711 (118 / 166), recall 0.787 (118 / 150),
-// centre median 7.45 mm (depth only: 0.574, 0.727, 7.14 mm); the guard sits one frame and about 3 %
+// in 26 of 30 (the plane does not use colour), precision 0.771 (121 / 157), recall 0.807 (121 / 150),
+// centre median 7.20 mm (depth only: 0.574, 0.727, 7.14 mm); the guard sits one frame and about 3 %
 // below that.
 TEST(Rooms, WithColourTheCompositesAreWhole) {
   const RoomFigures fig = run_rooms(30, 2, true);
@@ -161,7 +161,7 @@ TEST(Rooms, WithColourTheCompositesAreWhole) {
               fig.frames, precision, fig.true_positives, fig.reported, recall, fig.targets_found, fig.targets,
               median(fig.centre_mm));
   EXPECT_GE(fig.top_found, 25);
-  EXPECT_GE(precision, 0.69);
-  EXPECT_GE(recall, 0.765);
-  EXPECT_LE(median(fig.centre_mm), 7.7);
+  EXPECT_GE(precision, 0.75);
+  EXPECT_GE(recall, 0.785);
+  EXPECT_LE(median(fig.centre_mm), 7.45);
 }
