@@ -50,7 +50,10 @@ if(POSE6D_SANITIZE)
 endif()
 
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
-find_package(OpenCV 4 REQUIRED COMPONENTS core imgcodecs imgproc)
+# features2d: the registration stage's RGB hypotheses run cv::SIFT (in features2d since OpenCV 4.4).
+# Each stage links the modules it uses (io and evaluate: core, imgcodecs, imgproc).
+find_package(OpenCV 4 REQUIRED COMPONENTS core imgcodecs imgproc features2d)
+set(POSE6D_OPENCV_IMAGE_LIBS opencv_core opencv_imgcodecs opencv_imgproc)
 find_package(nlohmann_json 3 REQUIRED)
 find_package(nanoflann REQUIRED)
 find_package(CLI11 REQUIRED)
@@ -70,7 +73,7 @@ option(POSE6D_CHECK_STAGE_LINKS "Link every stage as a shared library with --no-
 include(cmake/pose6d_stage.cmake)
 
 pose6d_add_stage(core PUBLIC Eigen3::Eigen)
-pose6d_add_stage(io DEPENDS core PUBLIC nlohmann_json::nlohmann_json PRIVATE ${OpenCV_LIBS})
+pose6d_add_stage(io DEPENDS core PUBLIC nlohmann_json::nlohmann_json PRIVATE ${POSE6D_OPENCV_IMAGE_LIBS})
 target_include_directories(pose6d_io SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
 pose6d_add_stage(geometry DEPENDS core PRIVATE nanoflann::nanoflann)
 pose6d_add_stage(model DEPENDS core io geometry)  # skipped until src/model has sources
@@ -84,10 +87,13 @@ pose6d_add_stage(segment DEPENDS core PRIVATE Threads::Threads)
 # refine before estimate: it needs only core and geometry, and the registration estimator will
 # call its RANSAC and ICP (estimate then adds refine to its DEPENDS).
 pose6d_add_stage(refine DEPENDS core geometry PRIVATE Threads::Threads)
-pose6d_add_stage(registration DEPENDS core io geometry segment model synth refine PRIVATE Threads::Threads)
+# OpenCV is private to the stage: src/registration/sift.cpp runs cv::SIFT and its brute-force matcher.
+pose6d_add_stage(registration DEPENDS core io geometry segment model synth refine
+                 PRIVATE Threads::Threads opencv_core opencv_imgproc opencv_features2d)
+target_include_directories(pose6d_registration SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
 pose6d_add_stage(estimate DEPENDS core io geometry segment model refine registration)
 # evaluate writes its PNG curves with OpenCV's drawing and codecs (src/evaluate/plot.cpp).
-pose6d_add_stage(evaluate DEPENDS core io synth ${model_stages} PRIVATE ${OpenCV_LIBS})
+pose6d_add_stage(evaluate DEPENDS core io synth ${model_stages} PRIVATE ${POSE6D_OPENCV_IMAGE_LIBS})
 target_include_directories(pose6d_evaluate SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
 
 # learn: the PointNet networks of [PointNetGrasp] sections 3.4-3.5, trained and run with Debian's CPU

@@ -7,10 +7,14 @@
 // planes left out of the PPF scene at most, 0 = none), POSE6D_SCENE_FACTOR=F (the PPF scene's voxel a
 // multiple of the model's), POSE6D_ANGLE_STEP=deg, POSE6D_SCORE_RESIDUAL=0|1. For the hypotheses:
 // POSE6D_PEAKS, POSE6D_PEAK_FRACTION, POSE6D_REFERENCE_VOXEL, POSE6D_CLUSTER_ROTATION (below).
+// POSE6D_HYPOTHESES=ppf|sift|both: where the hypotheses come from (RegisterParams::hypotheses; sift
+// and both read the frame's rgb/000003.png and build each model's SIFT keypoints, through the cache
+// folder POSE6D_SIFT_CACHE when set); POSE6D_SIFT_VIEWS=N, POSE6D_SIFT_RATIO=R.
 // docs/benchmarks.md has the figures.
 #include <cstdio>
 #include <cstdlib>
 #include <fstream>
+#include <memory>
 #include <string>
 
 #include "bench_data.hpp"
@@ -23,6 +27,7 @@
 #include "pose6d/io/image_io.hpp"
 #include "pose6d/model/model_database.hpp"
 #include "pose6d/registration/register_object.hpp"
+#include "pose6d/registration/sift_cache.hpp"
 
 int main(int argc, char** argv) {
   using namespace pose6d;
@@ -59,6 +64,13 @@ int main(int argc, char** argv) {
   if (const char* v = std::getenv("POSE6D_PEAK_FRACTION")) params.match.peak_fraction = std::atof(v);
   if (const char* v = std::getenv("POSE6D_REFERENCE_VOXEL")) params.match.reference_voxel_rel = std::atof(v);
   if (const char* v = std::getenv("POSE6D_CLUSTER_ROTATION")) params.match.cluster_rotation_deg = std::atof(v);
+  if (const char* v = std::getenv("POSE6D_HYPOTHESES")) params.hypotheses = registration::parse_hypothesis_source(v);
+  const bool sift = params.hypotheses != registration::HypothesisSource::ppf;
+  registration::SiftModelParams sift_params;
+  if (const char* v = std::getenv("POSE6D_SIFT_VIEWS")) sift_params.views = std::atoi(v);
+  if (const char* v = std::getenv("POSE6D_SIFT_RATIO")) params.sift.ratio = std::atof(v);
+  registration::ModelCache sift_cache;
+  if (const char* v = std::getenv("POSE6D_SIFT_CACHE")) sift_cache.dir = v;
   const char* only = std::getenv("POSE6D_OBJECTS");
   // POSE6D_DUMP=FILE: every one of the first 20 refined hypotheses of each object, one JSON line each
   // (bench/hypothesis_dump.hpp), to choose a score.
@@ -72,36 +84,50 @@ int main(int argc, char** argv) {
   const auto info = io::read_scene_gt_info(root + "/test/000002/scene_gt_info.json").at(3);
 
   double t0 = bench::thread_cpu_ms();
-  const registration::RegistrationScene scene = registration::make_registration_scene(depth, camera, nullptr, scene_params);
+  registration::RegistrationScene scene = registration::make_registration_scene(depth, camera, nullptr, scene_params);
   const double scene_ms = bench::thread_cpu_ms() - t0;
+  if (sift) {
+    t0 = bench::thread_cpu_ms();
+    registration::add_frame_sift(scene, io::read_color(root + "/test/000002/rgb/000003.png"));
+    std::printf("frame SIFT: %.1f ms, %zu keypoints lifted\n", bench::thread_cpu_ms() - t0, scene.sift->size());
+  }
   std::size_t kept = 0;
   for (std::uint8_t k : scene.keep) kept += k;
   std::printf("scene (cloud + normals + planes): %.1f ms, %zu planes, %zu of %zu normal points kept for the PPF scene\n",
               scene_ms, scene.planes.size(), scene.keep.empty() ? scene.normals_cloud.size() : kept,
               scene.normals_cloud.size());
-  std::printf("obj  visib  add/d   score  votes  model_ms  ppf_pts scene_pts  refs   pairs     votes  samp_ms match_ms icp_ms score_ms total_ms\n");
+  std::printf("obj  visib  add/d   score  votes  model_ms  ppf_pts scene_pts  refs   pairs     votes  samp_ms match_ms icp_ms score_ms total_ms"
+              " src  sift_model_ms sift_kp matches sift_hyp sift_ms\n");
   for (std::size_t k = 0; k < gt.size(); ++k) {
     if (only && std::string(only).find("," + std::to_string(gt[k].obj_id) + ",") == std::string::npos) continue;
     const model::ObjectModel& m = models.at(gt[k].obj_id);
     t0 = bench::thread_cpu_ms();
-    const registration::RegistrationModel rm = registration::make_registration_model(m, model_params);
+    registration::RegistrationModel rm = registration::make_registration_model(m, model_params);
     const double model_ms = bench::thread_cpu_ms() - t0;
+    double sift_model_ms = 0.0;
+    if (sift) {
+      t0 = bench::thread_cpu_ms();
+      rm.sift = std::make_shared<const registration::SiftModel>(registration::cached_sift_model(m, sift_params, sift_cache));
+      sift_model_ms = bench::thread_cpu_ms() - t0;
+    }
     registration::RegisterStats stats;
     t0 = bench::thread_cpu_ms();
     const auto poses = registration::register_object(rm, scene, params, &stats);
     const double total_ms = bench::thread_cpu_ms() - t0;
     const double err = poses.empty() ? -1.0 : evaluate::add_s_error(poses[0].T_cam_obj, gt[k].T_cam_obj, m) / m.diameter_m;
-    std::printf("%3d  %.2f  %6.3f  %.3f %6.0f  %8.1f  %7zu %9zu %5zu %7zu %9zu  %7.1f %8.1f %6.1f %8.2f %8.1f\n", gt[k].obj_id,
-                info[k].visib_fract, err, poses.empty() ? 0.0 : poses[0].score, poses.empty() ? 0.0 : poses[0].votes,
-                model_ms, rm.ppf->points().size(), stats.match.scene_points, stats.match.reference_points,
-                stats.match.pairs, stats.match.votes, stats.scene_ms, stats.match_ms, stats.refine_ms, stats.verify_ms, total_ms);
+    std::printf("%3d  %.2f  %6.3f  %.3f %6.0f  %8.1f  %7zu %9zu %5zu %7zu %9zu  %7.1f %8.1f %6.1f %8.2f %8.1f %4s %13.1f %7zu %7zu %8zu %7.1f\n",
+                gt[k].obj_id, info[k].visib_fract, err, poses.empty() ? 0.0 : poses[0].score,
+                poses.empty() ? 0.0 : poses[0].votes, model_ms, rm.ppf->points().size(), stats.match.scene_points,
+                stats.match.reference_points, stats.match.pairs, stats.match.votes, stats.scene_ms, stats.match_ms,
+                stats.refine_ms, stats.verify_ms, total_ms, poses.empty() ? "-" : registration::to_string(poses[0].source),
+                sift_model_ms, stats.sift.model_keypoints, stats.sift.matches, stats.sift_hypotheses, stats.sift_ms);
     if (dump.is_open()) bench::dump_hypotheses(rm, scene, params, m, gt[k].T_cam_obj, 0, info[k].visib_fract, 20, dump);
     if (std::getenv("POSE6D_ALL")) {
       params.instances = 100;
       for (const auto& p : registration::register_object(rm, scene, params))
-        std::printf("      add/d %.3f score %.3f votes %.0f pairs %zu cand %zu icp_inliers %.3f rms_mm %.2f drawn %d agree %d violate %d "
+        std::printf("      %s add/d %.3f score %.3f votes %.0f pairs %zu cand %zu icp_inliers %.3f rms_mm %.2f drawn %d agree %d violate %d "
                     "occluded %d fit %.3f support %.3f | depth front %zu occluded %zu violation %zu outline %zu agree %zu\n",
-                    evaluate::add_s_error(p.T_cam_obj, gt[k].T_cam_obj, m) / m.diameter_m, p.score, p.votes, p.icp.pairs,
+                    registration::to_string(p.source), evaluate::add_s_error(p.T_cam_obj, gt[k].T_cam_obj, m) / m.diameter_m, p.score, p.votes, p.icp.pairs,
                     p.icp.candidates, p.icp.inlier_fraction, 1e3 * p.icp.rms_m, p.verification.drawn_pixels, p.verification.agree_pixels,
                     p.verification.violation_pixels, p.verification.occluded_pixels, p.verification.fit,
                     p.verification.support, p.depth.front, p.depth.occluded, p.depth.violation, p.depth.outline,

@@ -3,6 +3,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <memory>
+#include <optional>
 #include <nlohmann/json.hpp>
 #include <string>
 
@@ -51,6 +52,7 @@ nlohmann::json to_json(double load_ms, const registration::PreparedModels& model
     objects.push_back({{"obj_id", f.obj_id},
                        {"T_cam_obj", matrix4(f.pose.T_cam_obj)},
                        {"score", f.pose.score},
+                       {"hypothesis", registration::to_string(f.pose.source)},
                        {"votes", f.pose.votes},
                        {"covariance", icp.has_covariance ? matrix6(icp.covariance) : nlohmann::json(nullptr)},
                        {"icp",
@@ -69,8 +71,11 @@ nlohmann::json to_json(double load_ms, const registration::PreparedModels& model
     searched.push_back({{"obj_id", s.obj_id},
                         {"model", {{"cache", registration::to_string(c.outcome)}, {"ms", c.ms}, {"warning", c.warning}}},
                         {"hypotheses", s.stats.hypotheses},
+                        {"sift_hypotheses", s.stats.sift_hypotheses},
+                        {"sift_matches", s.stats.sift.matches},
                         {"timings_ms",
                          {{"scene", s.stats.scene_ms},
+                          {"sift", s.stats.sift_ms},
                           {"match", s.stats.match_ms},
                           {"refine", s.stats.refine_ms},
                           {"verify", s.stats.verify_ms},
@@ -127,14 +132,22 @@ void run_register(const RegisterOptions& o) {
   Stopwatch load;
   const model::ModelDatabase database = registration::load_models_folder(o.models, o.scale);
   const double load_ms = load.ms();
-  const registration::PreparedModels models =
-      registration::prepare_models(database, params.objects, params.model, params.cache);
-  for (const registration::CachedModelReport& c : models.reports) {
-    if (!c.warning.empty()) std::fprintf(stderr, "pose6d register: warning: %s\n", c.warning.c_str());
+  const bool sift = params.search.hypotheses != registration::HypothesisSource::ppf;
+  if (sift && o.rgb.empty()) {
+    throw InvalidArgument(std::string("register: --hypotheses ") + registration::to_string(params.search.hypotheses) +
+                          " needs the frame's colour image: give --rgb");
   }
+  if (sift && !o.cloud.empty()) throw InvalidArgument("register: --hypotheses sift and both need --depth (a cloud has no image)");
+  const registration::PreparedModels models = registration::prepare_models(database, params.objects, params.model,
+                                                                           params.cache, sift ? &params.sift_model : nullptr);
+  for (const auto* reports : {&models.reports, &models.sift_reports})
+    for (const registration::CachedModelReport& c : *reports) {
+      if (!c.warning.empty()) std::fprintf(stderr, "pose6d register: warning: %s\n", c.warning.c_str());
+    }
   registration::RegisterFrameParams frame_params;
   frame_params.scene = params.scene;
   frame_params.search = params.search;
+  frame_params.sift = params.sift_frame;
 
   registration::FrameRegistration result;
   CameraIntrinsics camera;
@@ -144,7 +157,9 @@ void run_register(const RegisterOptions& o) {
     depth = io::read_depth(o.depth);
     if (camera.width == 0) camera.width = depth.width;
     if (camera.height == 0) camera.height = depth.height;
-    result = registration::register_frame(models, depth, camera, frame_params);
+    std::optional<ColorImage> color;
+    if (!o.rgb.empty()) color = io::read_color(o.rgb);
+    result = registration::register_frame(models, depth, camera, frame_params, sift ? &*color : nullptr);
   } else {
     result = registration::register_frame(models, io::read_point_cloud(o.cloud), frame_params);
   }
@@ -175,6 +190,10 @@ void add_register_command(CLI::App& app) {
       "Known objects in one frame by their models, whatever way they lie: point-pair features vote for poses\n"
       "([Drost10], with [Vidal18]'s sampling; the frame's dominant planes left out), the best are refined by point-to-plane ICP\n"
       "([MixedDL]'s refinement) and scored; each object's best pose is printed (or --instances K of them).\n"
+      "--hypotheses sift (or both) takes poses from the colour image (--rgb) instead of (or besides) the point pairs, as\n"
+      "[MixedDL] does: SIFT keypoints lifted to 3D with the depth, matched to each textured model's keypoints (found once\n"
+      "on --sift-views views of the coloured model rendered by our renderer, cached beside the tables), a rigid motion by\n"
+      "RANSAC on the 3D-3D matches; a model without vertex colours gets no SIFT hypotheses.\n"
       "Models: a BOP dataset or models folder (models_info.json + obj_NNNNNN.ply, millimetres), or a folder of\n"
       "meshes or point clouds (PLY/OBJ/PCD at --scale metres per unit; a cloud without faces is a point model,\n"
       "its normals the file's or estimated from the points). The model side (the point-pair table) is built once\n"
@@ -204,7 +223,8 @@ void add_register_command(CLI::App& app) {
   cmd->add_option("--scale", o->scale, "metres per unit of a folder of meshes or clouds (BOP folders: always mm)")
       ->capture_default_str()
       ->check(CLI::PositiveNumber);
-  cmd->add_option("--rgb", o->rgb, "colour image registered to the depth: --overlay draws on it")->check(CLI::ExistingFile);
+  cmd->add_option("--rgb", o->rgb, "colour image registered to the depth: --hypotheses sift/both find keypoints in it,\n"
+                  "--overlay draws on it")->check(CLI::ExistingFile);
   cmd->add_option("--overlay", o->overlay,
                   "write a PNG with each found model's outline (rendered at its pose) and origin on the --rgb image,\n"
                   "or on the depth in grey; one colour per found pose, in the table's order");

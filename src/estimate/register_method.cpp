@@ -18,14 +18,17 @@ void RegisterMethodParams::validate() const {
   model.validate();
   scene.validate();
   search.validate();
+  sift_model.validate();
+  sift_frame.validate();
 }
 
 MethodInfo register_method() {
   MethodInfo m;
   m.name = kName;
-  m.summary = "known objects by their models (point-pair features + point-to-plane ICP), any orientation";
+  m.summary = "known objects by their models (point-pair features and/or SIFT on the colour + point-to-plane ICP), any orientation";
   m.needs_models = true;
-  m.uses_color = false;
+  m.uses_color = true;  // read when hypotheses is sift or both
+  const registration::SiftModelParams dsift;
   const registration::RegistrationModelParams dm;
   const registration::RegisterParams ds;
   const registration::SceneParams dscene;
@@ -49,6 +52,13 @@ MethodInfo register_method() {
       {"min_score", "poses scoring below this (0-1) are not reported", std::to_string(ds.min_score), {}},
       {"verify", "score each pose by rendering the model against the depth (off: the model's points checked against the depth, times the ICP fit and the votes)",
        ds.verify ? "on" : "off", {"on", "off"}},
+      {"hypotheses",
+       "where the pose hypotheses come from: ppf (point-pair features on the depth), sift (SIFT keypoints of the colour "
+       "image lifted to 3D with the depth, matched to the textured models' keypoints from rendered views, RANSAC), or both",
+       registration::to_string(ds.hypotheses), {"ppf", "sift", "both"}},
+      {"sift_views", "views of each textured model rendered for its SIFT keypoints (cached beside the tables)",
+       std::to_string(dsift.views), {}},
+      {"sift_ratio", "SIFT matches pass Lowe's ratio test below this (0-1]", std::to_string(ds.sift.ratio), {}},
       {"objects", "comma-separated object ids to search (default: every model)", "", {}},
       {"threads", "threads for the voting (the answer is the same for any count)", "1", {}},
       {"cache", "folder of the model tables' disk cache (versioned, checksummed; stale files are rebuilt); '' = none",
@@ -85,6 +95,9 @@ RegisterMethodParams register_params(const ParamValues& values) {
   integer("instances", p.search.instances);
   real("min_score", p.search.min_score);
   if (const std::string* v = get("verify")) p.search.verify = parse_bool_param(kName, "verify", *v);
+  if (const std::string* v = get("hypotheses")) p.search.hypotheses = registration::parse_hypothesis_source(*v, kName + ": hypotheses");
+  integer("sift_views", p.sift_model.views);
+  real("sift_ratio", p.search.sift.ratio);
   integer("threads", p.search.match.threads);
   if (const std::string* v = get("cache")) p.cache.dir = *v;
   if (const std::string* v = get("objects")) {
@@ -107,9 +120,12 @@ RegisterEstimator::RegisterEstimator(std::shared_ptr<const model::ModelDatabase>
     : models_(std::move(models)), params_(params) {
   params.validate();
   if (!models_ || models_->empty()) throw InvalidArgument(kName + ": needs a model database with at least one model");
-  registration::PreparedModels prepared = registration::prepare_models(*models_, params.objects, params.model, params.cache);
+  const bool sift = params.search.hypotheses != registration::HypothesisSource::ppf;
+  registration::PreparedModels prepared = registration::prepare_models(*models_, params.objects, params.model, params.cache,
+                                                                       sift ? &params.sift_model : nullptr);
   registration_models_ = std::move(prepared.models);
   model_reports_ = std::move(prepared.reports);
+  sift_reports_ = std::move(prepared.sift_reports);
 }
 
 const std::string& RegisterEstimator::name() const { return kName; }
@@ -117,6 +133,8 @@ const std::string& RegisterEstimator::name() const { return kName; }
 std::vector<std::string> RegisterEstimator::warnings() const {
   std::vector<std::string> out;
   for (const registration::CachedModelReport& c : model_reports_)
+    if (!c.warning.empty()) out.push_back(c.warning);
+  for (const registration::CachedModelReport& c : sift_reports_)
     if (!c.warning.empty()) out.push_back(c.warning);
   return out;
 }
@@ -138,7 +156,18 @@ EstimateResult RegisterEstimator::estimate(const Frame& frame) {
     if (camera.width == 0) camera.width = frame.depth.width;
     if (camera.height == 0) camera.height = frame.depth.height;
     scene = registration::make_registration_scene(frame.depth, camera, mask ? &*mask : nullptr, params_.scene);
+    if (params_.search.hypotheses != registration::HypothesisSource::ppf) {
+      if (!frame.color) {
+        throw InvalidArgument(kName + ": hypotheses '" + registration::to_string(params_.search.hypotheses) + "' need the "
+                              "frame's colour image, and frame '" + frame.name + "' has none (use hypotheses ppf)");
+      }
+      registration::add_frame_sift(scene, *frame.color, params_.sift_frame);
+    }
   } else {
+    if (params_.search.hypotheses != registration::HypothesisSource::ppf) {
+      throw InvalidArgument(kName + ": hypotheses '" + registration::to_string(params_.search.hypotheses) +
+                            "' need a depth frame with its colour image; frame '" + frame.name + "' is a point cloud");
+    }
     if (frame.cloud.count_valid() == 0) {
       result.reason = segment::Reason::too_few_points;
       result.message = "the frame's cloud has no valid point";

@@ -51,8 +51,9 @@ std::string default_model_cache_dir(const std::string& models_dir) {
 }
 
 PreparedModels prepare_models(const model::ModelDatabase& database, const std::set<int>& objects,
-                              const RegistrationModelParams& params, const ModelCache& cache) {
+                              const RegistrationModelParams& params, const ModelCache& cache, const SiftModelParams* sift) {
   params.validate();
+  if (sift) sift->validate();
   for (int id : objects) database.at(id);  // throws naming the id and the known ones
   PreparedModels out;
   Stopwatch watch;
@@ -61,6 +62,15 @@ PreparedModels prepare_models(const model::ModelDatabase& database, const std::s
     CachedModelReport report;
     out.models.push_back(cached_registration_model(m, params, cache, &report));
     out.reports.push_back(std::move(report));
+    if (!sift) continue;
+    CachedModelReport sift_report;
+    if (m.mesh.faces.empty() || !m.mesh.has_colors()) {
+      sift_report.warning = "model " + std::to_string(m.obj_id) +
+                            " has no faces or no vertex colours: no SIFT keypoints, so no SIFT hypotheses for it";
+    } else {
+      out.models.back().sift = std::make_shared<const SiftModel>(cached_sift_model(m, *sift, cache, &sift_report));
+    }
+    out.sift_reports.push_back(std::move(sift_report));
   }
   out.ms = watch.ms();
   return out;
@@ -69,6 +79,7 @@ PreparedModels prepare_models(const model::ModelDatabase& database, const std::s
 void RegisterFrameParams::validate() const {
   scene.validate();
   search.validate();
+  sift.validate();
 }
 
 namespace {
@@ -95,13 +106,20 @@ FrameRegistration register_in(const PreparedModels& models, const RegistrationSc
 }  // namespace
 
 FrameRegistration register_frame(const PreparedModels& models, const DepthImage& depth, const CameraIntrinsics& camera,
-                                 const RegisterFrameParams& params) {
+                                 const RegisterFrameParams& params, const ColorImage* color) {
   params.validate();
   Stopwatch watch;
   CameraIntrinsics cam = camera;
   if (cam.width == 0) cam.width = depth.width;
   if (cam.height == 0) cam.height = depth.height;
-  const RegistrationScene scene = make_registration_scene(depth, cam, nullptr, params.scene);
+  RegistrationScene scene = make_registration_scene(depth, cam, nullptr, params.scene);
+  if (params.search.hypotheses != HypothesisSource::ppf) {
+    if (!color) {
+      throw InvalidArgument(std::string("register_frame: hypotheses '") + to_string(params.search.hypotheses) +
+                            "' need the frame's colour image, and none was given");
+    }
+    add_frame_sift(scene, *color, params.sift);
+  }
   return register_in(models, scene, params.search, watch.ms());
 }
 

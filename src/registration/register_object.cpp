@@ -32,6 +32,7 @@ void RegisterParams::validate() const {
   require_param(std::isfinite(scene_sampling_factor) && scene_sampling_factor >= 1.0 && scene_sampling_factor <= 4.0,
                 "RegisterParams.scene_sampling_factor", "in [1, 4]", scene_sampling_factor);
   match.validate();
+  sift.validate();
   require_param(refine_hypotheses >= 1, "RegisterParams.refine_hypotheses", ">= 1", refine_hypotheses);
   icp.validate();
   require_param(instances >= 1, "RegisterParams.instances", ">= 1", instances);
@@ -132,6 +133,30 @@ RegistrationScene make_registration_scene(const DepthImage& depth, const CameraI
   return scene;
 }
 
+const char* to_string(HypothesisSource source) {
+  switch (source) {
+    case HypothesisSource::ppf: return "ppf";
+    case HypothesisSource::sift: return "sift";
+    case HypothesisSource::both: return "both";
+  }
+  return "?";
+}
+
+HypothesisSource parse_hypothesis_source(const std::string& text, const std::string& what) {
+  if (text == "ppf") return HypothesisSource::ppf;
+  if (text == "sift") return HypothesisSource::sift;
+  if (text == "both") return HypothesisSource::both;
+  throw InvalidArgument(what + ": '" + text + "' is not one of ppf, sift, both");
+}
+
+void add_frame_sift(RegistrationScene& scene, const ColorImage& color, const SiftFrameParams& params) {
+  if (!scene.camera || scene.depth.empty()) {
+    throw InvalidArgument("add_frame_sift: the scene is a point cloud, not a depth frame: SIFT keypoints need a colour "
+                          "image registered to a depth image to be lifted to 3D");
+  }
+  scene.sift = std::make_shared<const SiftFeatures>(sift_frame_features(color, scene.depth, *scene.camera, params));
+}
+
 RegistrationScene make_registration_scene(const PointCloud& cloud, const SceneParams& params) {
   params.validate();
   if (cloud.count_valid() == 0) throw InvalidArgument("make_registration_scene: the cloud has no valid point");
@@ -181,33 +206,64 @@ void score_hypothesis(const RegistrationModel& model, const RegistrationScene& s
 std::vector<ObjectPose> register_object(const RegistrationModel& model, const RegistrationScene& scene,
                                         const RegisterParams& params, RegisterStats* stats) {
   params.validate();
-  if (!model.ppf) throw InvalidArgument("register_object: model " + std::to_string(model.obj_id) + " has no PPF table");
+  const bool use_ppf = params.hypotheses != HypothesisSource::sift;
+  const bool use_sift = params.hypotheses != HypothesisSource::ppf;
+  if (use_ppf && !model.ppf) {
+    throw InvalidArgument("register_object: model " + std::to_string(model.obj_id) + " has no PPF table");
+  }
+  if (use_sift && !scene.sift) {
+    throw InvalidArgument(std::string("register_object: hypotheses '") + to_string(params.hypotheses) +
+                          "' need the frame's SIFT keypoints, and the scene has none: give the frame's colour image "
+                          "(add_frame_sift), or use hypotheses 'ppf'");
+  }
   RegisterStats local;
   Stopwatch watch;
-  const PpfScene ppf_scene = make_ppf_scene(scene.normals_cloud,
-                                            params.scene_sampling_factor * model.ppf->params().sampling_rel * model.diameter_m,
-                                            scene.keep.empty() ? nullptr : &scene.keep);
-  local.scene_ms = watch.ms();
-  watch.restart();
-  const std::vector<PpfHypothesis> hypotheses = match_ppf(*model.ppf, ppf_scene, params.match, &local.match);
-  local.match_ms = watch.ms();
+  // The hypotheses to refine: the best PPF clusters, then every SIFT pose.
+  struct Candidate {
+    Eigen::Isometry3d T_cam_obj;
+    double votes;
+    HypothesisSource source;
+  };
+  std::vector<Candidate> candidates;
+  double top_votes = 0.0;
+  std::size_t count = 0;
+  if (use_ppf) {
+    const PpfScene ppf_scene = make_ppf_scene(
+        scene.normals_cloud, params.scene_sampling_factor * model.ppf->params().sampling_rel * model.diameter_m,
+        scene.keep.empty() ? nullptr : &scene.keep);
+    local.scene_ms = watch.ms();
+    watch.restart();
+    const std::vector<PpfHypothesis> hypotheses = match_ppf(*model.ppf, ppf_scene, params.match, &local.match);
+    local.match_ms = watch.ms();
+    count = std::min(hypotheses.size(), static_cast<std::size_t>(params.refine_hypotheses));
+    if (!hypotheses.empty()) top_votes = hypotheses.front().votes;
+    for (std::size_t h = 0; h < count; ++h)
+      candidates.push_back({hypotheses[h].T_cam_obj, hypotheses[h].votes, HypothesisSource::ppf});
+  }
+  if (use_sift && model.sift) {
+    watch.restart();
+    for (const SiftHypothesis& h : sift_hypotheses(*model.sift, *scene.sift, params.sift, &local.sift)) {
+      candidates.push_back({h.T_cam_obj, static_cast<double>(h.inliers), HypothesisSource::sift});
+      ++local.sift_hypotheses;
+    }
+    local.sift_ms = watch.ms();
+  }
   watch.restart();
 
   std::vector<ObjectPose> refined;
   PoseVerifier verifier(params.verification);
   double verify_ms = 0.0;
-  const std::size_t count = std::min(hypotheses.size(), static_cast<std::size_t>(params.refine_hypotheses));
-  for (std::size_t h = 0; h < count; ++h) {
+  for (const Candidate& c : candidates) {
     ObjectPose pose;
-    pose.votes = hypotheses[h].votes;
-    pose.icp = scene.camera ? refine::icp_projective(model.icp_points, scene.cloud, *scene.camera, hypotheses[h].T_cam_obj,
-                                                     params.icp)
-                            : refine::icp_kdtree(model.icp_points, scene.cloud, *scene.tree, hypotheses[h].T_cam_obj,
-                                                 params.icp);
+    pose.votes = c.votes;
+    pose.source = c.source;
+    pose.icp = scene.camera ? refine::icp_projective(model.icp_points, scene.cloud, *scene.camera, c.T_cam_obj, params.icp)
+                            : refine::icp_kdtree(model.icp_points, scene.cloud, *scene.tree, c.T_cam_obj, params.icp);
     if (!pose.icp.ok()) continue;
     pose.T_cam_obj = pose.icp.T;
     Stopwatch verify_watch;
-    score_hypothesis(model, scene, params, verifier, pose, hypotheses.front().votes);
+    // A SIFT pose has no PPF votes: its vote term is left out (1).
+    score_hypothesis(model, scene, params, verifier, pose, c.source == HypothesisSource::ppf ? top_votes : 0.0);
     verify_ms += verify_watch.ms();
     if (pose.score < params.min_score) continue;
     refined.push_back(std::move(pose));

@@ -14,6 +14,7 @@
 #include "pose6d/model/model_database.hpp"
 #include "pose6d/registration/ppf_cache.hpp"
 #include "pose6d/registration/register_object.hpp"
+#include "pose6d/registration/sift_cache.hpp"
 
 namespace pose6d::registration {
 
@@ -34,18 +35,24 @@ std::string default_model_cache_dir(const std::string& models_dir);
 struct PreparedModels {
   std::vector<RegistrationModel> models;     // in id order
   std::vector<CachedModelReport> reports;    // one per model: built, loaded, rebuilt (with its warning)
+  // One per model when SIFT keypoints were asked for (prepare_models' `sift`): their cache's outcome;
+  // a model without vertex colours is not_cached with a warning that it gets no SIFT hypotheses.
+  std::vector<CachedModelReport> sift_reports;
   double ms = 0.0;                           // all of them, milliseconds
 };
 
 // The registration models of `database`'s objects (only `objects` when not empty: an id it does
-// not hold is an InvalidArgument naming the id and the known ones), through `cache`. Throws what
-// cached_registration_model throws.
+// not hold is an InvalidArgument naming the id and the known ones), through `cache`; with `sift`,
+// also each textured model's SIFT keypoints (cached_sift_model, the same cache folder). Throws what
+// cached_registration_model and cached_sift_model throw.
 PreparedModels prepare_models(const model::ModelDatabase& database, const std::set<int>& objects,
-                              const RegistrationModelParams& params, const ModelCache& cache = {});
+                              const RegistrationModelParams& params, const ModelCache& cache = {},
+                              const SiftModelParams* sift = nullptr);
 
 struct RegisterFrameParams {
   SceneParams scene;       // the frame's normals
-  RegisterParams search;   // voting, clustering, ICP, instances, min_score
+  RegisterParams search;   // voting, clustering, ICP, instances, min_score, the hypotheses' source
+  SiftFrameParams sift;    // the frame's SIFT keypoints (with a colour image)
   // Throws InvalidArgument naming the struct and field (the parts' own validate()).
   void validate() const;
 };
@@ -65,16 +72,18 @@ struct FoundPose {
 struct FrameRegistration {
   std::vector<FoundPose> found;        // every object's kept poses, highest score first
   std::vector<ObjectSearch> searches;  // one per model, in id order
-  double scene_ms = 0.0;               // the frame's cloud and normals (make_registration_scene)
+  double scene_ms = 0.0;               // the frame's cloud and normals (make_registration_scene), its SIFT keypoints
   double total_ms = 0.0;               // scene and every object
 };
 
 // Every prepared model registered in a depth frame (raw units, camera.depth_scale millimetres per
-// unit: any BOP depth_scale, 0.1 mm included), or in a cloud (camera frame, metres). Throws
-// InvalidArgument for bad params, an empty depth or one not of the camera's size, a cloud without
-// a valid point.
+// unit: any BOP depth_scale, 0.1 mm included), or in a cloud (camera frame, metres). `color` (the
+// frame's colour registered to the depth) is needed for search.hypotheses sift or both; its SIFT
+// keypoints are found once for every object. Throws InvalidArgument for bad params, an empty depth
+// or one not of the camera's size, a cloud without a valid point, a colour image not of the depth's
+// size, and SIFT hypotheses without a colour image (naming it).
 FrameRegistration register_frame(const PreparedModels& models, const DepthImage& depth, const CameraIntrinsics& camera,
-                                 const RegisterFrameParams& params = {});
+                                 const RegisterFrameParams& params = {}, const ColorImage* color = nullptr);
 FrameRegistration register_frame(const PreparedModels& models, const PointCloud& cloud,
                                  const RegisterFrameParams& params = {});
 

@@ -1,12 +1,14 @@
 #pragma once
-// A known object's pose in a frame by registration: point-pair-feature hypotheses (ppf.hpp), each of
-// the best refined by the refine stage's point-to-plane ICP, scored, and the best kept (or several
+// A known object's pose in a frame by registration: point-pair-feature hypotheses (ppf.hpp) and/or
+// SIFT hypotheses from the colour image (sift.hpp, RegisterParams::hypotheses), each of the best
+// refined by the refine stage's point-to-plane ICP, scored, and the best kept (or several
 // instances). The model side is built once per object (RegistrationModel), the scene side once per
 // frame (RegistrationScene) and shared by every object searched in it.
 #include <Eigen/Geometry>
 #include <cstdint>
 #include <memory>
 #include <optional>
+#include <string>
 #include <vector>
 
 #include "pose6d/core/camera.hpp"
@@ -19,6 +21,7 @@
 #include "pose6d/registration/depth_check.hpp"
 #include "pose6d/registration/ppf.hpp"
 #include "pose6d/registration/scene_planes.hpp"
+#include "pose6d/registration/sift.hpp"
 #include "pose6d/registration/verify.hpp"
 
 namespace pose6d::registration {
@@ -33,6 +36,9 @@ struct RegistrationModel {
   // must outlive this struct, as the model database does for the estimator). Null for a model made
   // from points: its hypotheses are scored by the ICP's inlier fraction.
   const model::ObjectModel* object = nullptr;
+  // The SIFT keypoints of a textured model (sift_cache.hpp, cached_sift_model); null for a model
+  // without vertex colours or when no SIFT hypotheses were asked for.
+  std::shared_ptr<const SiftModel> sift;
 };
 
 struct RegistrationModelParams {
@@ -82,6 +88,9 @@ struct RegistrationScene {
   std::vector<std::uint8_t> keep;
   std::vector<segment::Plane> planes;       // the planes whose points were left out (SceneParams::planes)
   DepthImage depth;                         // a depth frame's depth (raw units), which verification compares; empty for a cloud
+  // The frame's SIFT keypoints lifted to 3D (add_frame_sift); null when the frame's colour was not
+  // given, which SIFT hypotheses need.
+  std::shared_ptr<const SiftFeatures> sift;
 };
 
 // A depth frame (raw units, camera.depth_scale). `region_mask` (optional, the frame's size): only
@@ -94,7 +103,30 @@ RegistrationScene make_registration_scene(const DepthImage& depth, const CameraI
 // cloud without valid points or bad params.
 RegistrationScene make_registration_scene(const PointCloud& cloud, const SceneParams& params = {});
 
+// The frame's SIFT keypoints (sift_frame_features on `color` and the scene's depth) into
+// scene.sift, for RegisterParams::hypotheses sift or both. Throws InvalidArgument for a scene that
+// is not a depth frame (a cloud has no image to lift keypoints from) and what sift_frame_features
+// throws (an empty colour image, one not of 3 channels or not of the depth's size, naming it).
+void add_frame_sift(RegistrationScene& scene, const ColorImage& color, const SiftFrameParams& params = {});
+
+// Where the pose hypotheses that ICP refines come from.
+enum class HypothesisSource {
+  ppf,   // point-pair features on the depth (ppf.hpp)
+  sift,  // SIFT keypoints of the colour image matched to a textured model's (sift.hpp)
+  both,  // the two sets together, refined and scored alike
+};
+const char* to_string(HypothesisSource source);  // "ppf", "sift", "both"
+// "ppf", "sift" or "both"; throws InvalidArgument naming `what` and the allowed names otherwise.
+HypothesisSource parse_hypothesis_source(const std::string& text, const std::string& what = "hypotheses");
+
 struct RegisterParams {
+  // Where the hypotheses come from. ppf: docs/benchmarks.md, "RGB hypotheses: SIFT lifted to 3D"
+  // measured ppf, sift and both on the real LM-O frame. sift or both need the scene's SIFT keypoints
+  // (add_frame_sift; register_object throws without them); a model without vertex colours has no
+  // SIFT keypoints, so `both` searches it by the point-pair features alone and `sift` finds nothing.
+  HypothesisSource hypotheses = HypothesisSource::ppf;
+  // SIFT matching and RANSAC; every pose it gives is refined (at most sift.max_hypotheses).
+  SiftMatchParams sift;
   // The PPF scene's voxel, a multiple of the model table's (PpfModelParams::sampling_rel x the
   // diameter); [1, 4]. A coarser scene than model keeps the table's resolution for the features
   // while the scene pairs fall with the square of the factor. 1: on the real LM-O frame 1.5-2.5
@@ -147,7 +179,8 @@ struct RegisterParams {
 struct ObjectPose {
   Eigen::Isometry3d T_cam_obj = Eigen::Isometry3d::Identity();
   double score = 0.0;      // score_hypothesis of the refined pose, in [0, 1]
-  double votes = 0.0;      // the PPF cluster's votes
+  HypothesisSource source = HypothesisSource::ppf;  // where its hypothesis came from (ppf or sift)
+  double votes = 0.0;      // the PPF cluster's votes; for a SIFT hypothesis its RANSAC inliers
   refine::IcpResult icp;   // the refinement's report (covariance included)
   bool verified = false;   // the score is verification's (verification holds its counts), not the ICP's
   VerifyResult verification;
@@ -158,6 +191,9 @@ struct ObjectPose {
 struct RegisterStats {
   PpfMatchStats match;
   std::size_t hypotheses = 0;  // PPF hypotheses refined
+  SiftMatchStats sift;             // the frame's and model's keypoints and the ratio test's matches
+  std::size_t sift_hypotheses = 0; // SIFT hypotheses refined
+  double sift_ms = 0.0;            // matching and RANSAC
   double scene_ms = 0.0;       // the PPF scene sampling for this object
   double match_ms = 0.0;
   double refine_ms = 0.0;      // ICP of every hypothesis
@@ -192,12 +228,13 @@ struct RegisterStats {
 //   model points (pairs within the last level's distance / model points facing the camera inside
 //   the image), with params.score_residual times (1 - the final RMS / the last level's distance).
 // A failed ICP scores 0. `top_votes`: the votes of the object's best PPF cluster (0: no vote term,
-// as for a tracked pose, which has no votes).
+// as for a tracked pose or a SIFT hypothesis, which have no PPF votes).
 void score_hypothesis(const RegistrationModel& model, const RegistrationScene& scene, const RegisterParams& params,
                       PoseVerifier& verifier, ObjectPose& pose, double top_votes = 0.0);
 
 // The object's poses in the scene, best first (empty when no hypothesis refined: ICP found too few
-// pairs for each). Throws InvalidArgument for bad params.
+// pairs for each). Throws InvalidArgument for bad params, and for hypotheses sift or both on a scene
+// without SIFT keypoints (no colour: add_frame_sift).
 std::vector<ObjectPose> register_object(const RegistrationModel& model, const RegistrationScene& scene,
                                         const RegisterParams& params = {}, RegisterStats* stats = nullptr);
 
