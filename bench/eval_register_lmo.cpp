@@ -97,7 +97,7 @@ int main(int argc, char** argv) {
               scene_ms, scene.planes.size(), scene.keep.empty() ? scene.normals_cloud.size() : kept,
               scene.normals_cloud.size());
   std::printf("obj  visib  add/d   score  votes  model_ms  ppf_pts scene_pts  refs   pairs     votes  samp_ms match_ms icp_ms score_ms total_ms"
-              " src  sift_model_ms sift_kp matches sift_hyp sift_ms\n");
+              " src  sift_model_ms sift_kp matches right sift_hyp sift_ms\n");
   for (std::size_t k = 0; k < gt.size(); ++k) {
     if (only && std::string(only).find("," + std::to_string(gt[k].obj_id) + ",") == std::string::npos) continue;
     const model::ObjectModel& m = models.at(gt[k].obj_id);
@@ -110,17 +110,25 @@ int main(int argc, char** argv) {
       rm.sift = std::make_shared<const registration::SiftModel>(registration::cached_sift_model(m, sift_params, sift_cache));
       sift_model_ms = bench::thread_cpu_ms() - t0;
     }
+    // SIFT matches that the ground truth confirms: the model keypoint within 2 cm of its frame keypoint.
+    std::size_t right = 0;
+    if (sift) {
+      for (const registration::SiftMatch& sm : registration::match_sift(*rm.sift, *scene.sift, params.sift.ratio)) {
+        const Eigen::Vector3d p = gt[k].T_cam_obj * rm.sift->features.points[sm.model].cast<double>();
+        if ((p - scene.sift->points[sm.frame].cast<double>()).norm() < 0.02) ++right;
+      }
+    }
     registration::RegisterStats stats;
     t0 = bench::thread_cpu_ms();
     const auto poses = registration::register_object(rm, scene, params, &stats);
     const double total_ms = bench::thread_cpu_ms() - t0;
     const double err = poses.empty() ? -1.0 : evaluate::add_s_error(poses[0].T_cam_obj, gt[k].T_cam_obj, m) / m.diameter_m;
-    std::printf("%3d  %.2f  %6.3f  %.3f %6.0f  %8.1f  %7zu %9zu %5zu %7zu %9zu  %7.1f %8.1f %6.1f %8.2f %8.1f %4s %13.1f %7zu %7zu %8zu %7.1f\n",
+    std::printf("%3d  %.2f  %6.3f  %.3f %6.0f  %8.1f  %7zu %9zu %5zu %7zu %9zu  %7.1f %8.1f %6.1f %8.2f %8.1f %4s %13.1f %7zu %7zu %5zu %8zu %7.1f\n",
                 gt[k].obj_id, info[k].visib_fract, err, poses.empty() ? 0.0 : poses[0].score,
                 poses.empty() ? 0.0 : poses[0].votes, model_ms, rm.ppf->points().size(), stats.match.scene_points,
                 stats.match.reference_points, stats.match.pairs, stats.match.votes, stats.scene_ms, stats.match_ms,
                 stats.refine_ms, stats.verify_ms, total_ms, poses.empty() ? "-" : registration::to_string(poses[0].source),
-                sift_model_ms, stats.sift.model_keypoints, stats.sift.matches, stats.sift_hypotheses, stats.sift_ms);
+                sift_model_ms, stats.sift.model_keypoints, stats.sift.matches, right, stats.sift_hypotheses, stats.sift_ms);
     if (dump.is_open()) bench::dump_hypotheses(rm, scene, params, m, gt[k].T_cam_obj, 0, info[k].visib_fract, 20, dump);
     if (std::getenv("POSE6D_ALL")) {
       params.instances = 100;

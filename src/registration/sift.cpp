@@ -224,6 +224,25 @@ SiftFeatures sift_frame_features(const ColorImage& color, const DepthImage& dept
   return out;
 }
 
+std::vector<SiftMatch> match_sift(const SiftModel& model, const SiftFeatures& frame, double ratio) {
+  require_param(std::isfinite(ratio) && ratio > 0.0 && ratio <= 1.0, "match_sift ratio", "in (0, 1]", ratio);
+  std::vector<SiftMatch> out;
+  if (frame.empty() || model.features.size() < 2) return out;
+  // Brute-force L2 (exact, the same answer every run): the frame's keypoints against the model's.
+  const cv::Mat query(static_cast<int>(frame.size()), kSiftDescriptorLength, CV_32F,
+                      const_cast<float*>(frame.descriptors.data()));
+  const cv::Mat train(static_cast<int>(model.features.size()), kSiftDescriptorLength, CV_32F,
+                      const_cast<float*>(model.features.descriptors.data()));
+  cv::BFMatcher matcher(cv::NORM_L2);
+  std::vector<std::vector<cv::DMatch>> knn;
+  matcher.knnMatch(query, train, knn, 2);
+  for (const std::vector<cv::DMatch>& m : knn) {
+    if (m.size() < 2 || !(m[0].distance < ratio * m[1].distance)) continue;
+    out.push_back({static_cast<std::uint32_t>(m[0].trainIdx), static_cast<std::uint32_t>(m[0].queryIdx), m[0].distance});
+  }
+  return out;
+}
+
 std::vector<SiftHypothesis> sift_hypotheses(const SiftModel& model, const SiftFeatures& frame, const SiftMatchParams& params,
                                             SiftMatchStats* stats) {
   params.validate();
@@ -235,19 +254,10 @@ std::vector<SiftHypothesis> sift_hypotheses(const SiftModel& model, const SiftFe
     if (stats) *stats = local;
     return out;
   }
-  // Brute-force L2 (exact, the same answer every run): the frame's keypoints against the model's.
-  const cv::Mat query(static_cast<int>(frame.size()), kSiftDescriptorLength, CV_32F,
-                      const_cast<float*>(frame.descriptors.data()));
-  const cv::Mat train(static_cast<int>(model.features.size()), kSiftDescriptorLength, CV_32F,
-                      const_cast<float*>(model.features.descriptors.data()));
-  cv::BFMatcher matcher(cv::NORM_L2);
-  std::vector<std::vector<cv::DMatch>> knn;
-  matcher.knnMatch(query, train, knn, 2);
   std::vector<Eigen::Vector3d> source, target;  // model point -> frame point
-  for (const std::vector<cv::DMatch>& m : knn) {
-    if (m.size() < 2 || !(m[0].distance < params.ratio * m[1].distance)) continue;
-    source.push_back(model.features.points[static_cast<std::size_t>(m[0].trainIdx)].cast<double>());
-    target.push_back(frame.points[static_cast<std::size_t>(m[0].queryIdx)].cast<double>());
+  for (const SiftMatch& m : match_sift(model, frame, params.ratio)) {
+    source.push_back(model.features.points[m.model].cast<double>());
+    target.push_back(frame.points[m.frame].cast<double>());
   }
   local.matches = source.size();
   // Sequential RANSAC: each pose's inliers leave the matches before the next draw.

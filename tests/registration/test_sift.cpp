@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <limits>
@@ -166,6 +167,7 @@ TEST(Sift, RecoversARenderedPoseFromColourAlone) {
     if (dt < 0.005 && dr < 2.0) ++found;
   }
   // Stated tolerance: 5 mm and 2 degrees, in at least 5 of the 6 frames.
+  std::printf("SIFT alone on %d rendered frames of the can: %d within 5 mm and 2 degrees\n", trials, found);
   EXPECT_GE(found, 5);
 }
 
@@ -255,6 +257,7 @@ TEST(Sift, BadInputIsNamed) {
   SiftMatchParams ratio;
   ratio.ratio = 1.5;
   test::expect_error<InvalidArgument>([&] { ratio.validate(); }, {"SiftMatchParams.ratio"});
+  test::expect_error<InvalidArgument>([&] { match_sift(SiftModel{}, SiftFeatures{}, 0.0); }, {"ratio", "(0, 1]"});
   test::expect_error<InvalidArgument>([] { parse_hypothesis_source("rgb"); }, {"'rgb'", "ppf, sift, both"});
   test::expect_error<InvalidArgument>([] { estimate::register_params({{"hypotheses", "rgb"}}); }, {"hypotheses", "'rgb'"});
   test::expect_error<InvalidArgument>([] { estimate::register_params({{"sift_ratio", "0"}}); }, {"SiftMatchParams.ratio"});

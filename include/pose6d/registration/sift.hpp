@@ -1,5 +1,5 @@
 #pragma once
-// RGB hypotheses for registration, as [MixedDL] registers textured objects: SIFT keypoints on the
+// RGB hypotheses for registration, as [MixedDL] sec. 4.3 (fig. 4) poses textured objects: SIFT keypoints on the
 // colour image, each lifted to 3D with the depth, matched to the model's keypoints by descriptor,
 // and a rigid transform from the 3D-3D matches by [RANSAC] (refine::ransac_rigid, [Kabsch] with
 // [Umeyama]'s sign correction). The poses join the point-pair hypotheses before ICP and the score
@@ -12,11 +12,12 @@
 // (sift_cache.hpp). Frame side (sift_frame_features): SIFT on the frame's colour, lifted with the
 // measured depth (holes and depth edges skipped). Matching and RANSAC: sift_hypotheses.
 //
-// The detector is OpenCV's cv::SIFT (features2d, Lowe 2004); OpenCV stays inside this stage's .cpp
+// The detector is OpenCV's cv::SIFT (features2d, [Lowe04]); OpenCV stays inside this stage's .cpp
 // files: descriptors travel as plain floats.
 #include <Eigen/Core>
 #include <Eigen/Geometry>
 #include <cstddef>
+#include <cstdint>
 #include <string>
 #include <vector>
 
@@ -27,7 +28,7 @@
 
 namespace pose6d::registration {
 
-// SIFT's descriptor length (4 x 4 cells x 8 orientations, Lowe 2004).
+// SIFT's descriptor length (4 x 4 cells x 8 orientations, [Lowe04] sec. 6.1).
 inline constexpr int kSiftDescriptorLength = 128;
 
 // cv::SIFT's detector settings, the same on the model's views and on the frame.
@@ -69,7 +70,7 @@ struct SiftLiftParams {
 struct SiftModelParams {
   // Viewpoints on a sphere around the model's origin (a Fibonacci lattice: evenly spread, the
   // first view on +z); 1 ... 500. 42: about 32 degrees between neighbours, within the
-  // 30-40 degrees of viewpoint change over which SIFT keypoints still match (Lowe 2004, fig. 9).
+  // 30-40 degrees of viewpoint change over which SIFT keypoints still match ([Lowe04] sec. 7.1).
   int views = 42;
   // Camera distance from the model's origin, metres: LM-O's typical 0.9 m (the frames are 0.6-1.2 m).
   // > 0.
@@ -118,7 +119,7 @@ SiftFeatures sift_frame_features(const ColorImage& color, const DepthImage& dept
 
 struct SiftMatchParams {
   // Lowe's ratio test: a frame keypoint matches its nearest model descriptor (L2) when that is
-  // nearer than this times the second nearest. (0, 1]. 0.8: Lowe 2004's, which drops 90 % of the
+  // nearer than this times the second nearest. (0, 1]. 0.8: [Lowe04] sec. 7.1's, which drops 90 % of the
   // false matches and 5 % of the right ones.
   double ratio = 0.8;
   // Poses drawn from the matches: RANSAC, then again on the matches that were not its inliers, up
@@ -140,6 +141,18 @@ struct SiftMatchParams {
   }
 };
 
+// One descriptor match: a model keypoint and a frame keypoint (indices into their SiftFeatures).
+struct SiftMatch {
+  std::uint32_t model = 0;
+  std::uint32_t frame = 0;
+  float distance = 0.0f;  // L2 between the descriptors
+};
+
+// Each frame keypoint's nearest model descriptor (brute-force L2, exact) when it passes the ratio
+// test (nearer than `ratio` times the second nearest), in frame keypoint order. Empty when the
+// model has fewer than 2 keypoints. Throws InvalidArgument for a ratio outside (0, 1].
+std::vector<SiftMatch> match_sift(const SiftModel& model, const SiftFeatures& frame, double ratio);
+
 struct SiftHypothesis {
   Eigen::Isometry3d T_cam_obj = Eigen::Isometry3d::Identity();
   int inliers = 0;           // matches within the RANSAC threshold of the pose
@@ -152,7 +165,7 @@ struct SiftMatchStats {
   std::size_t matches = 0;          // passing the ratio test
 };
 
-// Pose hypotheses of `model` in the frame, most inliers first (empty when fewer than min_inliers
+// Pose hypotheses of `model` in the frame (match_sift, then sequential RANSAC), most inliers first (empty when fewer than min_inliers
 // matches agree on a pose, or either side has no keypoints). Throws InvalidArgument for bad params.
 std::vector<SiftHypothesis> sift_hypotheses(const SiftModel& model, const SiftFeatures& frame,
                                             const SiftMatchParams& params = {}, SiftMatchStats* stats = nullptr);
