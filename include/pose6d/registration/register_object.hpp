@@ -120,8 +120,9 @@ const char* to_string(HypothesisSource source);  // "ppf", "sift", "both"
 HypothesisSource parse_hypothesis_source(const std::string& text, const std::string& what = "hypotheses");
 
 struct RegisterParams {
-  // Where the hypotheses come from. ppf: docs/benchmarks.md, "RGB hypotheses: SIFT lifted to 3D"
-  // measured ppf, sift and both on the real LM-O frame. sift or both need the scene's SIFT keypoints
+  // Where the hypotheses come from. ppf: on the real LM-O frame SIFT found no pose for any object
+  // (0-1 of each object's 26-51 matches right: texture-less models), so both gave ppf's poses at
+  // 40-150 ms more CPU per object (docs/benchmarks.md, "RGB hypotheses: SIFT lifted to 3D"). sift or both need the scene's SIFT keypoints
   // (add_frame_sift; register_object throws without them); a model without vertex colours has no
   // SIFT keypoints, so `both` searches it by the point-pair features alone and `sift` finds nothing.
   HypothesisSource hypotheses = HypothesisSource::ppf;
