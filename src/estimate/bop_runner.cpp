@@ -157,7 +157,8 @@ DatasetRun run_dataset(DatasetRunPlan plan, const DatasetRunOptions& o, const Pr
   const std::unique_ptr<Estimator> estimator = make_estimator(method.name, o.params, o.models);
   DatasetRun run;
   run.warnings = estimator->warnings();
-  run.rows = run_bop(*estimator, plan.frames, plan.assignment, run.stats, method.uses_color, progress);
+  run.rows = run_bop(*estimator, plan.frames, plan.assignment, run.stats, method.uses_color && estimator->reads_color(),
+                     progress);
   run.plan = std::move(plan);
   return run;
 }

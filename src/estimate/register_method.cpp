@@ -27,7 +27,7 @@ MethodInfo register_method() {
   m.name = kName;
   m.summary = "known objects by their models (point-pair features and/or SIFT on the colour + point-to-plane ICP), any orientation";
   m.needs_models = true;
-  m.uses_color = true;  // read when hypotheses is sift or both
+  m.uses_color = true;  // read when hypotheses is sift or both (RegisterEstimator::reads_color)
   const registration::SiftModelParams dsift;
   const registration::RegistrationModelParams dm;
   const registration::RegisterParams ds;
@@ -138,6 +138,8 @@ std::vector<std::string> RegisterEstimator::warnings() const {
     if (!c.warning.empty()) out.push_back(c.warning);
   return out;
 }
+
+bool RegisterEstimator::reads_color() const { return params_.search.hypotheses != registration::HypothesisSource::ppf; }
 
 EstimateResult RegisterEstimator::estimate(const Frame& frame) {
   frame.validate();

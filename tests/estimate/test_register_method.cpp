@@ -68,6 +68,10 @@ TEST(RegisterMethodSlow, RealLmoFrameWholeAndInABox) {
   while (gt[k].obj_id != 8) ++k;
   const model::ObjectModel& driller = lmo_models()->at(8);
   auto estimator = make_estimator("register", {{"objects", "8"}}, lmo_models());
+  // Point-pair hypotheses take the depth alone: a dataset run reads no colour image for them.
+  EXPECT_FALSE(estimator->reads_color());
+  EXPECT_TRUE(make_estimator("register", {{"objects", "8"}, {"hypotheses", "sift"}, {"sift_views", "2"}}, lmo_models())
+                  ->reads_color());
 
   const EstimateResult whole = estimator->estimate(frame);
   ASSERT_TRUE(whole.ok()) << whole.message;

@@ -34,6 +34,10 @@ class Estimator {
   // What the set-up wants the user to know without failing (e.g. a model cache file rebuilt because
   // it was stale); none by default. run_dataset passes them on (DatasetRun::warnings).
   virtual std::vector<std::string> warnings() const { return {}; }
+  // Whether this estimator, as its parameters set it up, reads Frame::color; dataset runs read the
+  // colour images only for a method that uses colour (MethodInfo::uses_color) and an estimator that
+  // says so here (the register method with hypotheses ppf does not).
+  virtual bool reads_color() const { return true; }
 };
 
 // Parameter name -> value, e.g. {"preset", "fast"}, {"eps", "0.015"}, {"size", "0.2,0.12"}.

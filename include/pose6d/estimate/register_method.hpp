@@ -58,6 +58,8 @@ class RegisterEstimator : public Estimator {
   const std::vector<registration::CachedModelReport>& model_reports() const { return model_reports_; }
   // The model reports' warnings (a cache file rebuilt, or one that could not be written).
   std::vector<std::string> warnings() const override;
+  // True only for hypotheses sift or both: point-pair hypotheses use the depth alone.
+  bool reads_color() const override;
 
  private:
   std::shared_ptr<const model::ModelDatabase> models_;
