@@ -145,4 +145,51 @@ inline void write_file_atomically(const std::string& path, const std::string& he
   }
 }
 
+// The header every cache file starts with: magic, format version, the model's and the parameters'
+// checksums, then the payload's. `kind` names the file in messages ("model", "SIFT").
+struct CacheHeader {
+  const char* magic;  // 8 bytes
+  std::uint32_t version;
+  std::uint64_t model_sum, params_sum;
+  const char* kind;
+  const char* params_what;  // what another params_sum means, e.g. "other registration parameters"
+};
+
+// Writes the header and `payload` atomically to `path`.
+inline void write_cache_file(const std::string& path, const CacheHeader& h, const std::string& payload) {
+  Fnv sum;
+  sum.bytes(payload.data(), payload.size());
+  Writer header;
+  header.out.append(h.magic, 8);
+  header.value(h.version);
+  header.value(h.model_sum);
+  header.value(h.params_sum);
+  header.value(sum.h);
+  write_file_atomically(path, header.out, payload);
+}
+
+// Checks the header of `bytes` (read from `path`) against h and the payload against its checksum,
+// leaving r at the payload. Throws FormatError naming the file: wrong magic or checksum (corrupt),
+// another version, another model or other parameters (stale).
+inline void check_cache_header(Reader& r, const CacheHeader& h) {
+  char magic[8];
+  r.bytes(magic, sizeof magic);
+  if (std::memcmp(magic, h.magic, sizeof magic) != 0) r.corrupt(std::string("not a pose6d ") + h.kind + " cache: wrong magic");
+  const auto version = r.value<std::uint32_t>();
+  if (version != h.version) {
+    throw FormatError(r.path, std::string(h.kind) + " cache of format version " + std::to_string(version) +
+                                  ", this program reads " + std::to_string(h.version));
+  }
+  if (r.value<std::uint64_t>() != h.model_sum) {
+    throw FormatError(r.path, std::string("stale ") + h.kind + " cache (made from another model)");
+  }
+  if (r.value<std::uint64_t>() != h.params_sum) {
+    throw FormatError(r.path, std::string("stale ") + h.kind + " cache (made with " + h.params_what + ")");
+  }
+  const auto payload_sum = r.value<std::uint64_t>();
+  Fnv payload;
+  payload.bytes(r.in.data() + r.at, r.in.size() - r.at);
+  if (payload.h != payload_sum) r.corrupt("its checksum does not match its content");
+}
+
 }  // namespace pose6d::registration::cache_io

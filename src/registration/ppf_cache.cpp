@@ -21,6 +21,11 @@ namespace {
 
 constexpr char kMagic[8] = {'P', '6', 'D', 'P', 'P', 'F', '\r', '\n'};  // CR LF: a text-mode copy breaks it
 
+// The header this file's caches carry (cache_io::CacheHeader).
+cache_io::CacheHeader ppf_header(std::uint64_t model_sum, std::uint64_t params_sum) {
+  return {kMagic, kPpfCacheVersion, model_sum, params_sum, "model", "other registration parameters"};
+}
+
 using cache_io::Fnv;
 using cache_io::Reader;
 using cache_io::Writer;
@@ -143,38 +148,14 @@ void write_ppf_cache(const std::string& path, const RegistrationModel& model, st
   w.vec(frames);
   w.vec(parts.offsets);
   w.vec(parts.entries);
-  Fnv payload;
-  payload.bytes(w.out.data(), w.out.size());
-
-  Writer header;
-  header.out.append(kMagic, sizeof kMagic);
-  header.value(kPpfCacheVersion);
-  header.value(model_sum);
-  header.value(params_sum);
-  header.value(payload.h);
-  cache_io::write_file_atomically(path, header.out, w.out);
+  cache_io::write_cache_file(path, ppf_header(model_sum, params_sum), w.out);
 }
 
 RegistrationModel read_ppf_cache(const std::string& path, std::uint64_t model_sum, std::uint64_t params_sum,
                                  const model::ObjectModel* object) {
   const std::string bytes = cache_io::read_file_bytes(path);
   Reader r{path, bytes};
-  char magic[sizeof kMagic];
-  r.bytes(magic, sizeof magic);
-  if (std::memcmp(magic, kMagic, sizeof kMagic) != 0) r.corrupt("not a pose6d model cache: wrong magic");
-  const auto version = r.value<std::uint32_t>();
-  if (version != kPpfCacheVersion) {
-    throw FormatError(path, "model cache of format version " + std::to_string(version) + ", this program reads " +
-                      std::to_string(kPpfCacheVersion));
-  }
-  if (r.value<std::uint64_t>() != model_sum) throw FormatError(path, "stale model cache (made from another model)");
-  if (r.value<std::uint64_t>() != params_sum) {
-    throw FormatError(path, "stale model cache (made with other registration parameters)");
-  }
-  const auto payload_sum = r.value<std::uint64_t>();
-  Fnv payload;
-  payload.bytes(bytes.data() + r.at, bytes.size() - r.at);
-  if (payload.h != payload_sum) r.corrupt("its checksum does not match its content");
+  cache_io::check_cache_header(r, ppf_header(model_sum, params_sum));
 
   RegistrationModel m;
   m.obj_id = r.value<std::int32_t>();

@@ -17,6 +17,11 @@ namespace pose6d::registration {
 
 namespace {
 constexpr char kSiftMagic[8] = {'P', '6', 'D', 'S', 'I', 'F', '\r', '\n'};  // CR LF: a text-mode copy breaks it
+
+// The header this file's caches carry (cache_io::CacheHeader).
+cache_io::CacheHeader sift_header(std::uint64_t model_sum, std::uint64_t params_sum) {
+  return {kSiftMagic, kSiftCacheVersion, model_sum, params_sum, "SIFT", "other SIFT parameters or another OpenCV"};
+}
 }  // namespace
 
 std::string sift_cache_path(const std::string& dir, int obj_id) {
@@ -62,36 +67,13 @@ void write_sift_cache(const std::string& path, const SiftModel& model, std::uint
   w.vec(model.features.pixels);
   w.vec(model.features.views);
   w.vec(model.features.descriptors);
-  cache_io::Fnv payload;
-  payload.bytes(w.out.data(), w.out.size());
-  cache_io::Writer header;
-  header.out.append(kSiftMagic, sizeof kSiftMagic);
-  header.value(kSiftCacheVersion);
-  header.value(model_sum);
-  header.value(params_sum);
-  header.value(payload.h);
-  cache_io::write_file_atomically(path, header.out, w.out);
+  cache_io::write_cache_file(path, sift_header(model_sum, params_sum), w.out);
 }
 
 SiftModel read_sift_cache(const std::string& path, std::uint64_t model_sum, std::uint64_t params_sum) {
   const std::string bytes = cache_io::read_file_bytes(path);
   cache_io::Reader r{path, bytes};
-  char magic[sizeof kSiftMagic];
-  r.bytes(magic, sizeof magic);
-  if (std::memcmp(magic, kSiftMagic, sizeof kSiftMagic) != 0) r.corrupt("not a pose6d SIFT cache: wrong magic");
-  const auto version = r.value<std::uint32_t>();
-  if (version != kSiftCacheVersion) {
-    throw FormatError(path, "SIFT cache of format version " + std::to_string(version) + ", this program reads " +
-                      std::to_string(kSiftCacheVersion));
-  }
-  if (r.value<std::uint64_t>() != model_sum) throw FormatError(path, "stale SIFT cache (made from another model)");
-  if (r.value<std::uint64_t>() != params_sum) {
-    throw FormatError(path, "stale SIFT cache (made with other SIFT parameters or another OpenCV)");
-  }
-  const auto payload_sum = r.value<std::uint64_t>();
-  cache_io::Fnv payload;
-  payload.bytes(bytes.data() + r.at, bytes.size() - r.at);
-  if (payload.h != payload_sum) r.corrupt("its checksum does not match its content");
+  cache_io::check_cache_header(r, sift_header(model_sum, params_sum));
   SiftModel m;
   m.obj_id = r.value<std::int32_t>();
   m.views = r.value<std::int32_t>();
