@@ -9,6 +9,7 @@
 
 #include <Eigen/Core>
 
+#include "pose6d/core/mesh.hpp"
 #include "pose6d/core/point_cloud.hpp"
 
 namespace pose6d::test {
@@ -33,6 +34,11 @@ class TempDir {
 };
 
 // An unorganised cloud (height 1) of the given points, NaN and infinite ones included as they are.
+// Distance from p to triangle (a, b, c) (Ericson, Real-Time Collision Detection, 5.1.5), and from p
+// to the nearest face of a mesh by brute force: the independent check of a point's place on a surface.
+double point_triangle_distance(const Eigen::Vector3d& p, const Eigen::Vector3d& a, const Eigen::Vector3d& b,
+                               const Eigen::Vector3d& c);
+double distance_to_mesh(const TriangleMesh& mesh, const Eigen::Vector3d& p);
 PointCloud cloud_of(const std::vector<Eigen::Vector3f>& points);
 
 // Writes text to a file (for malformed-input tests).
