@@ -27,6 +27,7 @@ struct TrainOptions {
   int batch = 32;
   int points = 256;
   int width = 256;
+  int point_width = 0;
   int train_frames = 1400;
   int val_frames = 350;
   int test_frames = 0;
@@ -60,6 +61,7 @@ void train_one(const TrainOptions& o, const std::string& task, const std::string
   learn::TrainParams params;
   params.classifier.points = o.points;
   params.classifier.global_features = o.width;
+  params.classifier.point_features = o.point_width;
   params.classifier.size_feature = !o.no_size_feature;
   params.loss = o.loss == "l2" ? learn::RegressionLoss::l2 : learn::RegressionLoss::l1;
   params.rotation_head = learn::rotation_head_from_name(o.rotation_head);
@@ -80,8 +82,9 @@ void train_one(const TrainOptions& o, const std::string& task, const std::string
   params.resume = o.resume;
 
   const std::string head = task == "rotation" ? " (" + o.rotation_head + " head)" : "";
-  std::printf("pose6d train: task %s%s, %d points, width %d, %d epochs of batch %d, seed %llu, %d thread(s)%s%s\n",
-              task.c_str(), head.c_str(), o.points, o.width, o.epochs, o.batch, static_cast<unsigned long long>(o.seed), o.threads,
+  const std::string point_width = task == "classify" ? ", per-point width " + std::to_string(params.classifier.point_width()) : "";
+  std::printf("pose6d train: task %s%s, %d points, width %d%s, %d epochs of batch %d, seed %llu, %d thread(s)%s%s\n",
+              task.c_str(), head.c_str(), o.points, o.width, point_width.c_str(), o.epochs, o.batch, static_cast<unsigned long long>(o.seed), o.threads,
               o.fresh_data ? ", fresh data every epoch" : "", o.resume ? ", resumed" : "");
   std::fflush(stdout);
   std::unique_ptr<ProgressBar> bar;
@@ -179,7 +182,11 @@ void add_train_options(CLI::App* cmd) {
   cmd->add_option("--batch", o->batch, "samples per step (>= 2)")->check(CLI::Range(2, 100000))->capture_default_str();
   cmd->add_option("--points", o->points, "points per object (FPS), the network's input size")->capture_default_str();
   cmd->add_option("--width", o->width,
-                  "global feature width g ([PointNet]: 1024); every layer is a fixed fraction of it, a multiple of 16")
+                  "global feature width g ([PointNet]: 1024), a multiple of 16; the fully connected layers are g / 2, g / 4")
+      ->capture_default_str();
+  cmd->add_option("--point-width", o->point_width,
+                  "the classifier's per-point feature width p ([PointNet]: 64): its point layers are p, p | p, 2p, g;\n"
+                  "a multiple of 8 up to g; 0: g / 16 (the pose networks always have g / 16)")
       ->capture_default_str();
   cmd->add_option("--train-frames", o->train_frames, "frames of the train split")->capture_default_str();
   cmd->add_option("--val-frames", o->val_frames, "frames of the validation split")->capture_default_str();

@@ -43,6 +43,8 @@ ModelInfo read_model_info(const std::string& dir) {
       info.classifier.global_features = static_cast<int>(io::json_number(c, "global_features", path));
       info.classifier.classes = static_cast<int>(io::json_number(c, "classes", path));
       info.classifier.dropout = io::json_number(c, "dropout", path);
+      // Version 4 records the per-point width; before, it was g / 16 (point_features 0).
+      if (info.version >= 4) info.classifier.point_features = static_cast<int>(io::json_number(c, "point_features", path));
       if (!c.contains("size_feature") || !c["size_feature"].is_boolean()) {
         throw FormatError(path, "key 'classifier.size_feature' must be true or false");
       }
@@ -91,6 +93,7 @@ void write_model_info(const std::string& dir, const ModelInfo& info) {
                        {"global_features", info.classifier.global_features},
                        {"classes", info.classifier.classes},
                        {"dropout", info.classifier.dropout},
+                       {"point_features", info.classifier.point_width()},
                        {"size_feature", info.classifier.size_feature}};
   } else {
     j["regressor"] = {{"points", info.regressor.points},

@@ -21,9 +21,9 @@ torch::nn::Sequential point_mlp(std::initializer_list<int> widths) {
 }
 }  // namespace
 
-TNetImpl::TNetImpl(int k_in, int g)
+TNetImpl::TNetImpl(int k_in, int p, int g)
     : k(k_in),
-      points(register_module("points", point_mlp({k_in, g / 16, g / 8, g}))),
+      points(register_module("points", point_mlp({k_in, p, 2 * p, g}))),
       fc1(register_module("fc1", torch::nn::Linear(g, g / 2))),
       fc2(register_module("fc2", torch::nn::Linear(g / 2, g / 4))),
       out(register_module("out", torch::nn::Linear(g / 4, k_in * k_in))),
@@ -45,10 +45,11 @@ torch::Tensor TNetImpl::forward(const torch::Tensor& x) {
 
 PointNetClassifierNetImpl::PointNetClassifierNetImpl(const ClassifierConfig& c) : size_feature(c.size_feature) {
   const int g = c.global_features;
-  input_transform = register_module("input_transform", TNet(3, g));
-  mlp1 = register_module("mlp1", point_mlp({3, g / 16, g / 16}));
-  feature_transform = register_module("feature_transform", TNet(g / 16, g));
-  mlp2 = register_module("mlp2", point_mlp({g / 16, g / 8, g}));
+  const int p = c.point_width();
+  input_transform = register_module("input_transform", TNet(3, p, g));
+  mlp1 = register_module("mlp1", point_mlp({3, p, p}));
+  feature_transform = register_module("feature_transform", TNet(p, p, g));
+  mlp2 = register_module("mlp2", point_mlp({p, 2 * p, g}));
   fc1 = register_module("fc1", torch::nn::Linear(g + (c.size_feature ? 1 : 0), g / 2));
   fc2 = register_module("fc2", torch::nn::Linear(g / 2, g / 4));
   out = register_module("out", torch::nn::Linear(g / 4, c.classes));

@@ -6,9 +6,10 @@
 // (log-softmax, eq. 3.5). Private to the learn stage: only its sources see torch.
 //
 // Widths: [PointNet] uses 64, 64 | 64, 128, 1024 for the MLPs, 512, 256 for the head and the same
-// inside the T-Nets. Here every width is a fixed fraction of the global feature width g
-// (g / 16, g / 16 | g / 16, g / 8, g | g / 2, g / 4), so g = 1024 is the paper's network and a
-// smaller g a proportionally thinner one (the cost of a step grows about with g^2).
+// inside the T-Nets. Here they follow the global feature width g and the per-point width p
+// (p, p | p, 2p, g | g / 2, g / 4; ClassifierConfig::point_features, by default p = g / 16), so
+// g = 1024 is the paper's network and a smaller g a thinner one (the cost of a step grows about
+// with p * g per point).
 #include <torch/torch.h>
 
 #include "pose6d/learn/classifier.hpp"
@@ -24,10 +25,11 @@ struct PointLayerImpl : torch::nn::Module {
 };
 TORCH_MODULE(PointLayer);
 
-// Predicts a k x k transform from a point set [B, k, N] ([PointNet] section 4.2). The last layer
-// starts at zero and the identity is added, so training starts from "no transform".
+// Predicts a k x k transform from a point set [B, k, N] ([PointNet] section 4.2): point layers
+// k -> p -> 2p -> g, max pooling, g -> g / 2 -> g / 4 -> k * k. The last layer starts at zero and
+// the identity is added, so training starts from "no transform".
 struct TNetImpl : torch::nn::Module {
-  TNetImpl(int k, int global_features);
+  TNetImpl(int k, int point_features, int global_features);
   torch::Tensor forward(const torch::Tensor& x);  // [B, k, k]
   int k;
   torch::nn::Sequential points{nullptr};

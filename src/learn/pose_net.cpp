@@ -25,7 +25,7 @@ PoseNetImpl::PoseNetImpl(const RegressorConfig& c) : task(c.task) {
   if (task == PoseTask::rotation) {
     mlp1->push_back(PointLayer(in, g / 16));
     mlp1->push_back(PointLayer(g / 16, g / 16));
-    feature_transform = register_module("feature_transform", TNet(g / 16, g));
+    feature_transform = register_module("feature_transform", TNet(g / 16, g / 16, g));
     mlp2->push_back(PointLayer(g / 16, g / 8));
     mlp2->push_back(PointLayer(g / 8, g));
   } else {

@@ -41,6 +41,7 @@ nlohmann::json fixed_params(const TrainParams& p, const std::string& task) {
           {"global_features", p.classifier.global_features},
           {"classes", p.classifier.classes},
           {"dropout", p.classifier.dropout},
+          {"point_features", p.classifier.point_width()},
           {"size_feature", p.classifier.size_feature},
           {"loss", p.loss == RegressionLoss::l1 ? "l1" : "l2"},
           {"fresh_data", p.fresh_data},
@@ -472,6 +473,10 @@ TrainSummary train(Trainee& trainee, const std::string& task, const TrainParams&
     const nlohmann::json want = fixed_params(params, task);
     nlohmann::json had = state["params"];
     if (task == "rotation" && !had.contains("rotation_head")) had["rotation_head"] = "euler";
+    // A folder trained before the per-point width was recorded had g / 16.
+    if (!had.contains("point_features") && had.contains("global_features") && had["global_features"].is_number_integer()) {
+      had["point_features"] = had["global_features"].get<int>() / 16;
+    }
     for (const auto& [key, value] : want.items()) {
       if (!had.contains(key) || had[key] != value) {
         throw InvalidArgument("--resume: " + key + " is " + value.dump() + ", but the run in " + params.out_dir +

@@ -7,6 +7,7 @@
 
 #include "pose6d/core/error.hpp"
 #include "pose6d/learn/classifier.hpp"
+#include "pose6d/io/json_file.hpp"
 #include "pose6d/learn/model_folder.hpp"
 #include "test_support.hpp"
 
@@ -100,6 +101,50 @@ TEST(Classifier, BadConfigNamesTheField) {
   c = tiny();
   c.dropout = 1.0;
   expect_error<InvalidArgument>([&] { PointNetClassifier{c}; }, {"ClassifierConfig.dropout"});
+  c = tiny();
+  c.point_features = 12;
+  expect_error<InvalidArgument>([&] { PointNetClassifier{c}; }, {"ClassifierConfig.point_features", "multiple of 8", "12"});
+  c.point_features = 128;  // wider than g = 64
+  expect_error<InvalidArgument>([&] { PointNetClassifier{c}; }, {"ClassifierConfig.point_features", "128"});
+}
+
+TEST(Classifier, ThePerPointWidthIsRecordedAndOlderFoldersHaveGOver16) {
+  TempDir dir;
+  ClassifierConfig wide = tiny();
+  wide.point_features = 24;
+  const PointNetClassifier net(wide, 3);
+  EXPECT_EQ(net.config().point_width(), 24);
+  EXPECT_EQ(tiny().point_width(), 4);  // g / 16 by default
+  net.save(dir.file("w"));
+  nlohmann::json info = io::read_json_file(dir.file("w/model.json"));
+  EXPECT_EQ(info["version"], 4);
+  EXPECT_EQ(info["classifier"]["point_features"], 24);
+  const PointNetClassifier back = PointNetClassifier::load(dir.file("w"));
+  EXPECT_EQ(back.config().point_width(), 24);
+  const std::vector<ObjectPoints> in = objects(3, 32);
+  const auto a = net.classify(in), b = back.classify(in);
+  for (std::size_t i = 0; i < a.size(); ++i) EXPECT_EQ(a[i].probabilities, b[i].probabilities);
+  // The width is the layers' shape: the same weights under another stated width do not load.
+  info["classifier"]["point_features"] = 8;
+  io::write_json_file(dir.file("w/model.json"), info);
+  expect_error<FormatError>([&] { PointNetClassifier::load(dir.file("w")); }, {"classifier.pt"});
+
+  // A folder of format version 3 has no point_features: its width was g / 16, and it still loads.
+  const PointNetClassifier old(tiny(), 4);
+  old.save(dir.file("v3"));
+  nlohmann::json v3 = io::read_json_file(dir.file("v3/model.json"));
+  v3["version"] = 3;
+  v3["classifier"].erase("point_features");
+  io::write_json_file(dir.file("v3/model.json"), v3);
+  const PointNetClassifier old_back = PointNetClassifier::load(dir.file("v3"));
+  EXPECT_EQ(old_back.config().point_features, 0);
+  EXPECT_EQ(old_back.config().point_width(), 4);
+  const auto c = old.classify(in), d = old_back.classify(in);
+  for (std::size_t i = 0; i < c.size(); ++i) EXPECT_EQ(c[i].probabilities, d[i].probabilities);
+  // Version 4 must state it.
+  v3["version"] = 4;
+  io::write_json_file(dir.file("v3/model.json"), v3);
+  expect_error<FormatError>([&] { PointNetClassifier::load(dir.file("v3")); }, {"model.json", "point_features"});
 }
 
 TEST(Classifier, BadModelFoldersAreRefusedNamingTheFile) {
@@ -115,10 +160,10 @@ TEST(Classifier, BadModelFoldersAreRefusedNamingTheFile) {
 
   PointNetClassifier(tiny()).save(dir.file("v"));
   std::string v2 = info;
-  v2.replace(v2.find("\"version\": 3"), 12, "\"version\": 1");
+  v2.replace(v2.find("\"version\": 4"), 12, "\"version\": 1");
   pose6d::test::write_text(dir.file("v/model.json"), v2);
   expect_error<FormatError>([&] { PointNetClassifier::load(dir.file("v")); },
-                            {"model.json", "version 1", "reads versions 2 to 3"});
+                            {"model.json", "version 1", "reads versions 2 to 4"});
   std::string other = info;
   other.replace(other.find("pose6d-learn"), 12, "something-el");
   pose6d::test::write_text(dir.file("v/model.json"), other);

@@ -185,7 +185,7 @@ TEST(PoseNetworks, FoldersWrittenBeforeTheHeadWasRecordedLoadAsEuler) {
   net.save(dir.file("old"));
   // What format version 2 wrote: no rotation_head.
   nlohmann::json info = io::read_json_file(dir.file("old/model.json"));
-  EXPECT_EQ(info["version"], 3);
+  EXPECT_EQ(info["version"], 4);
   EXPECT_EQ(info["regressor"]["rotation_head"], "euler");
   info["version"] = 2;
   info["regressor"].erase("rotation_head");

@@ -73,6 +73,13 @@ TEST(Training, RefusesToOverwriteAModelAndAResumeWithOtherParameters) {
   other.resume = true;
   other.seed = 5;
   expect_error<InvalidArgument>([&] { train_classifier(other); }, {"--resume: seed is 5", "used 4", "training.json"});
+  // The per-point width is part of the network: g = 128 had p = 8.
+  TrainParams wider = tiny(dir.file("m"), 2);
+  wider.resume = true;
+  wider.classifier.point_features = 16;
+  expect_error<InvalidArgument>([&] { train_classifier(wider); }, {"--resume: point_features is 16", "used 8"});
+  wider.classifier.point_features = 8;  // stated, the same as the default g / 16
+  EXPECT_EQ(train_classifier(wider).first_epoch, 2);
   TrainParams none = tiny(dir.file("nothing"), 2);
   none.resume = true;
   expect_error<IoError>([&] { train_classifier(none); }, {"nothing"});

@@ -19,11 +19,19 @@ struct ClassifierConfig {
   int global_features = 256;  // width g of the global feature ([PointNet]: 1024); every other layer
                               // is a fixed fraction of it (g / 16 ... g / 2), so g is a multiple of
                               // 16 in [64, 2048]
+  // Width p of the per-point features: the first shared MLP's (3 -> p -> p), the feature T-Net's
+  // (p x p) and the second MLP's start (p -> 2p -> g); the T-Nets' own point layers are k -> p -> 2p
+  // -> g. [PointNet]: 64 at g = 1024. 0: g / 16 (the fixed fraction of the model folders before
+  // there was a choice); else a multiple of 8 in [8, g]. The cost per point grows about with p * g.
+  int point_features = 0;
   int classes = 7;            // [PointNetGrasp]'s seven primitives, in synth::kPrimitiveKinds order; >= 2
   double dropout = 0.3;       // before the last layer while training ([PointNet]: keep ratio 0.7), in [0, 1)
   // Beyond [PointNetGrasp]: the object's radius (r of eq. 3.8, which the normalisation divides out)
   // concatenated to the global feature before the fully connected layers, so that size counts.
   bool size_feature = true;
+
+  // p: point_features, or g / 16 where it is 0.
+  int point_width() const { return point_features > 0 ? point_features : global_features / 16; }
 
   // Throws InvalidArgument naming the field, the allowed range and the value.
   void validate() const;

@@ -1,9 +1,9 @@
 #pragma once
 // A model folder: what `pose6d train --out DIR` writes and the estimators load.
 //
-//   DIR/model.json        {"format": "pose6d-learn", "version": 3, "task": "classify",
+//   DIR/model.json        {"format": "pose6d-learn", "version": 4, "task": "classify",
 //                          "classifier": {"points", "global_features", "classes", "dropout",
-//                          "size_feature"},
+//                          "point_features", "size_feature"},
 //                          "class_names": [...]}: written last, so a folder without it is incomplete
 //                         or, for a pose network, "task": "translation" | "rotation" | "sign" and
 //                         "regressor": {"points", "global_features", "classes"} (pose_regressor.hpp),
@@ -18,7 +18,8 @@
 // A folder of another format version is refused with a FormatError naming model.json: weights of
 // another layout would load into the wrong layers or fail deep inside libtorch. Version 2 (before
 // the rotation head was recorded) is read too: its rotation network is the euler head, the only
-// one there was.
+// one there was; versions 2 and 3 (before the classifier's per-point width was recorded) have
+// point_features g / 16.
 #include <string>
 #include <vector>
 
@@ -28,7 +29,8 @@
 namespace pose6d::learn {
 
 inline constexpr const char* kModelFormat = "pose6d-learn";
-inline constexpr int kModelFormatVersion = 3;  // 2: the classifier's size feature; 3: the rotation head
+inline constexpr int kModelFormatVersion = 4;  // 2: the classifier's size feature; 3: the rotation head;
+                                               // 4: the classifier's per-point width
 inline constexpr int kOldestModelFormatVersion = 2;  // still read (rotation head euler)
 inline constexpr const char* kModelInfoFile = "model.json";
 inline constexpr const char* kClassifierWeightsFile = "classifier.pt";
