@@ -52,8 +52,8 @@ void BM_PoseNetwork(benchmark::State& state) {
 BENCHMARK(BM_PoseNetwork)->Arg(0)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond);
 
 // All four for `objects` objects at once (one frame's clusters in one batch): classify, then the
-// three pose networks with the labels; args (points N, global feature width g, objects). The time
-// per object is the label's "per object" figure.
+// three pose networks with the labels; args (points N, global feature width g, objects, the
+// classifier's per-point width p, 0 for g / 16). The time per object is the "per_object" counter.
 void BM_AllFour(benchmark::State& state) {
   torch::set_num_threads(1);
   const int points = static_cast<int>(state.range(0)), width = static_cast<int>(state.range(1));
@@ -61,6 +61,7 @@ void BM_AllFour(benchmark::State& state) {
   ClassifierConfig cc;
   cc.points = points;
   cc.global_features = width;
+  cc.point_features = static_cast<int>(state.range(3));
   const PointNetClassifier classifier(cc);
   const auto pose = [&](PoseTask task) {
     RegressorConfig c = regressor(task);
@@ -82,12 +83,15 @@ void BM_AllFour(benchmark::State& state) {
                                                     benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
 }
 BENCHMARK(BM_AllFour)
-    ->Args({256, 256, 1})
-    ->Args({256, 256, 8})
-    ->Args({128, 256, 1})
-    ->Args({256, 128, 1})
-    ->Args({128, 128, 1})
-    ->Args({128, 128, 8})
+    ->Args({256, 256, 1, 0})
+    ->Args({256, 256, 8, 0})
+    ->Args({128, 256, 1, 0})
+    ->Args({256, 128, 1, 0})
+    ->Args({128, 128, 1, 0})
+    ->Args({128, 128, 8, 0})
+    ->Args({128, 128, 1, 16})
+    ->Args({128, 128, 1, 32})
+    ->Args({128, 128, 1, 64})
     ->Unit(benchmark::kMillisecond);
 
 }  // namespace

@@ -82,7 +82,7 @@ void train_one(const TrainOptions& o, const std::string& task, const std::string
   params.resume = o.resume;
 
   const std::string head = task == "rotation" ? " (" + o.rotation_head + " head)" : "";
-  const std::string point_width = task == "classify" ? ", per-point width " + std::to_string(params.classifier.point_width()) : "";
+  const std::string point_width = ", per-point width " + std::to_string(params.classifier.point_width());
   std::printf("pose6d train: task %s%s, %d points, width %d%s, %d epochs of batch %d, seed %llu, %d thread(s)%s%s\n",
               task.c_str(), head.c_str(), o.points, o.width, point_width.c_str(), o.epochs, o.batch, static_cast<unsigned long long>(o.seed), o.threads,
               o.fresh_data ? ", fresh data every epoch" : "", o.resume ? ", resumed" : "");
@@ -185,8 +185,7 @@ void add_train_options(CLI::App* cmd) {
                   "global feature width g ([PointNet]: 1024), a multiple of 16; the fully connected layers are g / 2, g / 4")
       ->capture_default_str();
   cmd->add_option("--point-width", o->point_width,
-                  "the classifier's per-point feature width p ([PointNet]: 64): its point layers are p, p | p, 2p, g;\n"
-                  "a multiple of 8 up to g; 0: g / 16 (the pose networks always have g / 16)")
+                  "per-point feature width p ([PointNet]: 64): the point layers are p, p | p, 2p, g; 4 to g; 0: g / 16")
       ->capture_default_str();
   cmd->add_option("--train-frames", o->train_frames, "frames of the train split")->capture_default_str();
   cmd->add_option("--val-frames", o->val_frames, "frames of the validation split")->capture_default_str();

@@ -15,8 +15,8 @@ void ClassifierConfig::validate() const {
   require_param(points >= 16 && points <= 8192, "ClassifierConfig.points", "in [16, 8192]", points);
   require_param(global_features >= 64 && global_features <= 2048 && global_features % 16 == 0,
                 "ClassifierConfig.global_features", "a multiple of 16 in [64, 2048]", global_features);
-  require_param(point_features == 0 || (point_features >= 8 && point_features <= global_features && point_features % 8 == 0),
-                "ClassifierConfig.point_features", "0 (g / 16) or a multiple of 8 in [8, global_features]", point_features);
+  require_param(point_features == 0 || (point_features >= 4 && point_features <= global_features),
+                "ClassifierConfig.point_features", "0 (g / 16) or in [4, global_features]", point_features);
   require_param(classes >= 2, "ClassifierConfig.classes", ">= 2", classes);
   require_param(dropout >= 0.0 && dropout < 1.0, "ClassifierConfig.dropout", "in [0, 1)", dropout);
 }

@@ -55,6 +55,7 @@ ModelInfo read_model_info(const std::string& dir) {
       info.regressor.points = static_cast<int>(io::json_number(c, "points", path));
       info.regressor.global_features = static_cast<int>(io::json_number(c, "global_features", path));
       info.regressor.classes = static_cast<int>(io::json_number(c, "classes", path));
+      if (info.version >= 4) info.regressor.point_features = static_cast<int>(io::json_number(c, "point_features", path));
       // Version 2 had the euler head only and did not say so.
       info.regressor.rotation_head = RotationHead::euler;
       if (info.regressor.task == PoseTask::rotation && info.version >= 3) {
@@ -98,7 +99,8 @@ void write_model_info(const std::string& dir, const ModelInfo& info) {
   } else {
     j["regressor"] = {{"points", info.regressor.points},
                       {"global_features", info.regressor.global_features},
-                      {"classes", info.regressor.classes}};
+                      {"classes", info.regressor.classes},
+                      {"point_features", info.regressor.point_width()}};
     if (info.regressor.task == PoseTask::rotation) {
       j["regressor"]["rotation_head"] = rotation_head_name(info.regressor.rotation_head);
     }

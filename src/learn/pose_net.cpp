@@ -19,21 +19,22 @@ torch::Tensor ResidualPointBlockImpl::forward(const torch::Tensor& x) {
 
 PoseNetImpl::PoseNetImpl(const RegressorConfig& c) : task(c.task) {
   const int g = c.global_features;
+  const int p = c.point_width();
   const int in = 3 + c.classes;
   mlp1 = torch::nn::Sequential();
   mlp2 = torch::nn::Sequential();
   if (task == PoseTask::rotation) {
-    mlp1->push_back(PointLayer(in, g / 16));
-    mlp1->push_back(PointLayer(g / 16, g / 16));
-    feature_transform = register_module("feature_transform", TNet(g / 16, g / 16, g));
-    mlp2->push_back(PointLayer(g / 16, g / 8));
-    mlp2->push_back(PointLayer(g / 8, g));
+    mlp1->push_back(PointLayer(in, p));
+    mlp1->push_back(PointLayer(p, p));
+    feature_transform = register_module("feature_transform", TNet(p, p, g));
+    mlp2->push_back(PointLayer(p, 2 * p));
+    mlp2->push_back(PointLayer(2 * p, g));
   } else {
-    mlp1->push_back(PointLayer(in, g / 16));
-    mlp1->push_back(ResidualPointBlock(g / 16));
-    mlp2->push_back(PointLayer(g / 16, g / 8));
-    mlp2->push_back(ResidualPointBlock(g / 8));
-    mlp2->push_back(PointLayer(g / 8, g));
+    mlp1->push_back(PointLayer(in, p));
+    mlp1->push_back(ResidualPointBlock(p));
+    mlp2->push_back(PointLayer(p, 2 * p));
+    mlp2->push_back(ResidualPointBlock(2 * p));
+    mlp2->push_back(PointLayer(2 * p, g));
   }
   register_module("mlp1", mlp1);
   register_module("mlp2", mlp2);

@@ -43,6 +43,8 @@ void RegressorConfig::validate() const {
   require_param(global_features >= 64 && global_features <= 2048 && global_features % 16 == 0,
                 "RegressorConfig.global_features", "a multiple of 16 in [64, 2048]", global_features);
   require_param(classes >= 1, "RegressorConfig.classes", ">= 1", classes);
+  require_param(point_features == 0 || (point_features >= 4 && point_features <= global_features),
+                "RegressorConfig.point_features", "0 (g / 16) or in [4, global_features]", point_features);
 }
 
 PointNetRegressor::PointNetRegressor(const RegressorConfig& config, std::uint64_t seed)

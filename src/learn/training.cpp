@@ -234,6 +234,7 @@ class PoseTrainee : public Trainee {
     c.task = task;
     c.points = p.classifier.points;
     c.global_features = p.classifier.global_features;
+    c.point_features = p.classifier.point_features;
     c.classes = p.classifier.classes;
     c.rotation_head = p.rotation_head;
     return c;

@@ -102,8 +102,8 @@ TEST(Classifier, BadConfigNamesTheField) {
   c.dropout = 1.0;
   expect_error<InvalidArgument>([&] { PointNetClassifier{c}; }, {"ClassifierConfig.dropout"});
   c = tiny();
-  c.point_features = 12;
-  expect_error<InvalidArgument>([&] { PointNetClassifier{c}; }, {"ClassifierConfig.point_features", "multiple of 8", "12"});
+  c.point_features = 2;
+  expect_error<InvalidArgument>([&] { PointNetClassifier{c}; }, {"ClassifierConfig.point_features", "[4, global_features]", "2"});
   c.point_features = 128;  // wider than g = 64
   expect_error<InvalidArgument>([&] { PointNetClassifier{c}; }, {"ClassifierConfig.point_features", "128"});
 }

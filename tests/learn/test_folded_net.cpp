@@ -31,10 +31,13 @@ void make_non_trivial(Net& net, Forward forward) {
 }  // namespace
 
 TEST(FoldedNet, TheClassifierEqualsTheModulesInEvaluationMode) {
+  // The default per-point width (g / 16 = 4) and a stated one.
+  for (const int point_features : {0, 24}) {
   torch::manual_seed(5);
   pose6d::learn::ClassifierConfig config;
   config.points = 40;
   config.global_features = 64;
+  config.point_features = point_features;
   pn::PointNetClassifierNet net(config);
   const torch::Tensor r = torch::rand({8, 1});
   make_non_trivial(net, [&](const torch::Tensor& x) { net->forward(x, r); });
@@ -44,9 +47,10 @@ TEST(FoldedNet, TheClassifierEqualsTheModulesInEvaluationMode) {
   const torch::Tensor expected = net->forward(rows.transpose(1, 2).contiguous(), radius).log_probabilities;
   const torch::Tensor folded = pn::log_probabilities(pn::fold(*net), rows, radius);
   ASSERT_EQ(folded.sizes(), expected.sizes());
-  EXPECT_LT((folded - expected).abs().max().item<double>(), 1e-4);
+  EXPECT_LT((folded - expected).abs().max().item<double>(), 1e-4) << point_features;
   // Not a constant: the three objects get different outputs.
-  EXPECT_GT((expected[0] - expected[1]).abs().max().item<double>(), 1e-3);
+  EXPECT_GT((expected[0] - expected[1]).abs().max().item<double>(), 1e-3) << point_features;
+  }
 }
 
 TEST(FoldedNet, EachPoseNetworkEqualsTheModulesOnTheOneHotInput) {
@@ -56,6 +60,7 @@ TEST(FoldedNet, EachPoseNetworkEqualsTheModulesOnTheOneHotInput) {
                                                         {PoseTask::rotation, RotationHead::six_d},
                                                         {PoseTask::rotation, RotationHead::euler},
                                                         {PoseTask::sign, RotationHead::six_d}};
+  for (const int point_features : {0, 24}) {
   for (const auto& [task, head] : networks) {
     torch::manual_seed(6);
     pose6d::learn::RegressorConfig config;
@@ -63,6 +68,7 @@ TEST(FoldedNet, EachPoseNetworkEqualsTheModulesOnTheOneHotInput) {
     config.rotation_head = head;
     config.points = 40;
     config.global_features = 64;
+    config.point_features = point_features;
     pn::PoseNet net(config);
     make_non_trivial(net, [&](const torch::Tensor& x) {
       net->forward(pn::with_one_hot(x, {0, 1, 2, 3, 4, 5, 6, 0}, 7));
@@ -80,6 +86,7 @@ TEST(FoldedNet, EachPoseNetworkEqualsTheModulesOnTheOneHotInput) {
     const torch::Tensor other = pn::pose_values(pn::fold(*net), rows, {5, 0, 3});
     EXPECT_GT((other[0] - folded[0]).abs().max().item<double>(), 1e-4) << pose6d::learn::pose_task_name(task);
     EXPECT_THROW(pn::pose_values(pn::fold(*net), rows, {7, 0, 3}), pose6d::InvalidArgument);
+  }
   }
 }
 

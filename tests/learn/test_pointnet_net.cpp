@@ -29,7 +29,7 @@ TEST(PointNetNet, TNetsStartAtTheIdentityAndTheClassifierOutputsLogProbabilities
   pose6d::learn::ClassifierConfig config;
   config.points = 24;
   config.global_features = 64;
-  pn::TNet tnet(3, 64);
+  pn::TNet tnet(3, 4, 64);
   tnet->eval();
   const torch::Tensor x = torch::randn({2, 3, 24});
   const torch::Tensor t = tnet(x);
@@ -42,5 +42,10 @@ TEST(PointNetNet, TNetsStartAtTheIdentityAndTheClassifierOutputsLogProbabilities
   const pn::ClassifierOutput out = net->forward(x, torch::full({2, 1}, 0.5));
   ASSERT_EQ(out.log_probabilities.sizes(), (std::vector<std::int64_t>{2, 7}));
   ASSERT_EQ(out.feature_transform.sizes(), (std::vector<std::int64_t>{2, 4, 4}));  // g / 16 = 4 features
+  // A stated per-point width p: the feature transform is p x p, the first layers p wide.
+  config.point_features = 16;
+  pn::PointNetClassifierNet wide(config);
+  wide->eval();
+  EXPECT_EQ(wide->forward(x, torch::full({2, 1}, 0.5)).feature_transform.sizes(), (std::vector<std::int64_t>{2, 16, 16}));
   EXPECT_TRUE(torch::allclose(out.log_probabilities.exp().sum(1), torch::ones({2}), 1e-5, 1e-5));
 }

@@ -174,6 +174,53 @@ TEST(PoseNetworks, ATinyRunLowersEachLossAndTheFolderLoadsBack) {
   for (const PoseOutput& o : sign) EXPECT_TRUE(o.psi_positive > 0.0 && o.psi_positive < 1.0);
 }
 
+TEST(PoseNetworks, ThePerPointWidthIsRecordedAndOlderFoldersHaveGOver16) {
+  TempDir dir;
+  std::vector<ObjectPoints> in;
+  std::vector<int> labels;
+  for (const PrimitiveSample& s : make_primitive_samples(small(32), Split::test, 7).samples) {
+    in.push_back(s.points);
+    labels.push_back(s.label);
+  }
+  ASSERT_FALSE(in.empty());
+  for (const PoseTask task : {PoseTask::translation, PoseTask::rotation, PoseTask::sign}) {
+    const std::string name = pose_task_name(task);
+    RegressorConfig c;
+    c.task = task;
+    c.points = 32;
+    c.global_features = 64;
+    c.point_features = 24;
+    const PointNetRegressor wide(c, 3);
+    wide.save(dir.file(name));
+    nlohmann::json info = io::read_json_file(dir.file(name + "/model.json"));
+    EXPECT_EQ(info["regressor"]["point_features"], 24) << name;
+    const PointNetRegressor back = PointNetRegressor::load(dir.file(name));
+    EXPECT_EQ(back.config().point_width(), 24) << name;
+    const auto a = wide.predict(in, labels), b = back.predict(in, labels);
+    for (std::size_t i = 0; i < a.size(); ++i) {
+      EXPECT_EQ(a[i].translation_m, b[i].translation_m) << name;
+      EXPECT_EQ(a[i].euler_rad, b[i].euler_rad) << name;
+      EXPECT_EQ(a[i].psi_positive, b[i].psi_positive) << name;
+    }
+    // The same weights under a model.json of version 3 (no point_features: g / 16 = 4) do not fit.
+    info["version"] = 3;
+    info["regressor"].erase("point_features");
+    io::write_json_file(dir.file(name + "/model.json"), info);
+    expect_error<FormatError>([&] { PointNetRegressor::load(dir.file(name)); }, {name + ".pt"});
+    // A folder of version 3 with the default width loads as g / 16.
+    c.point_features = 0;
+    PointNetRegressor(c, 4).save(dir.file(name + "_v3"));
+    nlohmann::json v3 = io::read_json_file(dir.file(name + "_v3/model.json"));
+    v3["version"] = 3;
+    v3["regressor"].erase("point_features");
+    io::write_json_file(dir.file(name + "_v3/model.json"), v3);
+    EXPECT_EQ(PointNetRegressor::load(dir.file(name + "_v3")).config().point_width(), 4) << name;
+  }
+  RegressorConfig bad;
+  bad.point_features = 512;  // wider than g = 256
+  expect_error<InvalidArgument>([&] { PointNetRegressor{bad}; }, {"RegressorConfig.point_features", "512"});
+}
+
 TEST(PoseNetworks, FoldersWrittenBeforeTheHeadWasRecordedLoadAsEuler) {
   TempDir dir;
   RegressorConfig c;

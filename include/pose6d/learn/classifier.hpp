@@ -22,7 +22,7 @@ struct ClassifierConfig {
   // Width p of the per-point features: the first shared MLP's (3 -> p -> p), the feature T-Net's
   // (p x p) and the second MLP's start (p -> 2p -> g); the T-Nets' own point layers are k -> p -> 2p
   // -> g. [PointNet]: 64 at g = 1024. 0: g / 16 (the fixed fraction of the model folders before
-  // there was a choice); else a multiple of 8 in [8, g]. The cost per point grows about with p * g.
+  // there was a choice); else in [4, g]. The cost per point grows about with p * g.
   int point_features = 0;
   int classes = 7;            // [PointNetGrasp]'s seven primitives, in synth::kPrimitiveKinds order; >= 2
   double dropout = 0.3;       // before the last layer while training ([PointNet]: keep ratio 0.7), in [0, 1)

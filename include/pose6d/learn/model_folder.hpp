@@ -6,7 +6,8 @@
 //                          "point_features", "size_feature"},
 //                          "class_names": [...]}: written last, so a folder without it is incomplete
 //                         or, for a pose network, "task": "translation" | "rotation" | "sign" and
-//                         "regressor": {"points", "global_features", "classes"} (pose_regressor.hpp),
+//                         "regressor": {"points", "global_features", "classes", "point_features"}
+//                         (pose_regressor.hpp),
 //                         with "rotation_head": "euler" | "6d" for the rotation network
 //   DIR/classifier.pt     the classifier's weights (torch::save of its parameters and buffers), or
 //   DIR/<task>.pt         a pose network's
@@ -30,7 +31,7 @@ namespace pose6d::learn {
 
 inline constexpr const char* kModelFormat = "pose6d-learn";
 inline constexpr int kModelFormatVersion = 4;  // 2: the classifier's size feature; 3: the rotation head;
-                                               // 4: the classifier's per-point width
+                                               // 4: the networks' per-point width
 inline constexpr int kOldestModelFormatVersion = 2;  // still read (rotation head euler)
 inline constexpr const char* kModelInfoFile = "model.json";
 inline constexpr const char* kClassifierWeightsFile = "classifier.pt";

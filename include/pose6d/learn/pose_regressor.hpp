@@ -47,6 +47,11 @@ struct RegressorConfig {
   int global_features = 256;  // width g of the global feature ([PointNetGrasp]: 1024); layers are
                               // fixed fractions of it as in the classifier: a multiple of 16 in [64, 2048]
   int classes = 7;            // width of the one-hot class vector, >= 1
+  // Width p of the per-point features, as ClassifierConfig::point_features: the point layers are
+  // p, p | p, 2p, g (with the residual blocks or the rotation network's p x p feature T-Net).
+  // 0: g / 16, the widths of the model folders before there was a choice; else in [4, g].
+  int point_features = 0;
+  int point_width() const { return point_features > 0 ? point_features : global_features / 16; }
 
   // Throws InvalidArgument naming the field, the allowed range and the value.
   void validate() const;

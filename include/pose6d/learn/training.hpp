@@ -26,7 +26,7 @@ namespace pose6d::learn {
 enum class RegressionLoss { l1, l2 };
 
 struct TrainParams {
-  // The classifier's shape; a pose network takes its points, global_features and classes (the
+  // The classifier's shape; a pose network takes its points, global_features, point_features and classes (the
   // width of the one-hot class vector). classifier.points replaces data.points.
   ClassifierConfig classifier;
   // Translation and the euler head: on the targets; the 6D head: l2 the squared rotation distance,
