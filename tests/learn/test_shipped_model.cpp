@@ -18,15 +18,15 @@ using namespace pose6d::learn;
 namespace {
 // docs/learn.md "The shipped model": measured on the training seed's test splits (700 frames for
 // the classifier, 350 for the pose networks).
-constexpr double kDocumentedAccuracy = 0.880;
+constexpr double kDocumentedAccuracy = 0.944;  // the classifier of per-point width 32
 constexpr double kDocumentedTranslationError_m = 0.01047;
 constexpr double kDocumentedRotationError_deg = 25.88;  // psi's sign from the truth
 constexpr double kDocumentedSignAccuracy = 0.792;
 // 350 fresh samples (50 a class). Margins of about three standard errors of each figure there:
-// the accuracy's is about 0.017; the mean translation error's about 0.04 cm (errors of about 0.8 cm
+// the accuracy's is about 0.013 (at 0.94); the mean translation error's about 0.04 cm (errors of about 0.8 cm
 // spread); the mean rotation error's about 1.2 degrees (spread about 22 degrees); the sign
 // accuracy's about 0.026 (some 250 samples with a defined sign).
-constexpr double kAccuracyMargin = 0.05;
+constexpr double kAccuracyMargin = 0.04;
 constexpr double kTranslationMargin_m = 0.0015;
 constexpr double kRotationMargin_deg = 4.0;
 constexpr double kSignMargin = 0.08;
