@@ -1,5 +1,7 @@
 #include "pose6d/estimate/locate_method.hpp"
 
+#include <limits>
+
 #include "pose6d/core/error.hpp"
 
 namespace pose6d::estimate {
@@ -37,6 +39,8 @@ MethodInfo locate_method() {
                 "--world-from-camera's up when given), largest (most inliers), nearest (closest to the camera)",
        "supporting", {"supporting", "largest", "nearest"}},
       {"max_planes", "planes fitted one after another (sequential RANSAC) to choose from [preset: 4]", "", {}},
+      {"choice_grid", "count the points standing on each plane, to choose the support, on this many columns of "
+                      "the segmented grid (every k-th row and column; 0 = every point) [preset: 160]", "", {}},
       {"workspace", "report only what stands inside the chosen plane's extent, with the heights and footprint "
                     "below (on/off) [preset: on]", "", {}},
       {"min_height", "lowest object reported, metres above the plane [preset: 0.015]", "", {}},
@@ -109,6 +113,10 @@ LocateParams locate_params(const ParamValues& values) {
   if (const std::string* v = get("plane")) w.choice = segment::plane_choice_from_string(*v, kName + ": plane");
   if (const std::string* v = get("max_planes")) {
     p.segment.planes.max_planes = static_cast<int>(count("max_planes", parse_integer_param(kName, "max_planes", *v), 1, 32));
+  }
+  if (const std::string* v = get("choice_grid")) {
+    const auto columns = count("choice_grid", parse_integer_param(kName, "choice_grid", *v), 0, 1000000);
+    w.choice_grid_width = columns == 0 ? std::numeric_limits<int>::max() : static_cast<int>(columns);
   }
   if (const std::string* v = get("workspace")) w.restrict = parse_bool_param(kName, "workspace", *v);
   if (const std::string* v = get("min_height")) w.min_height_m = non_negative("min_height", parse_double_param(kName, "min_height", *v));

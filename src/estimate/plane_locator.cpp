@@ -310,6 +310,12 @@ segment::PreprocessParams LocateParams::default_segment() {
   p.plane.refit_sample_size = 20000;
   p.use_radius_filter = false;
   p.use_plane_set = true;
+  // The support choice counts on 160 columns (segment::WorkspaceParams::choice_grid_width): every
+  // 2nd point of the standard preset's 320 x 240 grid, every 4th of the accurate preset's 640 x 480,
+  // all of the fast preset's 160 x 120, as the refit's search does. (The plane set itself on that
+  // grid started the refit from less exact planes and lost the table top in 8 more of 200
+  // synthetic rooms: docs/benchmarks.md.)
+  p.workspace.choice_grid_width = 160;
   // The colour cut stays off: on the uoc rooms it split more than it joined (docs/benchmarks.md,
   // "Clutter"); `colour_breaks on` turns it on. The colour join is on: a composite of one colour
   // cut at its crease is one object again, two stacked objects of different colours stay two

@@ -48,6 +48,17 @@ void plane_frame(const Plane& plane, PlaneExtent& e) {
 
 Eigen::Vector3f point_of(const PointCloud& c, std::uint32_t i) { return {c.x[i], c.y[i], c.z[i]}; }
 
+// Whether pixel i lies on every step-th row and column of the grid (the support choice's and the
+// refit's coarse grids).
+bool on_grid(std::uint32_t i, std::uint32_t width, std::uint32_t step) {
+  return (i / width) % step == 0 && (i % width) % step == 0;
+}
+
+// The step of the grid of about grid_width columns on a width-column cloud (at least 1).
+std::uint32_t grid_step_for(std::uint32_t width, int grid_width) {
+  return std::max<std::uint32_t>(1, width / static_cast<std::uint32_t>(std::max(1, grid_width)));
+}
+
 // The 4-connected pieces of `inliers` on the organised grid that hold at least min_fraction of them
 // (a table top cut into pieces by the objects on it is all of them; speckle on object bottoms is
 // not), as a label per point in `piece` (0: in no large piece; 1, 2, ...: the piece, in the order of
@@ -308,6 +319,7 @@ void WorkspaceParams::validate(const std::string& path) const {
   detail::check_field(max_footprint_m > 0 && max_footprint_m >= min_footprint_m, path, "max_footprint_m",
                       "> 0 (may be infinite) and >= min_footprint_m", detail::num(max_footprint_m));
   detail::check_at_least(refit_grid_width, 1, path, "refit_grid_width");
+  detail::check_at_least(choice_grid_width, 1, path, "choice_grid_width");
 }
 
 namespace {
@@ -398,8 +410,10 @@ SupportChoice choose_support_plane(const PointCloud& cloud, const PlaneSet& plan
     if (object_top[k] == 0)
       for (std::uint32_t i : planes.planes[k].inliers) on_a_plane[i] = 1;
   const auto lo = static_cast<float>(band_m), hi = static_cast<float>(params.max_height_m);
-  for (std::uint32_t i = 0; i < cloud.size(); ++i) {
-    if (on_a_plane[i] != 0 || !detail::valid_point(cloud, i)) continue;
+  // WorkspaceParams::choice_grid_width: only which plane holds the most matters.
+  const std::uint32_t step = cloud.is_organised() ? grid_step_for(cloud.width, params.choice_grid_width) : 1;
+  const auto count = [&](std::uint32_t i) {
+    if (on_a_plane[i] != 0 || !detail::valid_point(cloud, i)) return;
     const Eigen::Vector3f p = point_of(cloud, i);
     std::size_t best = n_planes;  // none yet
     float best_h = std::numeric_limits<float>::infinity();
@@ -413,11 +427,17 @@ SupportChoice choose_support_plane(const PointCloud& cloud, const PlaneSet& plan
       }
       if (h < -lo && under == n_planes && extents[k].inside(p)) under = k;
     }
-    if (best == n_planes) continue;
+    if (best == n_planes) return;
     // Under a support parallel to the one it stands on, inside its extent: the table's own legs
     // and edges, not an object on the floor below (a wall seen from the front is not parallel).
-    if (under < n_planes && planes.planes[under].plane.normal.dot(planes.planes[best].plane.normal) > 0.9848f) continue;
+    if (under < n_planes && planes.planes[under].plane.normal.dot(planes.planes[best].plane.normal) > 0.9848f) return;
     ++choice.standing[best];
+  };
+  if (step == 1) {
+    for (std::uint32_t i = 0; i < cloud.size(); ++i) count(i);
+  } else {
+    for (std::uint32_t v = 0; v < cloud.height; v += step)
+      for (std::uint32_t u = 0; u < cloud.width; u += step) count(v * cloud.width + u);
   }
   // Only the candidates compete; a plane that is not one keeps its count for the report.
   choice.index = candidates.front();
@@ -444,11 +464,6 @@ SupportChoice choose_support_plane(const PointCloud& cloud, const PlaneSet& plan
 }
 
 namespace {
-// Whether pixel i lies on every step-th row and column of the grid (the refit's coarse grid).
-bool on_grid(std::uint32_t i, std::uint32_t width, std::uint32_t step) {
-  return (i / width) % step == 0 && (i % width) % step == 0;
-}
-
 // The valid points of `given`, or of the whole cloud, on every step-th row and column, within
 // distance_m of the plane, ascending.
 void band_of(const PointCloud& cloud, const Indices* given, std::uint32_t step, const Plane& plane, float distance_m,

@@ -4,6 +4,8 @@
 
 #include <gtest/gtest.h>
 
+#include <limits>
+
 #include <numeric>
 
 #include "pose6d/core/error.hpp"
@@ -117,6 +119,17 @@ TEST(Estimator, NamedValuesSetTheFieldsTheyName) {
   expect_error<InvalidArgument>([] { locate_params({{"preset", "quick"}}); }, {"unknown preset 'quick'"});
   expect_error<InvalidArgument>([] { locate_params({{"max_iterations", "2.5"}}); },
                                 {"max_iterations must be an integer, got '2.5'"});
+}
+
+// The support count's grid by name: 0 = every point.
+TEST(Estimator, NamedChoiceGridSetsItsField) {
+  const LocateParams d = locate_params({});
+  EXPECT_EQ(d.segment.workspace.choice_grid_width, 160);
+  const LocateParams p = locate_params({{"choice_grid", "0"}});
+  EXPECT_EQ(p.segment.workspace.choice_grid_width, std::numeric_limits<int>::max());
+  EXPECT_EQ(locate_params({{"choice_grid", "80"}}).segment.workspace.choice_grid_width, 80);
+  expect_error<InvalidArgument>([] { locate_params({{"choice_grid", "-1"}}); }, {"locate: choice_grid must be in [0,", "-1"});
+  expect_error<InvalidArgument>([] { locate_params({{"choice_grid", "x"}}); }, {"choice_grid must be an integer, got 'x'"});
 }
 
 TEST(Estimator, LocateThroughTheInterfaceIsThePlaneLocator) {

@@ -190,6 +190,36 @@ TEST(PlaneSet, RefitOnTheCoarseGridAgreesWithEveryPoint) {
   test::expect_error<InvalidArgument>([&] { bad.validate(); }, {"WorkspaceParams.refit_grid_width", ">= 1", "0"});
 }
 
+// The support choice counting on every 4th row and column of this 640 x 480 cloud
+// (choice_grid_width 160, as the locator's chain counts its decimated frame): the same choice for
+// each rule of the count as on every point (the table; with an up tilted 60 degrees from the
+// floor's normal, all planes compete, still the table), and a sixteenth of the standing points
+// within 15 %.
+TEST(PlaneSet, ChoiceOnTheCoarseGridPicksTheSamePlane) {
+  const test::Scene s = room();
+  const PlaneSet set = fit_planes(s.cloud);
+  ASSERT_GE(set.planes.size(), 2u);
+  WorkspaceParams coarse;
+  coarse.choice_grid_width = 160;
+  const Eigen::Vector3f n = s.floor_normal_cam.cast<float>();
+  for (const Eigen::Vector3f& up : {Eigen::Vector3f::Zero().eval(), n, (0.5f * n + 0.8660254f * n.unitOrthogonal()).normalized().eval()}) {
+    WorkspaceParams every;
+    every.up = up;
+    coarse.up = up;
+    const SupportChoice a = choose_support_plane(s.cloud, set, coarse, 0.01);
+    const SupportChoice b = choose_support_plane(s.cloud, set, every, 0.01);
+    EXPECT_EQ(a.index, b.index);
+    EXPECT_NEAR(set.planes[a.index].plane.d, table_plane(s).d, 0.003);
+    ASSERT_EQ(a.standing.size(), b.standing.size());
+    for (std::size_t k = 0; k < a.standing.size(); ++k) {
+      EXPECT_NEAR(static_cast<double>(a.standing[k]), b.standing[k] / 16.0, 0.15 * b.standing[k] / 16.0 + 2.0) << k;
+    }
+  }
+  WorkspaceParams bad;
+  bad.choice_grid_width = 0;
+  test::expect_error<InvalidArgument>([&] { bad.validate(); }, {"WorkspaceParams.choice_grid_width", ">= 1", "0"});
+}
+
 TEST(PlaneSet, SamePlanesForAnyThreadCount) {
   const test::Scene s = room();
   PlaneSetParams p;

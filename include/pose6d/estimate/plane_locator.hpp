@@ -60,7 +60,8 @@ struct LocateParams {
   // [PointNetGrasp] Alg. 3), the split at surface breaks, the join of occluded parts. Its clip is
   // off (the deprojection clips) and its min_object_points is set from min_object_points below.
   // Its plane set is on: up to 4 planes, each with an extent of >= 3 % of the points, the
-  // supporting one chosen, only its workspace searched (segment::PlaneSetParams, WorkspaceParams;
+  // supporting one chosen (its standing points counted on 160 columns, workspace.choice_grid_width)
+  // and refitted, only its workspace searched (segment::PlaneSetParams, WorkspaceParams;
   // workspace.up is set from T_world_cam per frame).
   segment::PreprocessParams segment = default_segment();
   std::size_t min_object_points = 50;  // smaller objects (full-resolution points) are not reported
@@ -163,7 +164,8 @@ struct LocateTimings {
          pose_ms = 0, total_ms = 0;
 };
 
-// One plane of the frame (counts on the decimated grid the planes were found on).
+// One plane of the frame (counts on the decimated grid the planes were found on; `standing` on the
+// support choice's grid, every 2nd point of the standard preset's: segment.workspace.choice_grid_width).
 struct LocatedPlane {
   segment::Plane plane;            // camera frame, normal towards the camera
   std::size_t inliers = 0;         // its points when it was found (after the planes before it)

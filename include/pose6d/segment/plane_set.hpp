@@ -13,6 +13,7 @@
 #include <Eigen/Geometry>
 #include <cstddef>
 #include <cstdint>
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -72,8 +73,8 @@ struct PlaneSet {
 };
 
 // Sequential RANSAC on the valid points of `cloud`. On an organised cloud a plane's extent is the
-// hull of its 4-connected pieces of inliers on the grid that hold >= 2 % of them each; on an unorganised one, all its inliers. Throws
-// InvalidArgument for bad parameters.
+// hull of its 4-connected pieces of inliers on the grid that hold >= 2 % of them each; on an
+// unorganised one, all its inliers. Throws InvalidArgument for bad parameters.
 PlaneSet fit_planes(const PointCloud& cloud, const PlaneSetParams& params = {});
 // The same into `out`, reusing its buffers; with `indices`, on those points only (an index out of
 // range is an InvalidArgument).
@@ -143,6 +144,13 @@ struct WorkspaceParams {
   // and every 4th of a 640 x 480 cloud. Only the last band, the inliers and the extent use every
   // point. A large value (>= the width) searches on every point, as before the coarse grid.
   int refit_grid_width = 160;
+  // supporting only: the object-like points are counted on every k-th row and column of an
+  // organised cloud, k = max(1, width / choice_grid_width): only which plane holds the most
+  // matters, and a quarter of the points tell it as well (the same choice on the nine real frames
+  // and the 400 synthetic rooms of docs/benchmarks.md). The default (the largest int) counts every
+  // point; the locator's chain counts on 160 columns (LocateParams::default_segment), the refit's
+  // grid, where this count had cost a uoc frame 14 million instructions.
+  int choice_grid_width = std::numeric_limits<int>::max();
   // Off: no workspace (every point above the chosen plane, anywhere, of any size, is a candidate,
   // as before the plane set); the choice of the plane still uses max_height_m and margin_m.
   bool restrict = true;
@@ -151,19 +159,22 @@ struct WorkspaceParams {
   // and >= 0, up finite, max_up_angle_rad in [0, pi], min_height_m and min_footprint_m finite and
   // >= 0, max_image_up_angle_rad in [0, pi], max_footprint_m > 0 (may be infinite) and
   // >= min_footprint_m, min_support_height_m finite and >= 0, min_upper_standing_fraction in [0, 1],
-  // refit_grid_width >= 1.
+  // refit_grid_width >= 1, choice_grid_width >= 1.
   void validate() const;
   void validate(const std::string& path) const;
 };
 
 struct SupportChoice {
   std::size_t index = 0;                // into PlaneSet::planes
-  std::vector<std::size_t> standing;    // per plane: the object-like points standing on it (supporting only)
+  // per plane: the object-like points standing on it, on the count's grid (supporting only)
+  std::vector<std::size_t> standing;
 };
 
 // Picks the support plane of a non-empty plane set (see PlaneChoice). `band_m` is the plane band
 // (PlaneRemovalParams::distance_m): points within it of a plane are that plane's. Ties go to the
 // earlier (larger) plane; when no plane has an object-like point, supporting picks the largest.
+// The object-like points are counted on WorkspaceParams::choice_grid_width's grid; `standing`
+// holds those counts.
 SupportChoice choose_support_plane(const PointCloud& cloud, const PlaneSet& planes, const WorkspaceParams& params,
                                    double band_m);
 
