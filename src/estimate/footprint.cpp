@@ -212,18 +212,18 @@ void YawSweepParams::validate() const {
   require_param(std::isfinite(search_centre_rad), "YawSweepParams.search_centre_rad", "finite", search_centre_rad);
 }
 
-Footprint fit_footprint_with_size(const std::vector<Eigen::Vector2f>& points, float length, float width,
-                                  const YawSweepParams& params) {
+namespace {
+void check_sweep_size(const char* what, float length, float width) {
   if (!(length > 0) || !(width > 0)) {
-    throw InvalidArgument("fit_footprint_with_size: length and width must be > 0 metres, got " +
-                          std::to_string(length) + " and " + std::to_string(width));
+    throw InvalidArgument(std::string(what) + ": length and width must be > 0 metres, got " + std::to_string(length) +
+                          " and " + std::to_string(width));
   }
-  params.validate();
-  Footprint result;
-  result.length = length;
-  result.width = width;
-  if (points.empty()) return result;
+}
 
+// The sweep's yaw before wrapping into [0, pi) (fit_footprint_with_size places the segments at it);
+// `points` is not empty.
+float swept_yaw(const std::vector<Eigen::Vector2f>& points, float length, float width, const YawSweepParams& params,
+                SweepScratch& scratch) {
   // The sweeps run on evenly strided subsets (deterministic); the final segments use every point.
   const auto strided = [&points](std::size_t max_points) {
     std::vector<Eigen::Vector2f> subset;
@@ -235,7 +235,6 @@ Footprint fit_footprint_with_size(const std::vector<Eigen::Vector2f>& points, fl
   const std::vector<Eigen::Vector2f> coarse = strided(params.coarse_max_points);
   const std::vector<Eigen::Vector2f> subset = strided(params.max_sweep_points);
 
-  SweepScratch scratch;
   // A rectangle repeats after half a turn: sweep [0, pi).
   float best_yaw = 0.0f;
   std::size_t best_score = 0;
@@ -263,7 +262,29 @@ Footprint fit_footprint_with_size(const std::vector<Eigen::Vector2f>& points, fl
       plateau_last = k;
     }
   }
-  const float yaw = best_yaw + 0.5f * static_cast<float>(plateau_first + plateau_last) * params.fine_step_rad;
+  return best_yaw + 0.5f * static_cast<float>(plateau_first + plateau_last) * params.fine_step_rad;
+}
+}  // namespace
+
+float fit_yaw_with_size(const std::vector<Eigen::Vector2f>& points, float length, float width,
+                        const YawSweepParams& params) {
+  check_sweep_size("fit_yaw_with_size", length, width);
+  params.validate();
+  if (points.empty()) return 0.0f;
+  SweepScratch scratch;
+  return wrap_half_turn(swept_yaw(points, length, width, params, scratch));
+}
+
+Footprint fit_footprint_with_size(const std::vector<Eigen::Vector2f>& points, float length, float width,
+                                  const YawSweepParams& params) {
+  check_sweep_size("fit_footprint_with_size", length, width);
+  params.validate();
+  Footprint result;
+  result.length = length;
+  result.width = width;
+  if (points.empty()) return result;
+  SweepScratch scratch;
+  const float yaw = swept_yaw(points, length, width, params, scratch);
   // Position: the centre of the two segments ([PlaneIso] Alg. 2) at that yaw, on all points, with
   // the segments found on the fine histogram (O(n) where the sort of find_segment is O(n log n)).
   rotate_into(points, yaw, scratch);

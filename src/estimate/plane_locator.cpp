@@ -544,7 +544,7 @@ LocatedObject box_from_points(const std::vector<Eigen::Vector3f>& points, const 
       // 0.47 against 0.44 degrees on D435 boxes) at a quarter of the cost.
       sweep.fine_step_rad = std::max(sweep.fine_step_rad, 0.0017453f);
       sweep.max_sweep_points = std::min<std::size_t>(sweep.max_sweep_points, 2000);
-      f.yaw = fit_footprint_with_size(footprint_points, f.length, f.width, sweep).yaw;
+      f.yaw = fit_yaw_with_size(footprint_points, f.length, f.width, sweep);
     }
     trim_extents(smoothed_footprint, params.extent_trim_fraction, f);  // at that yaw
   }

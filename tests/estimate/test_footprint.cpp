@@ -9,6 +9,7 @@
 #include <random>
 
 #include "pose6d/core/error.hpp"
+#include "test_support.hpp"
 
 using namespace pose6d;
 using namespace pose6d::estimate;
@@ -100,6 +101,33 @@ TEST(FootprintWithSize, BadSizesAreErrors) {
   p.fine_step_rad = 0;
   EXPECT_THROW(fit_footprint_with_size({}, 0.1f, 0.1f, p), InvalidArgument);
   EXPECT_EQ(fit_footprint_with_size({}, 0.1f, 0.1f).support, 0u);
+}
+
+// The yaw alone is the full sweep's yaw to the bit: over the whole half turn and in a window around
+// a prior (as the locator refines the minimum-area rectangle), at several yaws and both noises,
+// each within the sweep's worst error of RecoversYawAndCentreOfANoisyBox (2.5 noise / width).
+TEST(FootprintWithSize, YawAloneIsTheSweepsYaw) {
+  for (float noise : {0.0005f, 0.002f}) {
+    const float worst_deg = 2.5f * noise / 0.12f * 180.0f / static_cast<float>(M_PI);
+    for (int k = 0; k < 12; ++k) {
+      const float yaw = 0.07f + 0.26f * static_cast<float>(k);
+      const auto pts = rectangle(0.20f, 0.12f, yaw, Eigen::Vector2f(0.1f, 0.2f), 5000, noise, 100 + k);
+      YawSweepParams window;
+      window.search_centre_rad = yaw + 0.03f;
+      window.search_half_range_rad = 0.0873f;
+      for (const YawSweepParams& p : {YawSweepParams{}, window}) {
+        const float full = fit_footprint_with_size(pts, 0.20f, 0.12f, p).yaw;
+        EXPECT_EQ(fit_yaw_with_size(pts, 0.20f, 0.12f, p), full) << "yaw " << yaw << " noise " << noise;
+        EXPECT_LT(yaw_error_deg(full, yaw, static_cast<float>(M_PI)), worst_deg);
+      }
+    }
+  }
+  EXPECT_EQ(fit_yaw_with_size({}, 0.1f, 0.1f), 0.0f);
+  test::expect_error<InvalidArgument>([] { fit_yaw_with_size({}, 0.0f, 0.1f); },
+                                      {"fit_yaw_with_size", "length and width must be > 0"});
+  YawSweepParams bad;
+  bad.fine_step_rad = 0;
+  EXPECT_THROW(fit_yaw_with_size({}, 0.1f, 0.1f, bad), InvalidArgument);
 }
 
 TEST(FootprintMinArea, ExactOnARectangleAndMeasuresItsExtents) {

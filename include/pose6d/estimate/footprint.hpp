@@ -60,6 +60,11 @@ struct YawSweepParams {
 // Sweep with a known approximate size (metres). Throws InvalidArgument for sizes <= 0 or steps <= 0.
 Footprint fit_footprint_with_size(const std::vector<Eigen::Vector2f>& points, float length, float width,
                                   const YawSweepParams& params = {});
+// The same sweep's yaw alone (fit_footprint_with_size(...).yaw, to the bit), without the centre and
+// the support, which take two more passes over every point: the locator's yaw refinement of the
+// minimum-area rectangle uses only the yaw. 0 for no points.
+float fit_yaw_with_size(const std::vector<Eigen::Vector2f>& points, float length, float width,
+                        const YawSweepParams& params = {});
 
 // Minimum-area bounding rectangle; yaw along its longer side. Fewer than 3 distinct points give
 // a degenerate rectangle (zero width and/or length), not an error.
