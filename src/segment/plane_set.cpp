@@ -255,10 +255,23 @@ void fit_planes_impl(const PointCloud& cloud, const Indices* given, const PlaneS
       r = fit_plane(cloud, remaining, fit);
       if (!r.ok()) break;
     }
-    inliers.clear();
-    rest.clear();
-    for (std::uint32_t i : remaining) {
-      (std::abs(r.plane.signed_distance(cloud.x[i], cloud.y[i], cloud.z[i])) <= t ? inliers : rest).push_back(i);
+    // Both lists written for every point and only the right count advanced: no branch and no
+    // push_back per point (the same split; the pass runs over every point left for every plane).
+    inliers.resize(remaining.size());
+    rest.resize(remaining.size());
+    {
+      std::size_t n_in = 0, n_out = 0;
+      std::uint32_t* in_out = inliers.data();
+      std::uint32_t* rest_out = rest.data();
+      for (std::uint32_t i : remaining) {
+        const bool in = std::abs(r.plane.signed_distance(cloud.x[i], cloud.y[i], cloud.z[i])) <= t;
+        in_out[n_in] = i;
+        rest_out[n_out] = i;
+        n_in += in ? 1u : 0u;
+        n_out += in ? 0u : 1u;
+      }
+      inliers.resize(n_in);
+      rest.resize(n_out);
     }
     FoundPlane f;
     f.plane = r.plane;
