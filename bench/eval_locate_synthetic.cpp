@@ -19,7 +19,9 @@
 // misses reported).
 //
 // Usage: build/bench/eval_locate_synthetic [--frames 200] [--seed 1] [--sensor d435|kinect|none]
-// Prints a Markdown table, then one JSON line with every figure.
+//        [--max-pose-points N]
+// --max-pose-points: LocateParams::max_pose_points of the fast and standard presets (accurate keeps
+// every point). Prints a Markdown table, then one JSON line with every figure.
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -63,13 +65,15 @@ int main(int argc, char** argv) {
   int frames = 200;
   std::uint64_t seed = 1;
   std::string sensor = "d435";
+  long long max_pose_points = -1;  // -1: each preset's own
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     if (a == "--frames" && i + 1 < argc) frames = std::atoi(argv[++i]);
+    else if (a == "--max-pose-points" && i + 1 < argc) max_pose_points = std::atoll(argv[++i]);
     else if (a == "--seed" && i + 1 < argc) seed = std::strtoull(argv[++i], nullptr, 10);
     else if (a == "--sensor" && i + 1 < argc) sensor = argv[++i];
     else {
-      std::fprintf(stderr, "usage: %s [--frames N] [--seed S] [--sensor d435|kinect|none]\n", argv[0]);
+      std::fprintf(stderr, "usage: %s [--frames N] [--seed S] [--sensor d435|kinect|none] [--max-pose-points N]\n", argv[0]);
       return 2;
     }
   }
@@ -91,9 +95,11 @@ int main(int argc, char** argv) {
 
   std::vector<Method> methods;
   for (const char* preset : {"fast", "standard", "accurate"}) {
-    const LocateParams p = std::strcmp(preset, "fast") == 0       ? LocateParams::fast()
-                           : std::strcmp(preset, "accurate") == 0 ? LocateParams::accurate()
-                                                                  : LocateParams::standard();
+    LocateParams p = std::strcmp(preset, "fast") == 0       ? LocateParams::fast()
+                     : std::strcmp(preset, "accurate") == 0 ? LocateParams::accurate()
+                                                            : LocateParams::standard();
+    // --max-pose-points: the fast and standard presets' cap (accurate keeps every point).
+    if (max_pose_points >= 0 && p.max_pose_points != 0) p.max_pose_points = static_cast<std::size_t>(max_pose_points);
     methods.push_back({preset, p, false});
     methods.push_back({preset, p, true});
   }

@@ -50,6 +50,8 @@ MethodInfo locate_method() {
       {"workspace_margin", "how far an object may stand past the plane's visible extent, metres [preset: 0.03]", "", {}},
       {"ray_smoothing", "measure each object's extents, centre and height on its points moved along their rays to a "
                         "plane fitted to its own pixels within this many pixels (0-16, 0 = off) [preset: 2]", "", {}},
+      {"max_pose_points", "an object's footprint and height use at most this many of its points, evenly strided "
+                          "(0 = all) [preset: 8000, accurate 0]", "", {}},
       {"threads", "threads for the segment stages (the answer is the same for any count)", "1", {}},
       {"seed", "RANSAC seed (same seed and input, same answer)", "0", {}},
   };
@@ -132,6 +134,10 @@ LocateParams locate_params(const ParamValues& values) {
   }
   if (const std::string* v = get("ray_smoothing")) {
     p.ray_smoothing_px = static_cast<int>(count("ray_smoothing", parse_integer_param(kName, "ray_smoothing", *v), 0, 16));
+  }
+  if (const std::string* v = get("max_pose_points")) {
+    p.max_pose_points = static_cast<std::size_t>(
+        count("max_pose_points", parse_integer_param(kName, "max_pose_points", *v), 0, 1000000000));
   }
   if (const std::string* v = get("threads")) {
     p.threads = static_cast<int>(count("threads", parse_integer_param(kName, "threads", *v), 1, 256));

@@ -121,6 +121,15 @@ TEST(Estimator, NamedValuesSetTheFieldsTheyName) {
                                 {"max_iterations must be an integer, got '2.5'"});
 }
 
+// The pose's point budget by name: 0 = every point.
+TEST(Estimator, NamedPosePointBudgetSetsItsField) {
+  EXPECT_EQ(locate_params({}).max_pose_points, 8000u);
+  EXPECT_EQ(locate_params({{"max_pose_points", "3000"}}).max_pose_points, 3000u);
+  EXPECT_EQ(locate_params({{"max_pose_points", "0"}}).max_pose_points, 0u);
+  EXPECT_EQ(locate_params({{"preset", "accurate"}}).max_pose_points, 0u);
+  expect_error<InvalidArgument>([] { locate_params({{"max_pose_points", "-5"}}); }, {"max_pose_points must be in [0,", "-5"});
+}
+
 // The support count's grid by name: 0 = every point.
 TEST(Estimator, NamedChoiceGridSetsItsField) {
   const LocateParams d = locate_params({});
