@@ -78,8 +78,10 @@ std::size_t large_pieces(const PointCloud& cloud, const Indices& inliers, double
   std::vector<Run> runs;
   for (std::size_t k = 0; k < inliers.size();) {
     const std::uint32_t i = inliers[k], row = i / w;
+    // Ascending, so "on this row" is "before the next row's first pixel": no division per point.
+    const std::size_t row_end = (static_cast<std::size_t>(row) + 1) * w;
     std::size_t e = k + 1;
-    while (e < inliers.size() && inliers[e] == inliers[e - 1] + step && inliers[e] / w == row) ++e;
+    while (e < inliers.size() && inliers[e] == inliers[e - 1] + step && inliers[e] < row_end) ++e;
     runs.push_back({row, i % w, static_cast<std::uint32_t>(i % w + step * (e - k - 1) + 1), k, e - k});
     k = e;
   }
@@ -138,11 +140,13 @@ void extent_of(const PointCloud& cloud, const Indices& members, const std::vecto
   } else {
     const std::uint32_t w = cloud.width;
     std::uint32_t row = std::numeric_limits<std::uint32_t>::max(), last = 0;
+    std::size_t row_end = 0;  // the first pixel after `row`: ascending members leave a row there
     for (std::uint32_t i : members) {  // ascending: row by row
       if ((*piece)[i] == 0 || (only != nullptr && !(*only)[(*piece)[i]])) continue;
-      if (i / w != row) {
+      if (i >= row_end) {
         if (row != std::numeric_limits<std::uint32_t>::max()) add(last);
         row = i / w;
+        row_end = (static_cast<std::size_t>(row) + 1) * w;
         add(i);
       }
       last = i;
