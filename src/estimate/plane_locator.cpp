@@ -310,6 +310,12 @@ segment::PreprocessParams LocateParams::default_segment() {
   p.plane.refit_sample_size = 20000;
   p.use_radius_filter = false;
   p.use_plane_set = true;
+  // The support choice counts on 160 columns (segment::WorkspaceParams::choice_grid_width): every
+  // 2nd point of the standard preset's 320 x 240 grid, every 4th of the accurate preset's 640 x 480,
+  // all of the fast preset's 160 x 120, as the refit's search does. (The plane set itself on that
+  // grid started the refit from less exact planes and lost the table top in 8 more of 200
+  // synthetic rooms: docs/benchmarks.md.)
+  p.workspace.choice_grid_width = 160;
   // The colour cut stays off: on the uoc rooms it split more than it joined (docs/benchmarks.md,
   // "Clutter"); `colour_breaks on` turns it on. The colour join is on: a composite of one colour
   // cut at its crease is one object again, two stacked objects of different colours stay two
@@ -538,7 +544,7 @@ LocatedObject box_from_points(const std::vector<Eigen::Vector3f>& points, const 
       // 0.47 against 0.44 degrees on D435 boxes) at a quarter of the cost.
       sweep.fine_step_rad = std::max(sweep.fine_step_rad, 0.0017453f);
       sweep.max_sweep_points = std::min<std::size_t>(sweep.max_sweep_points, 2000);
-      f.yaw = fit_footprint_with_size(footprint_points, f.length, f.width, sweep).yaw;
+      f.yaw = fit_yaw_with_size(footprint_points, f.length, f.width, sweep);
     }
     trim_extents(smoothed_footprint, params.extent_trim_fraction, f);  // at that yaw
   }
