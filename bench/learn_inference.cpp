@@ -95,6 +95,8 @@ BENCHMARK(BM_AllFour)
     ->Args({128, 128, 1, 32, 0})
     ->Args({128, 128, 1, 64, 0})
     ->Args({128, 128, 1, 32, 32})
+    ->Args({128, 128, 1, 32, 24})
+    ->Args({128, 128, 1, 16, 32})
     ->Unit(benchmark::kMillisecond);
 
 }  // namespace
