@@ -20,7 +20,7 @@ namespace {
 // the classifier, 350 for the pose networks).
 constexpr double kDocumentedAccuracy = 0.944;  // the classifier of per-point width 32
 constexpr double kDocumentedTranslationError_m = 0.01047;
-constexpr double kDocumentedRotationError_deg = 25.88;  // psi's sign from the truth
+constexpr double kDocumentedRotationError_deg = 19.05;  // psi's sign from the truth; the rotation network of per-point width 24
 constexpr double kDocumentedSignAccuracy = 0.792;
 // 350 fresh samples (50 a class). Margins of about three standard errors of each figure there:
 // the accuracy's is about 0.013 (at 0.94); the mean translation error's about 0.04 cm (errors of about 0.8 cm
