@@ -53,8 +53,8 @@ BENCHMARK(BM_PoseNetwork)->Arg(0)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)
 
 // All four for `objects` objects at once (one frame's clusters in one batch): classify, then the
 // three pose networks with the labels; args (points N, global feature width g, objects, the
-// classifier's per-point width p, 0 for g / 16, and the rotation network's, 0 for g / 16). The time
-// per object is the "per_object" counter.
+// classifier's per-point width p, the rotation network's, the translation network's, the sign
+// network's; 0 for g / 16). The time per object is the "per_object" counter.
 void BM_AllFour(benchmark::State& state) {
   torch::set_num_threads(1);
   const int points = static_cast<int>(state.range(0)), width = static_cast<int>(state.range(1));
@@ -68,7 +68,7 @@ void BM_AllFour(benchmark::State& state) {
     RegressorConfig c = regressor(task);
     c.points = points;
     c.global_features = width;
-    if (task == PoseTask::rotation) c.point_features = static_cast<int>(state.range(4));
+    c.point_features = static_cast<int>(state.range(task == PoseTask::rotation ? 4 : task == PoseTask::translation ? 5 : 6));
     return PointNetRegressor(c);
   };
   const PointNetRegressor translation = pose(PoseTask::translation), rotation = pose(PoseTask::rotation),
@@ -85,18 +85,20 @@ void BM_AllFour(benchmark::State& state) {
                                                     benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
 }
 BENCHMARK(BM_AllFour)
-    ->Args({256, 256, 1, 0, 0})
-    ->Args({256, 256, 8, 0, 0})
-    ->Args({128, 256, 1, 0, 0})
-    ->Args({256, 128, 1, 0, 0})
-    ->Args({128, 128, 1, 0, 0})
-    ->Args({128, 128, 8, 0, 0})
-    ->Args({128, 128, 1, 16, 0})
-    ->Args({128, 128, 1, 32, 0})
-    ->Args({128, 128, 1, 64, 0})
-    ->Args({128, 128, 1, 32, 32})
-    ->Args({128, 128, 1, 32, 24})
-    ->Args({128, 128, 1, 16, 32})
+    ->Args({256, 256, 1, 0, 0, 0, 0})
+    ->Args({256, 256, 8, 0, 0, 0, 0})
+    ->Args({128, 256, 1, 0, 0, 0, 0})
+    ->Args({256, 128, 1, 0, 0, 0, 0})
+    ->Args({128, 128, 1, 0, 0, 0, 0})
+    ->Args({128, 128, 8, 0, 0, 0, 0})
+    ->Args({128, 128, 1, 16, 0, 0, 0})
+    ->Args({128, 128, 1, 32, 0, 0, 0})
+    ->Args({128, 128, 1, 64, 0, 0, 0})
+    ->Args({128, 128, 1, 32, 32, 0, 0})
+    ->Args({128, 128, 1, 32, 24, 0, 0})
+    ->Args({128, 128, 1, 16, 32, 0, 0})
+    ->Args({128, 128, 1, 32, 24, 0, 16})
+    ->Args({128, 128, 1, 32, 24, 16, 16})
     ->Unit(benchmark::kMillisecond);
 
 }  // namespace

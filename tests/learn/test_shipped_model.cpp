@@ -21,15 +21,16 @@ namespace {
 constexpr double kDocumentedAccuracy = 0.944;  // the classifier of per-point width 32
 constexpr double kDocumentedTranslationError_m = 0.01047;
 constexpr double kDocumentedRotationError_deg = 19.05;  // psi's sign from the truth; the rotation network of per-point width 24
-constexpr double kDocumentedSignAccuracy = 0.792;
+constexpr double kDocumentedSignAccuracy = 0.872;  // the sign network of per-point width 16
 // 350 fresh samples (50 a class). Margins of about three standard errors of each figure there:
 // the accuracy's is about 0.013 (at 0.94); the mean translation error's about 0.04 cm (errors of about 0.8 cm
 // spread); the mean rotation error's about 1.2 degrees (spread about 22 degrees); the sign
-// accuracy's about 0.026 (some 250 samples with a defined sign).
+// accuracy's about 0.022 at 0.86 (some 250 samples with a defined sign; the margin is 2.7 of them,
+// which the sign network of width 8, 0.804 here, does not reach).
 constexpr double kAccuracyMargin = 0.04;
 constexpr double kTranslationMargin_m = 0.0015;
 constexpr double kRotationMargin_deg = 4.0;
-constexpr double kSignMargin = 0.08;
+constexpr double kSignMargin = 0.06;
 constexpr int kFrames = 350;
 
 double degrees(double rad) { return rad * 180.0 / M_PI; }
