@@ -553,7 +553,7 @@ void refit_support_plane_impl(const PointCloud& cloud, const Indices* given, con
   // (WorkspaceParams::refit_grid_width): a table top is thousands of points there too, and its
   // pieces are the same surfaces; only the last band, the inliers and the extent are taken on the
   // whole grid. Before, every round ran on every point and cost more than the rest of the chain.
-  const std::uint32_t step = std::max<std::uint32_t>(1, cloud.width / static_cast<std::uint32_t>(params.refit_grid_width));
+  const std::uint32_t step = grid_step_for(cloud.width, params.refit_grid_width);
   Indices coarse;  // the plane's inliers on the coarse grid
   for (std::uint32_t i : f.inliers)
     if (step == 1 || on_grid(i, cloud.width, step)) coarse.push_back(i);

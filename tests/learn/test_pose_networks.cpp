@@ -45,6 +45,20 @@ std::vector<PrimitiveSample> one_per_class(const SampleSet& set) {
 
 double degrees(double rad) { return rad * 180.0 / M_PI; }
 
+// The objects and true classes of the test split's first 7 frames, at `points` points.
+struct ProbeObjects {
+  std::vector<ObjectPoints> in;
+  std::vector<int> labels;
+};
+ProbeObjects probe_objects(int points) {
+  ProbeObjects p;
+  for (const PrimitiveSample& s : make_primitive_samples(small(points), Split::test, 7).samples) {
+    p.in.push_back(s.points);
+    p.labels.push_back(s.label);
+  }
+  return p;
+}
+
 }  // namespace
 
 TEST(PoseData, TheTopViewSeesEachPartsTopAndTheAnglesAreTableC2s) {
@@ -134,12 +148,7 @@ TEST(PoseNetworks, ATinyRunLowersEachLossAndTheFolderLoadsBack) {
   }
   // Save / load: the loaded network predicts what the trained one wrote, bit for bit, and the
   // translation comes back in metres near the truth's scale (the object's centroid + r * output).
-  std::vector<ObjectPoints> in;
-  std::vector<int> labels;
-  for (const PrimitiveSample& s : make_primitive_samples(small(), Split::test, 7).samples) {
-    in.push_back(s.points);
-    labels.push_back(s.label);
-  }
+  const auto [in, labels] = probe_objects(64);
   ASSERT_FALSE(in.empty());
   const PointNetRegressor a = PointNetRegressor::load(dir.file("translation"));
   const PointNetRegressor b = PointNetRegressor::load(dir.file("translation"));
@@ -176,12 +185,7 @@ TEST(PoseNetworks, ATinyRunLowersEachLossAndTheFolderLoadsBack) {
 
 TEST(PoseNetworks, ThePerPointWidthIsRecordedAndOlderFoldersHaveGOver16) {
   TempDir dir;
-  std::vector<ObjectPoints> in;
-  std::vector<int> labels;
-  for (const PrimitiveSample& s : make_primitive_samples(small(32), Split::test, 7).samples) {
-    in.push_back(s.points);
-    labels.push_back(s.label);
-  }
+  const auto [in, labels] = probe_objects(32);
   ASSERT_FALSE(in.empty());
   for (const PoseTask task : {PoseTask::translation, PoseTask::rotation, PoseTask::sign}) {
     const std::string name = pose_task_name(task);
@@ -239,12 +243,7 @@ TEST(PoseNetworks, FoldersWrittenBeforeTheHeadWasRecordedLoadAsEuler) {
   io::write_json_file(dir.file("old/model.json"), info);
   const PointNetRegressor old = PointNetRegressor::load(dir.file("old"));
   EXPECT_EQ(old.config().rotation_head, RotationHead::euler);
-  std::vector<ObjectPoints> in;
-  std::vector<int> labels;
-  for (const PrimitiveSample& s : make_primitive_samples(small(32), Split::test, 7).samples) {
-    in.push_back(s.points);
-    labels.push_back(s.label);
-  }
+  const auto [in, labels] = probe_objects(32);
   ASSERT_FALSE(in.empty());
   const auto a = net.predict(in, labels), b = old.predict(in, labels);
   for (std::size_t i = 0; i < a.size(); ++i) EXPECT_EQ(a[i].euler_rad, b[i].euler_rad);
